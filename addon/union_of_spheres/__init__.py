@@ -1,0 +1,59 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Union of Spheres: turn meshes and volumes into sets of spheres.
+
+The geometry (boundary points, Delaunay spheres, inside/outside classification
+after V. Ranjan's 1996 thesis) is done by the native ``uos`` module; this
+add-on only moves data between Blender and ``uos`` and shows the result.
+
+Files, one concept each:
+
+* ``native.py``        finds and imports ``uos`` (never at register time)
+* ``mesh_data.py``     bpy <-> numpy: evaluated world-space meshes, sphere-set objects
+* ``display_nodes.py`` the "UoS Spheres" Geometry Nodes group and its material
+* ``operators.py``     the Convert operator
+* ``ui.py``            Object menu entry and sidebar panel
+
+Registration of everything happens here, in one place.
+"""
+
+bl_info = {
+    "name": "Union of Spheres",
+    "author": "Union of Spheres project",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "View3D > Object > Convert to Union of Spheres; Sidebar > Union of Spheres",
+    "description": "Convert meshes and OpenVDB volumes into unions of spheres (Ranjan 1996)",
+    "support": "COMMUNITY",
+    "category": "Object",
+}
+
+if "bpy" in locals():
+    # Script reload (F3 "Reload Scripts"): reload the submodules too.
+    import importlib
+
+    for _module in (native, mesh_data, display_nodes, operators, ui):  # noqa: F821
+        importlib.reload(_module)
+    del _module
+
+import bpy
+
+from . import native, mesh_data, display_nodes, operators, ui
+
+_CLASSES = (
+    *operators.CLASSES,
+    *ui.CLASSES,
+)
+
+
+def register():
+    """Register the operator, the panel and the menu entry (does not import ``uos``)."""
+    for cls in _CLASSES:
+        bpy.utils.register_class(cls)
+    ui.register_menus()
+
+
+def unregister():
+    """Undo :func:`register` in reverse order."""
+    ui.unregister_menus()
+    for cls in reversed(_CLASSES):
+        bpy.utils.unregister_class(cls)

@@ -1,0 +1,35 @@
+find_package(CGAL REQUIRED)
+find_package(OpenVDB REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+
+# The core library: every computation lives here (no Python, no Blender).
+file(GLOB UOS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(uos_core SHARED ${UOS_SOURCES})
+set_target_properties(uos_core PROPERTIES OUTPUT_NAME uos LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+target_include_directories(uos_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(uos_core PUBLIC Eigen3::Eigen OpenVDB::openvdb CGAL::CGAL TBB::tbb TBB::tbbmalloc)
+target_compile_definitions(uos_core PUBLIC CGAL_LINKED_WITH_TBB)
+target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
+
+# The command-line tool.
+add_executable(uos cli/main.cpp)
+target_link_libraries(uos PRIVATE uos_core CLI11::CLI11)
+set_target_properties(uos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+  BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+
+# The Python module, for /usr/bin/python3 (the interpreter Blender 3.4 embeds).
+if(UOS_BUILD_PYTHON)
+  set(PYTHON_EXECUTABLE /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+  find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 REQUIRED CONFIG)
+  pybind11_add_module(uos_python MODULE python/uos_module.cpp)
+  set_target_properties(uos_python PROPERTIES OUTPUT_NAME uos
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
+    BUILD_RPATH "$ORIGIN;$ORIGIN/../lib")
+  target_link_libraries(uos_python PRIVATE uos_core)
+  add_custom_command(TARGET uos_python POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/python/uos.pyi ${CMAKE_BINARY_DIR}/python/uos.pyi)
+endif()

@@ -1,0 +1,156 @@
+// uos: the command-line tool over the union-of-spheres library.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+#include "uos/convert.h"
+#include "uos/error.h"
+#include "uos/mesh_io.h"
+#include "uos/sphere_io.h"
+#include "uos/volume_grid.h"
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    return ext;
+}
+
+/// Progress on stderr: one line per stage, when it ends.
+uos::Progress stderr_progress(bool quiet) {
+    if (quiet) return {};
+    auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+    return uos::Progress([start](const std::string& stage, double fraction) {
+        if (fraction >= 1.0) {
+            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
+            std::fprintf(stderr, "  %-20s done  (%.2f s)\n", stage.c_str(), s);
+        }
+        return true;
+    });
+}
+
+struct ConvertArgs {
+    std::string input, output;
+    std::optional<double> voxel_size;
+    std::optional<int> resolution;
+    double min_radius = 0.0;
+    std::string grid;
+    std::optional<double> threshold;
+    std::string inside;
+    std::string source = "volume";
+    double memory_limit_gb = 8.0;
+    bool ascii = false;
+    bool quiet = false;
+};
+
+int run_convert(const ConvertArgs& a) {
+    uos::ConvertOptions options;
+    options.min_radius = a.min_radius;
+    options.memory_limit_gb = a.memory_limit_gb;
+    if (a.voxel_size) options.voxel_size = *a.voxel_size;
+    if (a.resolution) options.resolution = *a.resolution;
+    const auto progress = stderr_progress(a.quiet);
+    const std::string ext = lower_extension(a.input);
+    uos::ConvertResult result;
+    if (ext == ".vdb") {
+        if (a.source != "volume") throw uos::Error(a.input + ": a .vdb file takes --source volume only");
+        if (a.voxel_size || a.resolution)
+            throw uos::Error(a.input + ": --voxel-size and --resolution are for meshes; a grid has its own voxels");
+        auto grid = uos::read_vdb_grid(a.input, a.grid);
+        uos::VolumeGrid volume = uos::default_volume(grid);
+        if (a.threshold) volume.threshold = static_cast<float>(*a.threshold);
+        if (a.inside == "below") volume.rule = uos::InsideRule::Below;
+        if (a.inside == "above") volume.rule = uos::InsideRule::Above;
+        if (!a.quiet)
+            std::fprintf(stderr, "%s: grid '%s', inside %s %g\n", a.input.c_str(), grid->getName().c_str(),
+                         volume.rule == uos::InsideRule::Below ? "below" : "above", volume.threshold);
+        result = uos::convert_volume(volume, options, progress);
+    } else {
+        if (!a.grid.empty() || a.threshold || !a.inside.empty())
+            throw uos::Error(a.input + ": --grid, --threshold and --inside are for .vdb files");
+        auto mesh = uos::read_mesh(a.input);
+        if (!a.quiet)
+            std::fprintf(stderr, "%s: %zu vertices, %zu triangles\n", a.input.c_str(), mesh.vertices.size(),
+                         mesh.triangles.size());
+        try {
+            result = a.source == "vertices" ? uos::convert_mesh_vertices(mesh, options, progress)
+                                            : uos::convert_mesh(mesh, options, progress);
+        } catch (const uos::Cancelled&) {
+            throw;
+        } catch (const uos::Error& e) {
+            throw uos::Error(a.input + ": " + e.what());
+        }
+    }
+    uos::write_spheres(a.output, result.spheres, a.ascii);
+    for (const auto& w : result.warnings) std::fprintf(stderr, "warning: %s: %s\n", a.input.c_str(), w.c_str());
+    if (!a.quiet) {
+        double total = 0;
+        for (const auto& [stage, s] : result.stage_seconds) total += s;
+        std::fprintf(stderr, "%zu boundary points -> %zu spheres", result.boundary_point_count,
+                     result.spheres.size());
+        if (result.voxel_size > 0) std::fprintf(stderr, " at voxel size %g", result.voxel_size);
+        if (result.removed_small) std::fprintf(stderr, " (%zu below min radius dropped)", result.removed_small);
+        std::fprintf(stderr, " in %.2f s\nwrote %s\n", total, a.output.c_str());
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"uos: turn meshes and volumes into unions of spheres (V. Ranjan, 1996)."};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "uos 0.1.0");
+
+    ConvertArgs c;
+    auto* conv = app.add_subcommand(
+        "convert",
+        "Convert a mesh (.obj .off .ply .stl) or a .vdb grid to a union of spheres and write it as a PLY\n"
+        "point cloud with float x y z radius per sphere. Meshes become a narrow-band level set first\n"
+        "(--source volume, the default) or use their vertices and normals (--source vertices).");
+    conv->add_option("INPUT", c.input, "mesh (.obj .off .ply .stl) or .vdb file")->required();
+    conv->add_option("-o,--output", c.output, "sphere file to write (.ply)")->required();
+    auto* vs = conv->add_option("--voxel-size", c.voxel_size, "mesh voxel size in model units");
+    conv->add_option("--resolution", c.resolution,
+                     "mesh voxels along the longest bounding-box side (default 128)")->excludes(vs);
+    conv->add_option("--min-radius", c.min_radius, "drop spheres smaller than this (default 0)");
+    conv->add_option("--grid", c.grid, ".vdb: grid name (default: the first float/double grid)");
+    conv->add_option("--threshold", c.threshold,
+                     ".vdb: isovalue (default 0 for level sets, 0.5 for fog/density grids)");
+    conv->add_option("--inside", c.inside, ".vdb: inside is 'below' or 'above' the threshold "
+                                           "(default: below for level sets, above otherwise)")
+        ->check(CLI::IsMember({"below", "above"}));
+    conv->add_option("--source", c.source, "mesh route: 'volume' (level set, default) or 'vertices' (thesis 3.5)")
+        ->check(CLI::IsMember({"volume", "vertices"}));
+    conv->add_option("--memory-limit", c.memory_limit_gb,
+                     "refuse a voxel size estimated to need more memory than this, in GB (default 8)");
+    conv->add_flag("--ascii", c.ascii, "write an ascii PLY instead of binary little-endian");
+    conv->add_flag("-q,--quiet", c.quiet, "no progress on stderr");
+    conv->callback([&] {});
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        if (conv->parsed()) return run_convert(c);
+    } catch (const uos::Cancelled&) {
+        std::fprintf(stderr, "uos: cancelled\n");
+        return 130;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "uos: error: out of memory; use a larger --voxel-size\n");
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "uos: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

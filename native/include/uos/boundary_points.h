@@ -1,0 +1,21 @@
+/// @file boundary_points.h
+/// @brief Boundary points of a volume (thesis 3.2.1 step 1).
+#pragma once
+#include <vector>
+
+#include "uos/progress.h"
+#include "uos/sphere_set.h"
+#include "uos/volume_grid.h"
+
+namespace uos {
+
+/// @brief One point per 6-connected pair of neighbouring inside/outside voxels, placed on
+/// the segment between the two voxel centres where the linearly interpolated value equals
+/// the threshold.
+/// @param volume the grid and its inside rule; inactive voxels count with their (background)
+///        value, so narrow-band level sets and sparse fog grids both work.
+/// @param progress reports "boundary points".
+/// @return world-space points, in a deterministic order (the grid's leaf order).
+std::vector<Vec3> boundary_points(const VolumeGrid& volume, const Progress& progress = {});
+
+}  // namespace uos

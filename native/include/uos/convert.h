@@ -1,0 +1,68 @@
+/// @file convert.h
+/// @brief The generation pipeline: source -> boundary points -> Delaunay spheres -> inside spheres.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "uos/progress.h"
+#include "uos/radius_histogram.h"
+#include "uos/sphere_set.h"
+#include "uos/triangle_mesh.h"
+#include "uos/volume_grid.h"
+
+namespace uos {
+
+/// @brief Options shared by all routes.
+struct ConvertOptions {
+    double voxel_size = 0.0;   ///< mesh route: voxel size in world units; 0 = from resolution
+    int resolution = 128;      ///< mesh route: voxels along the longest bounding-box side
+    double min_radius = 0.0;   ///< drop spheres smaller than this (thesis 3.6)
+    double memory_limit_gb = 8.0;  ///< refuse work estimated to need more memory than this
+    int histogram_bins = 32;
+    bool keep_boundary_points = false;  ///< also return the boundary points (tests, display)
+};
+
+/// @brief What a conversion made and measured.
+struct ConvertResult {
+    SphereSet spheres;                   ///< the inside spheres, sorted canonically
+    std::size_t boundary_point_count = 0;
+    std::size_t delaunay_sphere_count = 0;  ///< all finite tetrahedra, inside and outside
+    std::size_t removed_small = 0;       ///< inside spheres dropped by min_radius
+    double voxel_size = 0.0;             ///< the voxel size used (0 for the vertex route)
+    RadiusHistogram histogram;
+    std::vector<std::string> warnings;   ///< things the user should know; the result is usable
+    std::vector<std::pair<std::string, double>> stage_seconds;
+    std::vector<Vec3> boundary_points;   ///< filled when keep_boundary_points
+};
+
+/// @brief Volume route (thesis 3.2) on a grid with its inside rule.
+/// @throws uos::Error when the grid has no inside or no outside voxel, or a non-uniform transform.
+ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& options,
+                             const Progress& progress = {});
+
+/// @brief Mesh route: world-space mesh -> narrow-band level set -> volume route.
+/// @throws uos::Error for an invalid mesh, a voxel size over the memory limit, or a mesh
+/// that encloses nothing at this voxel size (open or degenerate).
+ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& options,
+                           const Progress& progress = {});
+
+/// @brief Mesh-vertex route (thesis 3.5): Delaunay of the vertices, classified by the
+/// four-dot-product test with outward vertex normals.
+ConvertResult convert_mesh_vertices(const TriangleMesh& mesh, const ConvertOptions& options,
+                                    const Progress& progress = {});
+
+/// @brief Point route: points with the direction each is seen from (outward normals),
+/// classified by the four-dot-product test.
+ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
+                                      const std::vector<Vec3>& directions,
+                                      const ConvertOptions& options,
+                                      const Progress& progress = {});
+
+/// @brief The voxel size the mesh route uses for @p mesh under @p options.
+double mesh_voxel_size(const TriangleMesh& mesh, const ConvertOptions& options);
+
+/// @brief Estimated peak bytes of the mesh route at @p voxel_size (from the surface area).
+double estimate_mesh_route_bytes(const TriangleMesh& mesh, double voxel_size);
+
+}  // namespace uos

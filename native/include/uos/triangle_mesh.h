@@ -1,0 +1,28 @@
+/// @file triangle_mesh.h
+/// @brief A triangle soup in world space: the mesh input of every route.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "uos/sphere_set.h"
+
+namespace uos {
+
+/// @brief Vertices and triangles (indices into vertices). No manifoldness is assumed.
+struct TriangleMesh {
+    std::vector<Vec3> vertices;
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+};
+
+/// @brief Throws uos::Error when the mesh has no triangles, a non-finite coordinate or
+/// an index out of range. @p what names the mesh in the message (a file or object name).
+void validate_mesh(const TriangleMesh& mesh, const std::string& what);
+
+/// @brief Axis-aligned bounds of the vertices that triangles use.
+void mesh_bounds(const TriangleMesh& mesh, Vec3& lo, Vec3& hi);
+
+/// @brief Total triangle area.
+double mesh_area(const TriangleMesh& mesh);
+
+}  // namespace uos

@@ -1,0 +1,110 @@
+"""Union of spheres: convert meshes and volumes into sets of spheres (Ranjan 1996).
+
+Every function takes and returns numpy arrays, releases the GIL while it computes, and
+raises ``UosError`` (with what is wrong and with which input) instead of crashing.
+``progress`` callbacks are called as ``progress(stage: str, fraction: float)``; returning
+``False`` stops the work, which then raises ``Cancelled``.
+"""
+from typing import Callable, Optional, Sequence, Tuple, List, Dict
+
+import numpy as np
+import numpy.typing as npt
+
+ProgressFn = Callable[[str, float], Optional[bool]]
+
+__version__: str
+
+class UosError(RuntimeError):
+    """Bad input or a failed step."""
+
+class Cancelled(UosError):
+    """The progress callback asked to stop."""
+
+class ConvertResult:
+    """What a conversion made and measured."""
+    centers: npt.NDArray[np.float64]            # (N, 3) sphere centres, world units
+    radii: npt.NDArray[np.float64]              # (N,)
+    boundary_point_count: int
+    delaunay_sphere_count: int                  # all finite tetrahedra
+    removed_small: int                          # inside spheres dropped by min_radius
+    voxel_size: float                           # voxel size used (0 for the vertex route)
+    histogram_edges: npt.NDArray[np.float64]    # (bins + 1,)
+    histogram_counts: npt.NDArray[np.uint64]    # (bins,)
+    warnings: List[str]
+    stage_seconds: Dict[str, float]
+    boundary_points: npt.NDArray[np.float64]    # (K, 3); empty unless keep_boundary_points
+
+def convert_mesh(
+    vertices: npt.ArrayLike,          # (V, 3) float
+    triangles: npt.ArrayLike,         # (T, 3) int
+    *,
+    source: str = "volume",           # "volume" (level set) or "vertices" (thesis 3.5)
+    voxel_size: float = 0.0,          # 0: longest bounding-box side / resolution
+    resolution: int = 128,
+    min_radius: float = 0.0,
+    memory_limit_gb: float = 8.0,
+    keep_boundary_points: bool = False,
+    progress: Optional[ProgressFn] = None,
+) -> ConvertResult:
+    """Convert a world-space triangle mesh to a union of spheres."""
+
+def convert_vdb(
+    path: str,
+    *,
+    grid: str = "",                   # "" = first scalar grid
+    threshold: Optional[float] = None,  # None: 0 for level sets, 0.5 for fog
+    inside: Optional[str] = None,     # "below" / "above"; None: from the grid class
+    min_radius: float = 0.0,
+    keep_boundary_points: bool = False,
+    progress: Optional[ProgressFn] = None,
+) -> ConvertResult:
+    """Convert a scalar grid of a .vdb file (spheres in the file's world space)."""
+
+def convert_dense(
+    values: npt.ArrayLike,            # (nx, ny, nz) float32, value at voxel (i, j, k)
+    *,
+    voxel_size: float = 1.0,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),  # world position of voxel (0, 0, 0)
+    threshold: float = 0.0,
+    inside: str = "below",
+    min_radius: float = 0.0,
+    keep_boundary_points: bool = False,
+    progress: Optional[ProgressFn] = None,
+) -> ConvertResult:
+    """Convert a dense voxel array (e.g. CT data) to a union of spheres."""
+
+def convert_points(
+    points: npt.ArrayLike,            # (N, 3)
+    directions: npt.ArrayLike,        # (N, 3) outward normals / directions seen from
+    *,
+    min_radius: float = 0.0,
+    progress: Optional[ProgressFn] = None,
+) -> ConvertResult:
+    """Points with view directions, classified by the four-dot-product test."""
+
+def read_mesh(path: str) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32]]:
+    """Read .obj/.off/.ply/.stl as (vertices (V,3), triangles (T,3))."""
+
+def read_spheres(path: str) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Read a sphere PLY (ascii or binary) as (centers (N,3), radii (N,))."""
+
+def write_spheres(path: str, centers: npt.ArrayLike, radii: npt.ArrayLike, *, ascii: bool = False) -> None:
+    """Write a sphere PLY: float x, y, z, radius per vertex (binary little-endian by default)."""
+
+def vdb_grids(path: str) -> List[Tuple[str, str]]:
+    """(name, type) of every grid in a .vdb file."""
+
+def mesh_to_vdb(path: str, vertices: npt.ArrayLike, triangles: npt.ArrayLike, *,
+                voxel_size: float, grid: str = "surface") -> None:
+    """Write the narrow-band level set of a mesh to a .vdb file."""
+
+def dense_to_vdb(path: str, values: npt.ArrayLike, *, voxel_size: float = 1.0,
+                 origin: Sequence[float] = (0.0, 0.0, 0.0), grid: str = "density",
+                 background: float = 0.0, level_set: bool = False) -> None:
+    """Write a dense array as a .vdb grid (fog unless level_set)."""
+
+def radius_histogram(radii: npt.ArrayLike, bins: int = 32) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint64]]:
+    """(edges (bins+1,), counts (bins,)) of the radii."""
+
+def mesh_topology(vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> Dict[str, object]:
+    """{'closed': bool, 'components': int, 'border_edges': int, 'is_polygon_mesh': bool}."""

@@ -1,0 +1,314 @@
+// The Python module `uos`: a thin layer over the library. Arrays in, arrays out, the GIL
+// released while the library computes, C++ errors raised as uos.UosError.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <openvdb/tools/MeshToVolume.h>
+
+#include <thread>
+
+#include "uos/convert.h"
+#include "uos/error.h"
+#include "uos/mesh_io.h"
+#include "uos/mesh_to_level_set.h"
+#include "uos/mesh_topology.h"
+#include "uos/radius_histogram.h"
+#include "uos/sphere_io.h"
+#include "uos/volume_grid.h"
+
+namespace py = pybind11;
+using namespace uos;
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IndexArray = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+std::vector<Vec3> to_points(const DoubleArray& a, const char* what) {
+    if (a.ndim() != 2 || a.shape(1) != 3)
+        throw Error(std::string(what) + " must be an (N, 3) array");
+    std::vector<Vec3> out(static_cast<std::size_t>(a.shape(0)));
+    auto r = a.unchecked<2>();
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) out[std::size_t(i)] = Vec3(r(i, 0), r(i, 1), r(i, 2));
+    return out;
+}
+
+TriangleMesh to_mesh(const DoubleArray& vertices, const IndexArray& triangles) {
+    TriangleMesh m;
+    m.vertices = to_points(vertices, "vertices");
+    if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw Error("triangles must be an (T, 3) integer array");
+    auto t = triangles.unchecked<2>();
+    m.triangles.resize(static_cast<std::size_t>(triangles.shape(0)));
+    for (py::ssize_t i = 0; i < triangles.shape(0); ++i)
+        for (int k = 0; k < 3; ++k) {
+            const auto v = t(i, k);
+            if (v < 0 || v >= static_cast<std::int64_t>(m.vertices.size()))
+                throw Error("triangle " + std::to_string(i) + " uses vertex " + std::to_string(v) +
+                            " but there are only " + std::to_string(m.vertices.size()));
+            m.triangles[std::size_t(i)][std::size_t(k)] = static_cast<std::uint32_t>(v);
+        }
+    return m;
+}
+
+/// Progress from Python: called only on the thread that entered the module, with the GIL.
+Progress to_progress(const py::object& callback) {
+    if (callback.is_none()) return {};
+    const auto owner = std::this_thread::get_id();
+    auto fn = std::make_shared<py::object>(callback);
+    return Progress([fn, owner](const std::string& stage, double fraction) {
+        if (std::this_thread::get_id() != owner) return true;
+        py::gil_scoped_acquire gil;
+        py::object r = (*fn)(stage, fraction);
+        return r.is_none() || r.cast<bool>();
+    });
+}
+
+InsideRule to_rule(const std::string& s) {
+    if (s == "below") return InsideRule::Below;
+    if (s == "above") return InsideRule::Above;
+    throw Error("inside must be 'below' or 'above', got '" + s + "'");
+}
+
+/// Runs @p f without the GIL; Python errors raised inside a callback come back out.
+template <typename F>
+auto without_gil(F&& f) {
+    py::gil_scoped_release release;
+    return f();
+}
+
+struct PyResult {
+    ConvertResult r;
+};
+
+py::array_t<double> points_array(const std::vector<Vec3>& pts) {
+    py::array_t<double> a({static_cast<py::ssize_t>(pts.size()), py::ssize_t(3)});
+    auto w = a.mutable_unchecked<2>();
+    for (std::size_t i = 0; i < pts.size(); ++i)
+        for (int k = 0; k < 3; ++k) w(py::ssize_t(i), k) = pts[i][k];
+    return a;
+}
+
+ConvertOptions options_for(double min_radius, bool keep) {
+    ConvertOptions o;
+    o.min_radius = min_radius;
+    o.keep_boundary_points = keep;
+    return o;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(uos, m) {
+    m.doc() = "Union of spheres: convert meshes and volumes into sets of spheres (Ranjan 1996).";
+    m.attr("__version__") = "0.1.0";
+    init_openvdb();
+
+    static py::exception<Error> uos_error(m, "UosError", PyExc_RuntimeError);
+    static py::exception<Cancelled> cancelled(m, "Cancelled", uos_error.ptr());
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const Cancelled& e) {
+            PyErr_SetString(cancelled.ptr(), e.what());
+        } catch (const Error& e) {
+            PyErr_SetString(uos_error.ptr(), e.what());
+        } catch (const openvdb::Exception& e) {
+            PyErr_SetString(uos_error.ptr(), e.what());
+        } catch (const std::bad_alloc&) {
+            PyErr_SetString(uos_error.ptr(), "out of memory: use a larger voxel size");
+        }
+    });
+
+    py::class_<PyResult>(m, "ConvertResult", "What a conversion made and measured.")
+        .def_property_readonly("centers", [](const PyResult& p) { return p.r.spheres.centers; })
+        .def_property_readonly("radii", [](const PyResult& p) { return p.r.spheres.radii; })
+        .def_property_readonly("boundary_point_count", [](const PyResult& p) { return p.r.boundary_point_count; })
+        .def_property_readonly("delaunay_sphere_count", [](const PyResult& p) { return p.r.delaunay_sphere_count; })
+        .def_property_readonly("removed_small", [](const PyResult& p) { return p.r.removed_small; })
+        .def_property_readonly("voxel_size", [](const PyResult& p) { return p.r.voxel_size; })
+        .def_property_readonly("histogram_edges", [](const PyResult& p) { return py::array_t<double>(py::ssize_t(p.r.histogram.edges.size()), p.r.histogram.edges.data()); })
+        .def_property_readonly("histogram_counts", [](const PyResult& p) { return py::array_t<std::uint64_t>(py::ssize_t(p.r.histogram.counts.size()), p.r.histogram.counts.data()); })
+        .def_property_readonly("warnings", [](const PyResult& p) { return p.r.warnings; })
+        .def_property_readonly("stage_seconds", [](const PyResult& p) {
+            py::dict d;
+            for (const auto& [k, v] : p.r.stage_seconds) d[py::str(k)] = v;
+            return d;
+        })
+        .def_property_readonly("boundary_points", [](const PyResult& p) { return points_array(p.r.boundary_points); })
+        .def("__len__", [](const PyResult& p) { return p.r.spheres.size(); })
+        .def("__repr__", [](const PyResult& p) {
+            return "<uos.ConvertResult " + std::to_string(p.r.spheres.size()) + " spheres from " +
+                   std::to_string(p.r.boundary_point_count) + " boundary points>";
+        });
+
+    m.def("convert_mesh",
+          [](const DoubleArray& vertices, const IndexArray& triangles, const std::string& source,
+             double voxel_size, int resolution, double min_radius, double memory_limit_gb,
+             bool keep, const py::object& progress) {
+              TriangleMesh mesh = to_mesh(vertices, triangles);
+              ConvertOptions o = options_for(min_radius, keep);
+              o.voxel_size = voxel_size;
+              o.resolution = resolution;
+              o.memory_limit_gb = memory_limit_gb;
+              if (source != "volume" && source != "vertices")
+                  throw Error("source must be 'volume' or 'vertices', got '" + source + "'");
+              const Progress p = to_progress(progress);
+              return PyResult{without_gil([&] {
+                  return source == "vertices" ? convert_mesh_vertices(mesh, o, p) : convert_mesh(mesh, o, p);
+              })};
+          },
+          py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("source") = "volume",
+          py::arg("voxel_size") = 0.0, py::arg("resolution") = 128, py::arg("min_radius") = 0.0,
+          py::arg("memory_limit_gb") = 8.0, py::arg("keep_boundary_points") = false,
+          py::arg("progress") = py::none(),
+          "Convert a world-space triangle mesh to a union of spheres.");
+
+    m.def("convert_vdb",
+          [](const std::string& path, const std::string& grid, std::optional<double> threshold,
+             std::optional<std::string> inside, double min_radius, bool keep, const py::object& progress) {
+              const Progress p = to_progress(progress);
+              const ConvertOptions o = options_for(min_radius, keep);
+              return PyResult{without_gil([&] {
+                  VolumeGrid v = default_volume(read_vdb_grid(path, grid));
+                  if (threshold) v.threshold = static_cast<float>(*threshold);
+                  if (inside) v.rule = to_rule(*inside);
+                  try {
+                      return convert_volume(v, o, p);
+                  } catch (const Cancelled&) {
+                      throw;
+                  } catch (const Error& e) {
+                      throw Error(path + ": " + e.what());
+                  }
+              })};
+          },
+          py::arg("path"), py::kw_only(), py::arg("grid") = "", py::arg("threshold") = py::none(),
+          py::arg("inside") = py::none(), py::arg("min_radius") = 0.0,
+          py::arg("keep_boundary_points") = false, py::arg("progress") = py::none(),
+          "Convert a scalar grid of a .vdb file (spheres in the file's world space).");
+
+    m.def("convert_dense",
+          [](const FloatArray& values, double voxel_size, std::array<double, 3> origin, double threshold,
+             const std::string& inside, double min_radius, bool keep, const py::object& progress) {
+              if (values.ndim() != 3) throw Error("values must be an (nx, ny, nz) array");
+              const Progress p = to_progress(progress);
+              const ConvertOptions o = options_for(min_radius, keep);
+              VolumeGrid v;
+              v.rule = to_rule(inside);
+              v.threshold = static_cast<float>(threshold);
+              const float* data = values.data();
+              const int nx = int(values.shape(0)), ny = int(values.shape(1)), nz = int(values.shape(2));
+              return PyResult{without_gil([&] {
+                  // Outside background: voxels beyond the array are outside.
+                  const float margin = std::max(1.0f, std::abs(v.threshold));
+                  const float bg = v.rule == InsideRule::Below ? v.threshold + margin : v.threshold - margin;
+                  v.grid = grid_from_dense(data, nx, ny, nz, voxel_size, origin.data(), bg);
+                  return convert_volume(v, o, p);
+              })};
+          },
+          py::arg("values"), py::kw_only(), py::arg("voxel_size") = 1.0,
+          py::arg("origin") = std::array<double, 3>{0, 0, 0}, py::arg("threshold") = 0.0,
+          py::arg("inside") = "below", py::arg("min_radius") = 0.0, py::arg("keep_boundary_points") = false,
+          py::arg("progress") = py::none(), "Convert a dense voxel array to a union of spheres.");
+
+    m.def("convert_points",
+          [](const DoubleArray& points, const DoubleArray& directions, double min_radius, bool keep,
+             const py::object& progress) {
+              const auto pts = to_points(points, "points");
+              const auto dirs = to_points(directions, "directions");
+              const Progress p = to_progress(progress);
+              const ConvertOptions o = options_for(min_radius, keep);
+              return PyResult{without_gil([&] { return convert_oriented_points(pts, dirs, o, p); })};
+          },
+          py::arg("points"), py::arg("directions"), py::kw_only(), py::arg("min_radius") = 0.0,
+          py::arg("keep_boundary_points") = false, py::arg("progress") = py::none(),
+          "Points with view directions (outward normals), classified by the four-dot-product test.");
+
+    m.def("read_mesh",
+          [](const std::string& path) {
+              TriangleMesh mesh = without_gil([&] { return read_mesh(path); });
+              py::array_t<std::uint32_t> tris({static_cast<py::ssize_t>(mesh.triangles.size()), py::ssize_t(3)});
+              auto w = tris.mutable_unchecked<2>();
+              for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+                  for (int k = 0; k < 3; ++k) w(py::ssize_t(i), k) = mesh.triangles[i][std::size_t(k)];
+              return py::make_tuple(points_array(mesh.vertices), tris);
+          },
+          py::arg("path"), "Read .obj/.off/.ply/.stl as (vertices (V,3), triangles (T,3)).");
+
+    m.def("read_spheres",
+          [](const std::string& path) {
+              SphereSet s = without_gil([&] { return read_spheres(path); });
+              return py::make_tuple(s.centers, s.radii);
+          },
+          py::arg("path"), "Read a sphere PLY (ascii or binary) as (centers (N,3), radii (N,)).");
+
+    m.def("write_spheres",
+          [](const std::string& path, const DoubleArray& centers, const DoubleArray& radii, bool ascii) {
+              const auto c = to_points(centers, "centers");
+              if (radii.ndim() != 1 || radii.shape(0) != static_cast<py::ssize_t>(c.size()))
+                  throw Error("radii must be a (N,) array matching centers");
+              std::vector<double> r(radii.data(), radii.data() + radii.shape(0));
+              SphereSet s = make_sphere_set(c, r);
+              without_gil([&] { write_spheres(path, s, ascii); return 0; });
+          },
+          py::arg("path"), py::arg("centers"), py::arg("radii"), py::kw_only(), py::arg("ascii") = false,
+          "Write a sphere PLY: float x, y, z, radius per vertex (binary little-endian by default).");
+
+    m.def("vdb_grids", &list_vdb_grids, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
+          "(name, type) of every grid in a .vdb file.");
+
+    m.def("mesh_to_vdb",
+          [](const std::string& path, const DoubleArray& vertices, const IndexArray& triangles,
+             double voxel_size, const std::string& grid_name) {
+              TriangleMesh mesh = to_mesh(vertices, triangles);
+              without_gil([&] {
+                  validate_mesh(mesh, "mesh");
+                  auto grid = mesh_to_level_set(mesh, voxel_size);
+                  grid->setName(grid_name);
+                  openvdb::io::File(path).write({grid});
+                  return 0;
+              });
+          },
+          py::arg("path"), py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("voxel_size"),
+          py::arg("grid") = "surface", "Write the narrow-band level set of a mesh to a .vdb file.");
+
+    m.def("dense_to_vdb",
+          [](const std::string& path, const FloatArray& values, double voxel_size, std::array<double, 3> origin,
+             const std::string& grid_name, float background, bool level_set) {
+              if (values.ndim() != 3) throw Error("values must be an (nx, ny, nz) array");
+              auto grid = grid_from_dense(values.data(), int(values.shape(0)), int(values.shape(1)),
+                                          int(values.shape(2)), voxel_size, origin.data(), background);
+              grid->setName(grid_name);
+              grid->setGridClass(level_set ? openvdb::GRID_LEVEL_SET : openvdb::GRID_FOG_VOLUME);
+              without_gil([&] { openvdb::io::File(path).write({grid}); return 0; });
+          },
+          py::arg("path"), py::arg("values"), py::kw_only(), py::arg("voxel_size") = 1.0,
+          py::arg("origin") = std::array<double, 3>{0, 0, 0}, py::arg("grid") = "density",
+          py::arg("background") = 0.0f, py::arg("level_set") = false,
+          "Write a dense array as a .vdb grid (fog unless level_set).");
+
+    m.def("radius_histogram",
+          [](const DoubleArray& radii, int bins) {
+              Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(radii.data(), radii.size());
+              auto h = radius_histogram(r, bins);
+              return py::make_tuple(py::array_t<double>(py::ssize_t(h.edges.size()), h.edges.data()),
+                                    py::array_t<std::uint64_t>(py::ssize_t(h.counts.size()), h.counts.data()));
+          },
+          py::arg("radii"), py::arg("bins") = 32, "(edges (bins+1,), counts (bins,)) of the radii.");
+
+    m.def("mesh_topology",
+          [](const DoubleArray& vertices, const IndexArray& triangles) {
+              TriangleMesh mesh = to_mesh(vertices, triangles);
+              MeshTopology t = without_gil([&] { return mesh_topology(mesh); });
+              py::dict d;
+              d["closed"] = t.closed;
+              d["components"] = t.components;
+              d["border_edges"] = t.border_edges;
+              d["is_polygon_mesh"] = t.is_polygon_mesh;
+              return d;
+          },
+          py::arg("vertices"), py::arg("triangles"),
+          "{'closed', 'components', 'border_edges', 'is_polygon_mesh'} of a triangle soup.");
+}

@@ -1,0 +1,209 @@
+#include "uos/convert.h"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "uos/boundary_points.h"
+#include "uos/classify_by_grid.h"
+#include "uos/classify_by_normals.h"
+#include "uos/delaunay_spheres.h"
+#include "uos/error.h"
+#include "uos/mesh_to_level_set.h"
+#include "uos/mesh_topology.h"
+
+namespace uos {
+namespace {
+
+class StageTimer {
+public:
+    explicit StageTimer(ConvertResult& r) : result_(r), t0_(std::chrono::steady_clock::now()) {}
+    void lap(const std::string& stage) {
+        const auto t = std::chrono::steady_clock::now();
+        result_.stage_seconds.emplace_back(stage, std::chrono::duration<double>(t - t0_).count());
+        t0_ = t;
+    }
+
+private:
+    ConvertResult& result_;
+    std::chrono::steady_clock::time_point t0_;
+};
+
+std::string fmt(double x) {
+    std::ostringstream s;
+    s.precision(4);
+    s << x;
+    return s.str();
+}
+
+/// Keep the spheres marked inside, apply the radius filter, sort, histogram.
+void finish(ConvertResult& result, const std::vector<DelaunaySphere>& spheres,
+            const std::vector<std::uint8_t>& inside, const ConvertOptions& options) {
+    std::vector<Vec3> centers;
+    std::vector<double> radii;
+    std::size_t small = 0;
+    for (std::size_t k = 0; k < spheres.size(); ++k) {
+        if (!inside[k]) continue;
+        if (spheres[k].radius < options.min_radius) {
+            ++small;
+            continue;
+        }
+        centers.push_back(spheres[k].center);
+        radii.push_back(spheres[k].radius);
+    }
+    result.delaunay_sphere_count = spheres.size();
+    result.removed_small = small;
+    result.spheres = make_sphere_set(centers, radii);
+    sort_canonical(result.spheres);
+    result.histogram = radius_histogram(result.spheres.radii, options.histogram_bins);
+    if (result.spheres.empty()) {
+        if (small > 0)
+            throw Error("all " + std::to_string(small) + " inside spheres are smaller than min radius " +
+                        fmt(options.min_radius));
+        throw Error("no sphere is inside: the source encloses no volume at this resolution");
+    }
+}
+
+void check_options(const ConvertOptions& o) {
+    if (!(o.min_radius >= 0) || !std::isfinite(o.min_radius))
+        throw Error("min radius must be a finite number >= 0, got " + fmt(o.min_radius));
+    if (o.histogram_bins < 1) throw Error("histogram bins must be at least 1");
+}
+
+}  // namespace
+
+ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& options,
+                             const Progress& progress) {
+    check_options(options);
+    if (!volume.grid) throw Error("convert: no grid");
+    const auto& xform = volume.grid->transform();
+    if (!xform.isLinear() || !xform.hasUniformScale())
+        throw Error("grid '" + volume.grid->getName() +
+                    "' has a non-uniform or non-linear transform; spheres need cubic voxels");
+    if (!std::isfinite(volume.threshold)) throw Error("threshold must be a finite number");
+
+    ConvertResult result;
+    result.voxel_size = xform.voxelSize()[0];
+    StageTimer timer(result);
+    auto points = boundary_points(volume, progress);
+    timer.lap("boundary points");
+    result.boundary_point_count = points.size();
+    if (points.size() < 4) {
+        float lo = 0, hi = 0;
+        volume.grid->evalMinMax(lo, hi);
+        throw Error("grid '" + volume.grid->getName() + "': no voxels cross the threshold " +
+                    fmt(volume.threshold) + " (values range from " + fmt(lo) + " to " + fmt(hi) +
+                    ", inside is " + (volume.rule == InsideRule::Below ? "below" : "above") + ")");
+    }
+    const auto spheres = delaunay_spheres(points, progress);
+    timer.lap("delaunay");
+    progress.report("classify", 0.0);
+    const auto inside = classify_by_grid(spheres, volume);
+    timer.lap("classify");
+    finish(result, spheres, inside, options);
+    progress.report("classify", 1.0);
+    if (options.keep_boundary_points) result.boundary_points = std::move(points);
+    timer.lap("output");
+    return result;
+}
+
+double mesh_voxel_size(const TriangleMesh& mesh, const ConvertOptions& options) {
+    if (options.voxel_size != 0.0) {
+        if (!(options.voxel_size > 0) || !std::isfinite(options.voxel_size))
+            throw Error("voxel size must be a positive number, got " + fmt(options.voxel_size));
+        return options.voxel_size;
+    }
+    if (options.resolution < 2)
+        throw Error("resolution must be at least 2, got " + std::to_string(options.resolution));
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const double longest = (hi - lo).maxCoeff();
+    if (!(longest > 0)) throw Error("the mesh is flat or a single point: its bounding box has zero size");
+    return longest / options.resolution;
+}
+
+double estimate_mesh_route_bytes(const TriangleMesh& mesh, double voxel_size) {
+    // About 1.5 boundary points per voxel face of surface and ~2 kB per boundary point for the
+    // triangulation, spheres and the narrow band (measured on bunny00, see bench/).
+    const double cells = mesh_area(mesh) / (voxel_size * voxel_size);
+    return cells * 1.5 * 2048.0 + 64.0 * 1024 * 1024;
+}
+
+ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& options,
+                           const Progress& progress) {
+    check_options(options);
+    validate_mesh(mesh, "mesh");
+    const double voxel = mesh_voxel_size(mesh, options);
+    const double bytes = estimate_mesh_route_bytes(mesh, voxel);
+    if (bytes > options.memory_limit_gb * 1e9)
+        throw Error("voxel size " + fmt(voxel) + " would need about " + fmt(bytes / 1e9) +
+                    " GB, over the memory limit of " + fmt(options.memory_limit_gb) +
+                    " GB: use a larger voxel size or a lower resolution");
+
+    std::vector<std::string> warnings;
+    const MeshTopology topo = mesh_topology(mesh);
+    if (!topo.is_polygon_mesh)
+        warnings.push_back("the mesh is not a manifold surface; its solid is taken from OpenVDB's scan conversion");
+    else if (!topo.closed)
+        warnings.push_back("the mesh is not closed (" + std::to_string(topo.border_edges) +
+                           " border edges); holes wider than a voxel may leave parts hollow");
+
+    auto t0 = std::chrono::steady_clock::now();
+    auto grid = mesh_to_level_set(mesh, voxel, progress);
+    const double t_level_set = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    grid->setName("mesh");
+    VolumeGrid volume;
+    volume.grid = grid;
+    volume.threshold = 0.0f;
+    volume.rule = InsideRule::Below;
+    ConvertResult result;
+    try {
+        result = convert_volume(volume, options, progress);
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const Error& e) {
+        throw Error(std::string("the mesh encloses no volume at voxel size ") + fmt(voxel) +
+                    (topo.closed ? "" : " (it is not closed)") + ": " + e.what());
+    }
+    result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh to level set", t_level_set});
+    result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
+    return result;
+}
+
+ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
+                                      const std::vector<Vec3>& directions,
+                                      const ConvertOptions& options, const Progress& progress) {
+    check_options(options);
+    if (points.size() != directions.size())
+        throw Error("points and directions differ in length (" + std::to_string(points.size()) + " vs " +
+                    std::to_string(directions.size()) + ")");
+    for (std::size_t i = 0; i < points.size(); ++i)
+        if (!points[i].allFinite() || !directions[i].allFinite())
+            throw Error("point " + std::to_string(i) + " has a NaN or infinite coordinate or direction");
+    ConvertResult result;
+    StageTimer timer(result);
+    result.boundary_point_count = points.size();
+    const auto spheres = delaunay_spheres(points, progress);
+    timer.lap("delaunay");
+    const auto inside = classify_by_normals(spheres, points, directions);
+    timer.lap("classify");
+    finish(result, spheres, inside, options);
+    if (options.keep_boundary_points) result.boundary_points = points;
+    return result;
+}
+
+ConvertResult convert_mesh_vertices(const TriangleMesh& mesh, const ConvertOptions& options,
+                                    const Progress& progress) {
+    validate_mesh(mesh, "mesh");
+    const MeshTopology topo = mesh_topology(mesh);
+    const OrientedPoints oriented = outward_vertex_normals(mesh);
+    if (oriented.points.empty())
+        throw Error("the mesh cannot be oriented (CGAL could not make a polygon mesh of it); "
+                    "use the volume route");
+    ConvertResult result = convert_oriented_points(oriented.points, oriented.directions, options, progress);
+    if (!topo.closed)
+        result.warnings.push_back("the mesh is not closed: outward normals may be wrong on some parts");
+    return result;
+}
+
+}  // namespace uos

@@ -1,0 +1,101 @@
+#include "uos/delaunay_spheres.h"
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_data_structure_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <numeric>
+#include <tuple>
+
+#include "uos/error.h"
+
+namespace uos {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K>;
+using Cb = CGAL::Delaunay_triangulation_cell_base_3<K>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag>;
+using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
+using Point = K::Point_3;
+
+/// Indices of the distinct points, the smallest index of each group of equal points.
+std::vector<std::uint32_t> distinct_points(const std::vector<Vec3>& points) {
+    std::vector<std::uint32_t> order(points.size());
+    std::iota(order.begin(), order.end(), 0u);
+    auto key = [&](std::uint32_t i) {
+        return std::make_tuple(points[i].x(), points[i].y(), points[i].z(), i);
+    };
+    tbb::parallel_sort(order.begin(), order.end(),
+                       [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+    std::vector<std::uint32_t> keep;
+    keep.reserve(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+        if (k == 0 || points[order[k]] != points[order[k - 1]]) keep.push_back(order[k]);
+    std::sort(keep.begin(), keep.end());
+    return keep;
+}
+
+}  // namespace
+
+std::vector<DelaunaySphere> delaunay_spheres(const std::vector<Vec3>& points, const Progress& progress) {
+    if (points.size() >= std::numeric_limits<std::uint32_t>::max())
+        throw Error("delaunay: too many points (" + std::to_string(points.size()) + ")");
+    progress.report("delaunay", 0.0);
+    const auto keep = distinct_points(points);
+    if (keep.size() < 4)
+        throw Error("delaunay: needs at least 4 distinct boundary points, got " + std::to_string(keep.size()));
+
+    std::vector<std::pair<Point, std::uint32_t>> input;
+    input.reserve(keep.size());
+    CGAL::Bbox_3 box;
+    for (auto i : keep) {
+        input.emplace_back(Point(points[i].x(), points[i].y(), points[i].z()), i);
+        box += input.back().first.bbox();
+    }
+    Delaunay::Lock_data_structure locks(box, 50);
+    Delaunay dt(input.begin(), input.end(), &locks);
+    if (dt.dimension() < 3) throw Error("delaunay: all boundary points are coplanar");
+    progress.report("delaunay", 1.0);
+
+    progress.report("circumspheres", 0.0);
+    std::vector<Delaunay::Cell_handle> cells;
+    cells.reserve(dt.number_of_finite_cells());
+    for (auto c : dt.finite_cell_handles()) cells.push_back(c);
+    std::vector<DelaunaySphere> spheres(cells.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size(), 4096), [&](const auto& range) {
+        for (std::size_t k = range.begin(); k != range.end(); ++k) {
+            const auto c = cells[k];
+            DelaunaySphere& s = spheres[k];
+            // Vertices in index order, so that the floating-point circumcentre does not
+            // depend on how the (thread-dependent) cell happens to list them.
+            std::array<int, 4> order{0, 1, 2, 3};
+            std::sort(order.begin(), order.end(),
+                      [&](int l, int r) { return c->vertex(l)->info() < c->vertex(r)->info(); });
+            Vec3 p[4];
+            for (int j = 0; j < 4; ++j) {
+                const auto v = c->vertex(order[j]);
+                s.vertices[j] = v->info();
+                p[j] = Vec3(v->point().x(), v->point().y(), v->point().z());
+            }
+            // Circumcentre relative to p0: solves 2 [a b c]^T x = [|a|^2 |b|^2 |c|^2].
+            const Vec3 a = p[1] - p[0], b = p[2] - p[0], d = p[3] - p[0];
+            const double det = 2.0 * a.dot(b.cross(d));
+            const Vec3 x = (a.squaredNorm() * b.cross(d) + b.squaredNorm() * d.cross(a) +
+                            d.squaredNorm() * a.cross(b)) / det;
+            s.center = p[0] + x;
+            s.radius = x.norm();
+        }
+    });
+    // Sort by defining vertices so that the output order does not depend on threads.
+    tbb::parallel_sort(spheres.begin(), spheres.end(),
+                       [](const DelaunaySphere& l, const DelaunaySphere& r) { return l.vertices < r.vertices; });
+    progress.report("circumspheres", 1.0);
+    return spheres;
+}
+
+}  // namespace uos

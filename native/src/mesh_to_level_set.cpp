@@ -1,0 +1,31 @@
+#include "uos/mesh_to_level_set.h"
+
+#include <openvdb/tools/MeshToVolume.h>
+
+#include "uos/error.h"
+#include "uos/volume_grid.h"
+#include "vdb_interrupter.h"
+
+namespace uos {
+
+openvdb::FloatGrid::Ptr mesh_to_level_set(const TriangleMesh& mesh, double voxel_size,
+                                          const Progress& progress) {
+    init_openvdb();
+    if (!(voxel_size > 0) || !std::isfinite(voxel_size))
+        throw Error("mesh to level set: voxel size must be positive, got " + std::to_string(voxel_size));
+    std::vector<openvdb::Vec3s> points;
+    points.reserve(mesh.vertices.size());
+    for (const auto& v : mesh.vertices) points.emplace_back(float(v.x()), float(v.y()), float(v.z()));
+    std::vector<openvdb::Vec3I> triangles;
+    triangles.reserve(mesh.triangles.size());
+    for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+    auto xform = openvdb::math::Transform::createLinearTransform(voxel_size);
+    detail::VdbInterrupter interrupter(progress, "mesh to level set");
+    progress.report("mesh to level set", 0.0);
+    auto grid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(interrupter, *xform, points, triangles, 3.0f);
+    interrupter.rethrow();
+    progress.report("mesh to level set", 1.0);
+    return grid;
+}
+
+}  // namespace uos

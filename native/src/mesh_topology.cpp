@@ -1,0 +1,72 @@
+#include "uos/mesh_topology.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/compute_normal.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/helpers.h>
+
+namespace uos {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+/// The soup as a CGAL surface mesh, each part consistently oriented (non-manifold
+/// vertices are duplicated by CGAL). Returns false when CGAL cannot make a mesh of it.
+bool soup_to_mesh(const TriangleMesh& in, Mesh& mesh) {
+    std::vector<Point> points;
+    points.reserve(in.vertices.size());
+    for (const auto& v : in.vertices) points.emplace_back(v.x(), v.y(), v.z());
+    std::vector<std::array<std::size_t, 3>> polygons;
+    polygons.reserve(in.triangles.size());
+    for (const auto& t : in.triangles)
+        if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) polygons.push_back({t[0], t[1], t[2]});
+    // Orienting a soup is costly; most inputs are already polygon meshes.
+    if (!PMP::is_polygon_soup_a_polygon_mesh(polygons)) {
+        PMP::orient_polygon_soup(points, polygons);
+        if (!PMP::is_polygon_soup_a_polygon_mesh(polygons)) return false;
+    }
+    PMP::polygon_soup_to_polygon_mesh(points, polygons, mesh);
+    return !mesh.is_empty();
+}
+
+}  // namespace
+
+MeshTopology mesh_topology(const TriangleMesh& in) {
+    MeshTopology t;
+    Mesh mesh;
+    if (!soup_to_mesh(in, mesh)) return t;
+    t.is_polygon_mesh = true;
+    for (auto h : mesh.halfedges())
+        if (mesh.is_border(h)) ++t.border_edges;
+    t.closed = t.border_edges == 0;
+    auto fcc = mesh.add_property_map<Mesh::Face_index, std::size_t>("f:cc").first;
+    t.components = PMP::connected_components(mesh, fcc);
+    return t;
+}
+
+OrientedPoints outward_vertex_normals(const TriangleMesh& in) {
+    OrientedPoints out;
+    Mesh mesh;
+    if (!soup_to_mesh(in, mesh)) return out;
+    if (CGAL::is_closed(mesh)) PMP::orient_to_bound_a_volume(mesh);
+    auto vnormals = mesh.add_property_map<Mesh::Vertex_index, K::Vector_3>("v:normals", CGAL::NULL_VECTOR).first;
+    PMP::compute_vertex_normals(mesh, vnormals);
+    out.points.reserve(mesh.number_of_vertices());
+    out.directions.reserve(mesh.number_of_vertices());
+    for (auto v : mesh.vertices()) {
+        const auto& p = mesh.point(v);
+        const auto& n = vnormals[v];
+        out.points.emplace_back(p.x(), p.y(), p.z());
+        out.directions.emplace_back(n.x(), n.y(), n.z());
+    }
+    return out;
+}
+
+}  // namespace uos

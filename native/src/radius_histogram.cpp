@@ -1,0 +1,28 @@
+#include "uos/radius_histogram.h"
+
+#include <algorithm>
+
+#include "uos/error.h"
+
+namespace uos {
+
+RadiusHistogram radius_histogram(const Eigen::VectorXd& radii, int bins) {
+    if (bins < 1) throw Error("radius histogram: bins must be at least 1, got " + std::to_string(bins));
+    RadiusHistogram h;
+    if (radii.size() == 0) return h;
+    const double lo = radii.minCoeff();
+    const double hi = radii.maxCoeff();
+    const double width = (hi - lo) / bins;
+    h.edges.resize(static_cast<std::size_t>(bins) + 1);
+    for (int b = 0; b <= bins; ++b) h.edges[static_cast<std::size_t>(b)] = lo + width * b;
+    h.edges.back() = hi;
+    h.counts.assign(static_cast<std::size_t>(bins), 0);
+    for (Eigen::Index i = 0; i < radii.size(); ++i) {
+        int b = width > 0 ? static_cast<int>((radii[i] - lo) / width) : 0;
+        b = std::clamp(b, 0, bins - 1);
+        ++h.counts[static_cast<std::size_t>(b)];
+    }
+    return h;
+}
+
+}  // namespace uos

@@ -1,0 +1,98 @@
+#include "uos/sphere_io.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Point_set_3.h>
+#include <CGAL/Point_set_3/IO.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "uos/error.h"
+
+namespace uos {
+namespace {
+
+using FloatPoint = CGAL::Simple_cartesian<float>::Point_3;
+using DoublePoint = CGAL::Exact_predicates_inexact_constructions_kernel::Point_3;
+
+}  // namespace
+
+void write_spheres(const std::string& path, const SphereSet& spheres, bool ascii) {
+    namespace fs = std::filesystem;
+    CGAL::Point_set_3<FloatPoint> ps;
+    ps.reserve(spheres.size());
+    auto radius = ps.add_property_map<float>("radius", 0.f).first;
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+        const auto row = spheres.centers.row(static_cast<Eigen::Index>(i));
+        auto it = ps.insert(FloatPoint(float(row(0)), float(row(1)), float(row(2))));
+        radius[*it] = static_cast<float>(spheres.radii[static_cast<Eigen::Index>(i)]);
+    }
+    const fs::path target(path);
+    const fs::path tmp = target.string() + ".part";
+    bool ok = false;
+    {
+        std::ofstream os(tmp, std::ios::binary);
+        if (!os) throw Error(path + ": cannot write (does the folder exist and is it writable?)");
+        if (ascii) {
+            CGAL::IO::set_ascii_mode(os);
+            ok = CGAL::IO::write_PLY(os, ps, CGAL::parameters::stream_precision(9));
+        } else {
+            CGAL::IO::set_binary_mode(os);
+            ok = CGAL::IO::write_PLY(os, ps);
+        }
+        ok = ok && static_cast<bool>(os.flush());
+    }
+    std::error_code ec;
+    if (!ok) {
+        fs::remove(tmp, ec);
+        throw Error(path + ": writing the sphere file failed (disk full?)");
+    }
+    fs::rename(tmp, target, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw Error(path + ": cannot replace the file: " + ec.message());
+    }
+}
+
+SphereSet read_spheres(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
+    std::ifstream is(path, std::ios::binary);
+    if (!is) throw Error(path + ": cannot open");
+    CGAL::Point_set_3<DoublePoint> ps;
+    bool ok = false;
+    try {
+        ok = CGAL::IO::read_PLY(is, ps);
+    } catch (const std::exception& e) {
+        throw Error(path + ": not a readable PLY file: " + e.what());
+    }
+    if (!ok) throw Error(path + ": not a readable PLY file");
+
+    std::vector<double> radii(ps.size());
+    if (auto rf = ps.property_map<float>("radius"); rf.second) {
+        std::size_t k = 0;
+        for (auto i : ps) radii[k++] = rf.first[i];
+    } else if (auto rd = ps.property_map<double>("radius"); rd.second) {
+        std::size_t k = 0;
+        for (auto i : ps) radii[k++] = rd.first[i];
+    } else {
+        throw Error(path + ": the PLY vertices have no float or double 'radius' property");
+    }
+    std::vector<Vec3> centers;
+    centers.reserve(ps.size());
+    for (auto i : ps) {
+        const auto& p = ps.point(i);
+        centers.emplace_back(p.x(), p.y(), p.z());
+    }
+    for (std::size_t k = 0; k < centers.size(); ++k) {
+        if (!centers[k].allFinite() || !std::isfinite(radii[k]))
+            throw Error(path + ": sphere " + std::to_string(k) + " has a NaN or infinite value");
+        if (radii[k] < 0)
+            throw Error(path + ": sphere " + std::to_string(k) + " has a negative radius");
+    }
+    return make_sphere_set(centers, radii);
+}
+
+}  // namespace uos

@@ -1,0 +1,54 @@
+// Private: adapts uos::Progress to OpenVDB's interrupter interface.
+#pragma once
+#include <openvdb/util/NullInterrupter.h>
+
+#include <atomic>
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include "uos/progress.h"
+
+namespace uos::detail {
+
+/// OpenVDB may ask wasInterrupted() from worker threads; only the thread that made this
+/// interrupter talks to the Progress callback, the others read the flag it sets.
+class VdbInterrupter : public openvdb::util::NullInterrupter {
+public:
+    VdbInterrupter(const Progress& progress, std::string stage)
+        : progress_(progress), stage_(std::move(stage)), owner_(std::this_thread::get_id()) {}
+
+    void start(const char* = nullptr) override {}
+    void end() override {}
+    bool wasInterrupted(int percent = -1) override {
+        // OpenVDB asks very often: talk to the callback at most every 0.1 s.
+        if (std::this_thread::get_id() == owner_ && !cancelled_ && due()) {
+            try {
+                progress_.report(stage_, percent < 0 ? 0.5 : percent / 100.0);
+            } catch (const Cancelled&) {
+                cancelled_ = true;
+            }
+        }
+        return cancelled_;
+    }
+    /// Throws Cancelled when the callback asked to stop.
+    void rethrow() const {
+        if (cancelled_) throw Cancelled();
+    }
+
+private:
+    bool due() {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_ < std::chrono::milliseconds(100)) return false;
+        last_ = now;
+        return true;
+    }
+
+    const Progress& progress_;
+    std::chrono::steady_clock::time_point last_{};
+    std::string stage_;
+    std::thread::id owner_;
+    std::atomic<bool> cancelled_{false};
+};
+
+}  // namespace uos::detail

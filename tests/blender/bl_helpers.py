@@ -1,0 +1,44 @@
+"""Helpers shared by the add-on tests (scene selection, reading sphere sets)."""
+
+import bpy
+import numpy as np
+
+ADDON = "union_of_spheres"
+
+
+def addon_enabled():
+    return ADDON in bpy.context.preferences.addons
+
+
+def select_only(*objects):
+    """Select exactly ``objects``; the last becomes active."""
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(False)
+    for obj in objects:
+        obj.select_set(True)
+    bpy.context.view_layer.objects.active = objects[-1] if objects else None
+
+
+def sphere_objects():
+    """Objects made by the Convert operator."""
+    return [obj for obj in bpy.data.objects if "uos_sphere_count" in obj]
+
+
+def spheres_of(obj):
+    """(world centres (N, 3), radii (N,)) of a sphere-set object."""
+    mesh = obj.data
+    coords = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", coords)
+    m = np.array([list(row) for row in obj.matrix_world])
+    centres = coords.reshape(-1, 3).astype(np.float64) @ m[:3, :3].T + m[:3, 3]
+    attribute = mesh.attributes["radius"]
+    radii = np.empty(len(attribute.data), dtype=np.float32)
+    attribute.data.foreach_get("value", radii)
+    return centres, radii.astype(np.float64)
+
+
+def world_bounds(obj):
+    """(min, max) corners of an object's evaluated world bounding box."""
+    m = np.array([list(row) for row in obj.matrix_world])
+    corners = np.array([list(c) for c in obj.bound_box]) @ m[:3, :3].T + m[:3, 3]
+    return corners.min(0), corners.max(0)

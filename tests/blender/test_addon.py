@@ -1,0 +1,187 @@
+"""Registration, UI hooks, the display node group and the native-module error path."""
+
+import sys
+
+import bpy
+import pytest
+
+from bl_helpers import ADDON, select_only
+
+
+def test_enabled_through_addon_utils(addon):
+    import addon_utils
+
+    assert addon_utils.check(ADDON) == (True, True)
+    assert ADDON in bpy.context.preferences.addons
+    assert addon.bl_info["blender"] == (3, 4, 0)
+    assert addon.bl_info["category"] == "Object"
+    assert hasattr(bpy.types, "OBJECT_OT_uos_convert")
+    assert hasattr(bpy.types, "VIEW3D_PT_uos")
+
+
+def test_operator_metadata(addon):
+    op = bpy.types.OBJECT_OT_uos_convert
+    assert op.bl_idname == "object.uos_convert"
+    assert op.bl_label == "Convert to Union of Spheres"
+    assert set(op.bl_options) >= {'REGISTER', 'UNDO'}
+    props = bpy.ops.object.uos_convert.get_rna_type().properties
+    assert props["source"].default == 'VOLUME'
+    assert {item.identifier for item in props["source"].enum_items} == {'VOLUME', 'VERTICES'}
+    assert props["size_mode"].default == 'RESOLUTION'
+    assert props["resolution"].default == 128
+    assert (props["resolution"].hard_min, props["resolution"].hard_max) == (8, 1024)
+    assert props["min_radius"].default == 0.0
+    assert props["grid_name"].default == ""
+    assert props["use_default_threshold"].default is True
+
+
+def test_menu_entry_and_panel(addon):
+    ui = sys.modules[ADDON + ".ui"]
+    assert ui.draw_object_menu in bpy.types.VIEW3D_MT_object.draw._draw_funcs
+    panel = bpy.types.VIEW3D_PT_uos
+    assert panel.bl_category == "Union of Spheres"
+    assert panel.bl_region_type == 'UI'
+
+
+def test_manifest_matches_bl_info(addon):
+    import os
+    import tomllib
+
+    path = os.path.join(os.path.dirname(addon.__file__), "blender_manifest.toml")
+    with open(path, "rb") as handle:
+        manifest = tomllib.load(handle)
+    assert manifest["schema_version"] == "1.0.0"
+    assert manifest["id"] == ADDON
+    assert manifest["type"] == "add-on"
+    assert manifest["blender_version_min"] == "4.2.0"
+    assert manifest["license"] == ["SPDX:GPL-3.0-or-later"]
+    assert manifest["name"] == addon.bl_info["name"]
+    assert manifest["version"] == ".".join(map(str, addon.bl_info["version"]))
+
+
+def test_poll_needs_mesh_or_volume(factory_scene):
+    select_only()
+    assert not bpy.ops.object.uos_convert.poll()
+    select_only(bpy.data.objects["Camera"])
+    assert not bpy.ops.object.uos_convert.poll()
+    with pytest.raises(RuntimeError):
+        bpy.ops.object.uos_convert()
+    select_only(bpy.data.objects["Camera"], bpy.data.objects["Cube"])
+    assert bpy.ops.object.uos_convert.poll()
+
+
+def test_node_group_is_created_once(factory_scene, addon):
+    display = sys.modules[ADDON + ".display_nodes"]
+    group = display.ensure_node_group()
+    assert group.name == "UoS Spheres" and group.bl_idname == "GeometryNodeTree"
+    assert display.ensure_node_group() == group
+    assert [g.name for g in bpy.data.node_groups].count("UoS Spheres") == 1
+    kinds = {node.bl_idname for node in group.nodes}
+    assert {"GeometryNodeMeshToPoints", "GeometryNodeInstanceOnPoints", "GeometryNodeMeshIcoSphere",
+            "GeometryNodeIsViewport", "GeometryNodeSwitch", "GeometryNodeSetMaterial",
+            "GeometryNodeInputNamedAttribute"} <= kinds
+    names = [n for n in group.nodes if n.bl_idname == "GeometryNodeInputNamedAttribute"]
+    assert names[0].inputs["Name"].default_value == "radius"
+    materials = [n.inputs["Material"].default_value for n in group.nodes
+                 if n.bl_idname == "GeometryNodeSetMaterial"]
+    assert len(materials) == 2 and all(m and m.name == "UoS Material" for m in materials)
+    assert any(n.type == 'BSDF_PRINCIPLED' for n in materials[0].node_tree.nodes)
+    # Every link is valid (no link into an unavailable socket of the 3.x Switch).
+    assert all(link.is_valid and not link.to_socket.is_unavailable
+               and not link.from_socket.is_unavailable for link in group.links)
+    switch = next(n for n in group.nodes if n.bl_idname == "GeometryNodeSwitch")
+    assert switch.input_type == 'GEOMETRY'
+    linked = {s.name for s in switch.inputs if s.is_linked}
+    assert linked == {"Switch", "False", "True"}
+
+
+def test_missing_native_module_is_a_clear_error(factory_scene, addon, monkeypatch):
+    native = sys.modules[ADDON + ".native"]
+    monkeypatch.setattr(native, "LIB_DIR", "/nonexistent")
+    monkeypatch.setitem(sys.modules, "uos", None)  # makes "import uos" fail
+    native.forget()
+    try:
+        select_only(bpy.data.objects["Cube"])
+        before = set(bpy.data.objects.keys())
+        with pytest.raises(RuntimeError, match="native module uos not found: build it with"):
+            bpy.ops.object.uos_convert()
+        assert set(bpy.data.objects.keys()) == before
+        assert not native.available()
+    finally:
+        native.forget()
+
+
+def test_progress_feeds_window_manager(addon):
+    operators = sys.modules[ADDON + ".operators"]
+
+    class FakeWindowManager:
+        def __init__(self):
+            self.values = []
+
+        def progress_update(self, value):
+            self.values.append(value)
+
+    wm = FakeWindowManager()
+    progress = operators._Progress(wm, 2)
+    progress.index = 1
+    assert progress("boundary", 0.5) is True
+    assert wm.values == [0.75]
+    assert progress.stage == "boundary"
+
+
+def test_radius_scale_helper(addon):
+    from mathutils import Matrix
+
+    mesh_data = sys.modules[ADDON + ".mesh_data"]
+    factor, uniform = mesh_data.radius_scale(Matrix.Diagonal((2.0, 2.0, 2.0, 1.0)))
+    assert factor == pytest.approx(2.0) and uniform
+    factor, uniform = mesh_data.radius_scale(Matrix.Diagonal((1.0, 8.0, 1.0, 1.0)))
+    assert factor == pytest.approx(2.0) and not uniform
+    rotation = Matrix.Rotation(0.7, 4, 'Z') @ Matrix.Diagonal((3.0, 3.0, 3.0, 1.0))
+    factor, uniform = mesh_data.radius_scale(rotation)
+    assert factor == pytest.approx(3.0) and uniform
+
+
+class _RecordingLayout:
+    """Stands in for bpy.types.UILayout (which cannot be made headless) and records labels."""
+
+    def __init__(self, labels=None):
+        self.labels = [] if labels is None else labels
+        self.operators = []
+        self.alert = False
+        self.active = True
+
+    def label(self, text="", icon='NONE'):
+        self.labels.append(text)
+
+    def operator(self, idname, **_kwargs):
+        self.operators.append(idname)
+
+    def box(self):
+        return self
+
+    def column(self, **_kwargs):
+        return self
+
+    def row(self, **_kwargs):
+        return self
+
+
+def test_panel_shows_sphere_set_facts(factory_scene, uos):
+    select_only(bpy.data.objects["Cube"])
+    assert bpy.ops.object.uos_convert(resolution=16) == {'FINISHED'}
+    obj = bpy.context.active_object
+    assert obj.name == "Cube UoS"
+
+    class FakePanel:
+        layout = _RecordingLayout()
+
+    bpy.types.VIEW3D_PT_uos.draw(FakePanel, bpy.context)
+    labels = FakePanel.layout.labels
+    assert FakePanel.layout.operators == ["object.uos_convert"]
+    assert f"Spheres: {len(obj.data.vertices)}" in labels
+    assert f"Boundary points: {obj['uos_boundary_points']}" in labels
+    assert "Source: Cube" in labels
+    assert any(text.startswith("Voxel size: 0.125") for text in labels)
+    assert any(text.startswith("Radius: ") for text in labels)
+    assert not any("not found" in text for text in labels)
