@@ -99,17 +99,17 @@ def stage(scene, target, args):
     camera.data.lens = 50
     scene.collection.objects.link(camera)
     direction = Vector((1.0, -1.6, 0.75)).normalized()
-    camera.location = centre + direction * size * 2.3
+    camera.location = centre + direction * size * 1.85
     camera.rotation_euler = (centre - camera.location).to_track_quat('-Z', 'Y').to_euler()
     scene.camera = camera
 
     sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", 'SUN'))
-    sun.data.energy = 3.0
+    sun.data.energy = 2.2
     sun.data.angle = math.radians(8)
     sun.rotation_euler = (math.radians(50), math.radians(10), math.radians(35))
     scene.collection.objects.link(sun)
     fill = bpy.data.objects.new("Fill", bpy.data.lights.new("Fill", 'AREA'))
-    fill.data.energy = 40.0 * size * size
+    fill.data.energy = 25.0 * size * size
     fill.data.size = size
     fill.location = centre + Vector((-1.5, -1.0, 1.2)) * size
     fill.rotation_euler = (centre - fill.location).to_track_quat('-Z', 'Y').to_euler()
@@ -130,7 +130,7 @@ def stage(scene, target, args):
     world.use_nodes = True
     background = world.node_tree.nodes["Background"]
     background.inputs["Color"].default_value = (0.62, 0.70, 0.80, 1.0)
-    background.inputs["Strength"].default_value = 0.6
+    background.inputs["Strength"].default_value = 0.45
 
     scene.render.engine = 'CYCLES'
     scene.cycles.device = 'CPU'

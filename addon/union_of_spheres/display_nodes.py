@@ -35,7 +35,7 @@ GROUP_NAME = "UoS Spheres"
 MATERIAL_NAME = "UoS Material"
 MODIFIER_NAME = "UoS Display"
 DETAIL_INPUT = "Viewport Detail"
-DEFAULT_DETAIL = 2  # Ico Sphere subdivisions in the viewport: 80 triangles per sphere
+DEFAULT_DETAIL = 1  # Ico Sphere subdivisions in the viewport: 20 triangles per sphere
 
 
 def _new_interface_socket(tree, name, in_out, socket_type):

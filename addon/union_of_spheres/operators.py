@@ -43,27 +43,46 @@ class Conversion:
 class _Progress:
     """Feeds the ``uos`` progress callback into the window manager's progress bar.
 
-    Object ``index`` of ``count`` occupies [index / count, (index + 1) / count]
-    of the bar. Calls from threads other than the one that created it only
-    record the value (bpy must not be touched from other threads).
+    ``uos`` reports each stage from 0 to 1 in turn; object ``index`` of ``count``
+    occupies [index / count, (index + 1) / count] of the bar, split evenly over
+    the ``stages`` expected for it (:meth:`start`). The bar never moves back.
+    Calls from threads other than the one that created it only record the
+    stage (bpy must not be touched from other threads).
     """
 
     def __init__(self, window_manager, count):
         self.window_manager = window_manager
         self.count = max(count, 1)
         self.index = 0
+        self.stages = 1
+        self.seen = []
         self.stage = ""
+        self.value = 0.0
         self.thread = threading.get_ident()
+
+    def start(self, index, stages):
+        """Begin object ``index``, whose conversion reports ``stages`` stages."""
+        self.index = index
+        self.stages = max(stages, 1)
+        self.seen = []
 
     def __call__(self, stage, fraction):
         try:
             self.stage = stage
+            if stage not in self.seen:
+                self.seen.append(stage)
+            done = len(self.seen) - 1 + min(max(float(fraction), 0.0), 1.0)
+            within = min(done / max(self.stages, len(self.seen)), 1.0)
+            self.value = max(self.value, (self.index + within) / self.count)
             if threading.get_ident() == self.thread:
-                value = (self.index + min(max(float(fraction), 0.0), 1.0)) / self.count
-                self.window_manager.progress_update(value)
+                self.window_manager.progress_update(self.value)
         except Exception:  # never let the bar break a conversion
             pass
         return True
+
+
+# Stages uos reports, per route (only used to spread the progress bar).
+_STAGES = {'VOLUME': 5, 'VERTICES': 2, 'VDB': 4}
 
 
 def is_sphere_set(obj):
@@ -108,7 +127,7 @@ def _target_collection(context, source):
 
 
 class OBJECT_OT_uos_convert(bpy.types.Operator):
-    """Make a new object approximating each selected mesh or volume by a union of spheres (the originals are kept)"""
+    """Convert the selected meshes and volumes into new union-of-spheres objects."""
 
     bl_idname = "object.uos_convert"
     bl_label = "Convert to Union of Spheres"
@@ -343,7 +362,7 @@ class OBJECT_OT_uos_convert(bpy.types.Operator):
         window_manager.progress_begin(0.0, 1.0)
         try:
             for index, obj in enumerate(sources):
-                progress.index = index
+                progress.start(index, _STAGES['VDB'] if obj.type == 'VOLUME' else _STAGES[self.source])
                 try:
                     conversions.append(self._convert(uos, obj, depsgraph, progress))
                 except uos.Cancelled:

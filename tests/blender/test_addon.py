@@ -123,10 +123,37 @@ def test_progress_feeds_window_manager(addon):
 
     wm = FakeWindowManager()
     progress = operators._Progress(wm, 2)
-    progress.index = 1
-    assert progress("boundary", 0.5) is True
-    assert wm.values == [0.75]
-    assert progress.stage == "boundary"
+    progress.start(1, 2)  # second of two objects, two stages
+    assert progress("delaunay", 0.5) is True
+    assert progress("delaunay", 1.0) is True
+    assert progress("circumspheres", 0.0) is True
+    assert progress("circumspheres", 1.0) is True
+    assert progress.stage == "circumspheres"
+    assert wm.values == pytest.approx([0.625, 0.75, 0.75, 1.0])
+    assert wm.values == sorted(wm.values)  # never moves back
+
+
+def test_progress_is_fed_by_uos(factory_scene, uos, addon):
+    """The real callback is called (on the calling thread) and reaches 1."""
+    operators = sys.modules[ADDON + ".operators"]
+    mesh_data = sys.modules[ADDON + ".mesh_data"]
+    cube = bpy.data.objects["Cube"]
+    vertices, triangles = mesh_data.evaluated_world_triangles(cube, bpy.context.evaluated_depsgraph_get())
+
+    class FakeWindowManager:
+        def __init__(self):
+            self.values = []
+
+        def progress_update(self, value):
+            self.values.append(value)
+
+    wm = FakeWindowManager()
+    progress = operators._Progress(wm, 1)
+    progress.start(0, operators._STAGES['VOLUME'])
+    uos.convert_mesh(vertices, triangles, resolution=16, progress=progress)
+    assert len(wm.values) > 2
+    assert wm.values == sorted(wm.values)
+    assert wm.values[-1] == pytest.approx(1.0)
 
 
 def test_radius_scale_helper(addon):

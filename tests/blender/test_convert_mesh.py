@@ -212,3 +212,27 @@ def test_undo_removes_the_result(factory_scene, uos):
     assert "Cube UoS" in bpy.data.objects
     bpy.ops.ed.undo()
     assert "Cube UoS" not in bpy.data.objects
+
+
+def test_cancel_from_progress_callback(factory_scene, uos, addon, monkeypatch):
+    operators = sys.modules[ADDON + ".operators"]
+    monkeypatch.setattr(operators._Progress, "__call__", lambda self, stage, fraction: False)
+    select_only(bpy.data.objects["Cube"])
+    before = set(bpy.data.objects.keys())
+    with pytest.raises(RuntimeError, match="'Cube' was cancelled"):
+        bpy.ops.object.uos_convert(resolution=16)
+    assert set(bpy.data.objects.keys()) == before
+
+
+def test_unexpected_exception_is_reported(factory_scene, uos, addon, monkeypatch):
+    mesh_data = sys.modules[ADDON + ".mesh_data"]
+
+    def broken(obj, depsgraph):
+        raise ValueError("simulated failure")
+
+    monkeypatch.setattr(mesh_data, "evaluated_world_triangles", broken)
+    select_only(bpy.data.objects["Cube"])
+    before = set(bpy.data.objects.keys())
+    with pytest.raises(RuntimeError, match="'Cube': ValueError: simulated failure"):
+        bpy.ops.object.uos_convert(resolution=16)
+    assert set(bpy.data.objects.keys()) == before
