@@ -1,0 +1,24 @@
+/// @file surface_distance.h
+/// @brief Two-sided Hausdorff and mean distance between a union of spheres and a mesh.
+#pragma once
+#include "uos/sphere_set.h"
+#include "uos/triangle_mesh.h"
+
+namespace uos {
+
+/// @brief Distances between the union's surface and a mesh surface, by sampling.
+struct SurfaceDistance {
+    double union_to_mesh = 0;   ///< max over union-surface samples of the distance to the mesh
+    double mesh_to_union = 0;   ///< max over mesh samples of the distance to the union surface
+    double hausdorff = 0;       ///< the larger of the two
+    double mean = 0;            ///< mean of both directions' sample distances
+    double accuracy = 0;        ///< the sampling spacing: each value is within about this of the exact one
+    std::size_t union_samples = 0, mesh_samples = 0;
+};
+
+/// @brief Sample both surfaces at @p spacing; union samples are measured to the mesh with
+/// CGAL's AABB tree, mesh samples (CGAL's sample_triangle_mesh) to the nearest union sample
+/// with CGAL's kd-tree.
+SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing);
+
+}  // namespace uos

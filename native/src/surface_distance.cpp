@@ -1,0 +1,86 @@
+#include "uos/surface_distance.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Search_traits_3.h>
+#include <CGAL/Simple_cartesian.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <iterator>
+
+#include "uos/error.h"
+#include "uos/union_surface.h"
+
+namespace uos {
+namespace {
+
+using K = CGAL::Simple_cartesian<double>;
+using Point = K::Point_3;
+using Triangle = K::Triangle_3;
+using Iterator = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<K, Iterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+using KdTraits = CGAL::Search_traits_3<K>;
+using Search = CGAL::Orthogonal_k_neighbor_search<KdTraits>;
+
+}  // namespace
+
+SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing) {
+    validate_mesh(mesh, "mesh");
+    if (spheres.empty()) throw Error("surface distance: the sphere set is empty");
+    SurfaceDistance d;
+    d.accuracy = spacing;
+
+    std::vector<Triangle> triangles;
+    triangles.reserve(mesh.triangles.size());
+    std::vector<Point> mesh_points;
+    for (const auto& v : mesh.vertices) mesh_points.emplace_back(v.x(), v.y(), v.z());
+    for (const auto& t : mesh.triangles)
+        triangles.emplace_back(mesh_points[t[0]], mesh_points[t[1]], mesh_points[t[2]]);
+    Tree tree(triangles.begin(), triangles.end());
+    tree.accelerate_distance_queries();
+
+    const auto union_samples = sample_union_surface(spheres, spacing);
+    d.union_samples = union_samples.size();
+    std::vector<double> du(union_samples.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, du.size(), 1024), [&](const auto& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            const Point p(union_samples[i].x(), union_samples[i].y(), union_samples[i].z());
+            du[i] = std::sqrt(tree.squared_distance(p));
+        }
+    });
+
+    // Mesh samples: a grid on each triangle at the spacing, plus the vertices.
+    std::vector<std::array<std::size_t, 3>> faces;
+    for (const auto& t : mesh.triangles) faces.push_back({t[0], t[1], t[2]});
+    std::vector<Point> mesh_samples;
+    CGAL::Polygon_mesh_processing::sample_triangle_soup(
+        mesh_points, faces, std::back_inserter(mesh_samples),
+        CGAL::parameters::use_grid_sampling(true).grid_spacing(spacing));
+    mesh_samples.insert(mesh_samples.end(), mesh_points.begin(), mesh_points.end());
+    d.mesh_samples = mesh_samples.size();
+    std::vector<Point> union_pts;
+    union_pts.reserve(union_samples.size());
+    for (const auto& q : union_samples) union_pts.emplace_back(q.x(), q.y(), q.z());
+    const Search::Tree kd(union_pts.begin(), union_pts.end());
+    std::vector<double> dm(mesh_samples.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, dm.size(), 1024), [&](const auto& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            Search search(kd, mesh_samples[i], 1);
+            dm[i] = std::sqrt(search.begin()->second);
+        }
+    });
+
+    double sum = 0;
+    for (double x : du) { d.union_to_mesh = std::max(d.union_to_mesh, x); sum += x; }
+    for (double x : dm) { d.mesh_to_union = std::max(d.mesh_to_union, x); sum += x; }
+    d.hausdorff = std::max(d.union_to_mesh, d.mesh_to_union);
+    d.mean = sum / double(du.size() + dm.size());
+    return d;
+}
+
+}  // namespace uos

@@ -1,0 +1,119 @@
+#include "uos/union_surface.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "uos/error.h"
+
+namespace uos {
+
+/// A hierarchy of uniform grids: a sphere of radius r sits in the level whose cells are
+/// at least 2r wide, in the (at most 8) cells its bounding box meets; a query visits one
+/// cell per level.
+struct UnionIndex::Impl {
+    const SphereSet& spheres;
+    Vec3 origin;
+    double base = 1.0;  // cell size of level 0
+    int levels = 0;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;  // (level + cell key, sphere), sorted
+
+    explicit Impl(const SphereSet& s) : spheres(s) {}
+
+    static std::uint64_t key(int level, std::int64_t i, std::int64_t j, std::int64_t k) {
+        const std::uint64_t m = (1u << 19) - 1;
+        return (std::uint64_t(level) << 57) | (std::uint64_t(i) & m) | ((std::uint64_t(j) & m) << 19) |
+               ((std::uint64_t(k) & m) << 38);
+    }
+    std::int64_t coord(double x, int axis, int level) const {
+        return static_cast<std::int64_t>(std::floor((x - origin[axis]) / std::ldexp(base, level)));
+    }
+    template <typename F>
+    void for_each_candidate(const Vec3& p, F&& f) const {
+        for (int level = 0; level < levels; ++level) {
+            const auto k = key(level, coord(p.x(), 0, level), coord(p.y(), 1, level), coord(p.z(), 2, level));
+            auto it = std::lower_bound(entries.begin(), entries.end(), std::make_pair(k, std::uint32_t(0)));
+            for (; it != entries.end() && it->first == k; ++it)
+                if (!f(Eigen::Index(it->second))) return;
+        }
+    }
+};
+
+UnionIndex::UnionIndex(const SphereSet& spheres) : impl_(std::make_unique<Impl>(spheres)) {
+    const auto n = spheres.size();
+    if (n == 0) return;
+    auto& I = *impl_;
+    const double rmax = spheres.radii.maxCoeff();
+    I.base = std::max(2.0 * spheres.radii.minCoeff(), 2.0 * rmax * std::ldexp(1.0, -20));
+    I.base = std::max(I.base, 1e-300);
+    I.origin = spheres.centers.colwise().minCoeff().transpose() - Vec3::Constant(rmax);
+    I.entries.reserve(n * 4);
+    for (std::size_t s = 0; s < n; ++s) {
+        const Vec3 c = spheres.centers.row(Eigen::Index(s)).transpose();
+        const double rs = spheres.radii[Eigen::Index(s)];
+        const int level = std::max(0, int(std::ceil(std::log2(std::max(2.0 * rs / I.base, 1.0)))));
+        I.levels = std::max(I.levels, level + 1);
+        for (std::int64_t i = I.coord(c.x() - rs, 0, level); i <= I.coord(c.x() + rs, 0, level); ++i)
+            for (std::int64_t j = I.coord(c.y() - rs, 1, level); j <= I.coord(c.y() + rs, 1, level); ++j)
+                for (std::int64_t k = I.coord(c.z() - rs, 2, level); k <= I.coord(c.z() + rs, 2, level); ++k)
+                    I.entries.emplace_back(Impl::key(level, i, j, k), std::uint32_t(s));
+    }
+    tbb::parallel_sort(I.entries.begin(), I.entries.end());
+}
+
+UnionIndex::~UnionIndex() = default;
+UnionIndex::UnionIndex(UnionIndex&&) noexcept = default;
+
+double UnionIndex::depth(const Vec3& p) const {
+    const auto& I = *impl_;
+    double best = -std::numeric_limits<double>::infinity();
+    I.for_each_candidate(p, [&](Eigen::Index s) {
+        best = std::max(best, I.spheres.radii[s] - (p - I.spheres.centers.row(s).transpose()).norm());
+        return true;
+    });
+    return best;
+}
+
+bool UnionIndex::inside(const Vec3& p, double eps, std::size_t skip) const {
+    const auto& I = *impl_;
+    bool found = false;
+    I.for_each_candidate(p, [&](Eigen::Index s) {
+        if (std::size_t(s) == skip) return true;
+        const double r = I.spheres.radii[s] - eps;
+        if (r > 0 && (p - I.spheres.centers.row(s).transpose()).squaredNorm() < r * r) found = true;
+        return !found;
+    });
+    return found;
+}
+
+std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing) {
+    if (!(spacing > 0)) throw Error("union surface sampling: spacing must be positive");
+    const UnionIndex index(spheres);
+    const std::size_t n = spheres.size();
+    std::vector<std::vector<Vec3>> per_sphere(n);
+    const double golden = M_PI * (3.0 - std::sqrt(5.0));
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256), [&](const auto& range) {
+        for (std::size_t s = range.begin(); s != range.end(); ++s) {
+            const Vec3 c = spheres.centers.row(Eigen::Index(s)).transpose();
+            const double r = spheres.radii[Eigen::Index(s)];
+            const double eps = 1e-9 * std::max(1.0, r);
+            const auto m = std::max<std::size_t>(
+                12, static_cast<std::size_t>(std::ceil(4 * M_PI * r * r / (spacing * spacing))));
+            for (std::size_t i = 0; i < m; ++i) {
+                const double z = 1.0 - (2.0 * double(i) + 1.0) / double(m);
+                const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+                const double phi = golden * double(i);
+                const Vec3 q = c + r * Vec3(rho * std::cos(phi), rho * std::sin(phi), z);
+                if (!index.inside(q, eps, s)) per_sphere[s].push_back(q);
+            }
+        }
+    });
+    std::vector<Vec3> out;
+    for (auto& v : per_sphere) out.insert(out.end(), v.begin(), v.end());
+    return out;
+}
+
+}  // namespace uos

@@ -1,0 +1,166 @@
+// Shared helpers of the C++ tests: CGAL's sample meshes and analytic solids on grids.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "uos/mesh_io.h"
+#include "uos/volume_grid.h"
+
+namespace uos::test {
+
+/// Path of a mesh from Debian's libcgal-demo data (extracted once into the build tree).
+/// Fails the test (never skips) when the package is missing.
+inline std::string cgal_mesh(const std::string& name) {
+    namespace fs = std::filesystem;
+    const fs::path dir = UOS_TEST_DATA_DIR;
+    const fs::path file = dir / "data" / "meshes" / name;
+    if (!fs::exists(file)) {
+        if (!fs::exists(UOS_CGAL_DATA_TARBALL)) {
+            ADD_FAILURE() << UOS_CGAL_DATA_TARBALL << " is missing: install libcgal-demo";
+            return file.string();
+        }
+        fs::create_directories(dir);
+        const std::string cmd = "tar -xzf " + std::string(UOS_CGAL_DATA_TARBALL) + " -C " + dir.string() +
+                                " data/meshes/" + name;
+        EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    }
+    return file.string();
+}
+
+/// A signed distance function sampled on a dense grid around it, as a level set.
+struct AnalyticSolid {
+    std::string name;
+    std::function<double(double, double, double)> sdf;  ///< < 0 inside
+    double extent;                                      ///< |x|,|y|,|z| <= extent covers it
+};
+
+inline std::vector<AnalyticSolid> analytic_solids() {
+    return {
+        {"sphere", [](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z) - 1.0; }, 1.0},
+        {"torus",
+         [](double x, double y, double z) {
+             const double q = std::sqrt(x * x + y * y) - 0.7;
+             return std::sqrt(q * q + z * z) - 0.3;
+         },
+         1.0},
+        {"box",
+         [](double x, double y, double z) {
+             const double qx = std::abs(x) - 0.8, qy = std::abs(y) - 0.5, qz = std::abs(z) - 0.6;
+             const double ox = std::max(qx, 0.0), oy = std::max(qy, 0.0), oz = std::max(qz, 0.0);
+             return std::sqrt(ox * ox + oy * oy + oz * oz) + std::min(std::max(qx, std::max(qy, qz)), 0.0);
+         },
+         0.8},
+        {"rounded_box",
+         [](double x, double y, double z) {
+             const double qx = std::abs(x) - 0.65, qy = std::abs(y) - 0.35, qz = std::abs(z) - 0.45;
+             const double ox = std::max(qx, 0.0), oy = std::max(qy, 0.0), oz = std::max(qz, 0.0);
+             return std::sqrt(ox * ox + oy * oy + oz * oz) + std::min(std::max(qx, std::max(qy, qz)), 0.0) - 0.15;
+         },
+         0.8},
+        {"capsule",
+         [](double x, double y, double z) {
+             const double h = std::clamp(z, -0.6, 0.6);
+             return std::sqrt(x * x + y * y + (z - h) * (z - h)) - 0.35;
+         },
+         0.95},
+    };
+}
+
+/// Dense level set of @p solid with voxel size @p v; voxel (0,0,0) at the lower corner.
+struct DenseSolid {
+    std::vector<float> values;
+    int n = 0;
+    double voxel = 0;
+    double origin[3] = {0, 0, 0};
+    openvdb::FloatGrid::Ptr grid;
+    Vec3 position(int i, int j, int k) const {
+        return Vec3(origin[0] + i * voxel, origin[1] + j * voxel, origin[2] + k * voxel);
+    }
+    float value(int i, int j, int k) const { return values[(std::size_t(i) * n + j) * n + k]; }
+};
+
+inline DenseSolid dense_solid(const AnalyticSolid& solid, double voxel) {
+    DenseSolid d;
+    d.voxel = voxel;
+    d.n = static_cast<int>(std::ceil(2 * (solid.extent + 3 * voxel) / voxel)) + 1;
+    for (double& o : d.origin) o = -(solid.extent + 3 * voxel) + 0.123 * voxel;  // off-lattice
+    d.values.resize(std::size_t(d.n) * d.n * d.n);
+    for (int i = 0; i < d.n; ++i)
+        for (int j = 0; j < d.n; ++j)
+            for (int k = 0; k < d.n; ++k) {
+                const Vec3 p = d.position(i, j, k);
+                d.values[(std::size_t(i) * d.n + j) * d.n + k] = float(solid.sdf(p.x(), p.y(), p.z()));
+            }
+    d.grid = grid_from_dense(d.values.data(), d.n, d.n, d.n, voxel, d.origin, 1e30f);
+    d.grid->setGridClass(openvdb::GRID_LEVEL_SET);
+    return d;
+}
+
+}  // namespace uos::test
+
+#include "uos/sphere_set.h"
+#include "uos/union_surface.h"
+
+namespace uos::test {
+
+/// Checks that the two-sided Hausdorff distance between the union's surface and the zero
+/// set of @p sdf (< 0 inside, 1-Lipschitz) is at most @p eps, on a lattice of spacing @p w
+/// over [lo, hi]:
+///  - every lattice point with sdf > eps is outside the union, every one with sdf < -eps
+///    inside (so every union-surface point has |sdf| <= eps, up to the lattice spacing);
+///  - every true-surface point p (projected from the lattice) has a union-surface point
+///    within eps: the segment from p to p -/+ eps n (n the outward normal) leaves / enters
+///    the union.
+/// Returns the number of violations (and reports the first few).
+inline std::size_t hausdorff_violations(const SphereSet& spheres, const std::function<double(const Vec3&)>& sdf,
+                                        double eps, double w, const Vec3& lo, const Vec3& hi,
+                                        bool report = true) {
+    const UnionIndex index(spheres);
+    std::size_t bad = 0, surface = 0, shell = 0;
+    const double h = 1e-6;
+    auto gradient = [&](const Vec3& p) {
+        const double f = sdf(p);
+        return Vec3((sdf(p + Vec3(h, 0, 0)) - f) / h, (sdf(p + Vec3(0, h, 0)) - f) / h,
+                    (sdf(p + Vec3(0, 0, h)) - f) / h);
+    };
+    for (double x = lo.x(); x <= hi.x(); x += w)
+        for (double y = lo.y(); y <= hi.y(); y += w)
+            for (double z = lo.z(); z <= hi.z(); z += w) {
+                Vec3 p(x, y, z);
+                const double f = sdf(p);
+                if (f > eps && f < eps + 4 * w) {
+                    ++shell;
+                    if (index.inside(p) && ++bad <= 5 && report)
+                        ADD_FAILURE() << "union reaches a point " << f << " outside the surface at " << p.transpose();
+                } else if (f < -eps && f > -eps - 4 * w) {
+                    ++shell;
+                    if (!(index.depth(p) > 0) && ++bad <= 5 && report)
+                        ADD_FAILURE() << "union misses a point " << -f << " inside the surface at " << p.transpose();
+                }
+                if (std::abs(f) < w) {  // project onto the surface
+                    for (int it = 0; it < 10 && std::abs(sdf(p)) > 1e-9; ++it) {
+                        const Vec3 g = gradient(p);
+                        p -= sdf(p) * g / std::max(g.squaredNorm(), 1e-12);
+                    }
+                    if (std::abs(sdf(p)) > 1e-7) continue;
+                    ++surface;
+                    const Vec3 n = gradient(p).normalized();
+                    const bool in = index.depth(p) > 0;
+                    const bool crosses = in ? !index.inside(p + eps * n) : index.depth(p - eps * n) > 0;
+                    if (!crosses && ++bad <= 5 && report)
+                        ADD_FAILURE() << "true surface point " << p.transpose() << " is over " << eps
+                                      << " from the union surface";
+                }
+            }
+    EXPECT_GT(surface, 100u) << "too few surface samples: the check would be vacuous";
+    EXPECT_GT(shell, 100u) << "too few shell samples: the check would be vacuous";
+    return bad;
+}
+
+}  // namespace uos::test
