@@ -71,7 +71,13 @@ int run_convert(const ConvertArgs& a) {
         if (!a.quiet)
             std::fprintf(stderr, "%s: grid '%s', inside %s %g\n", a.input.c_str(), grid->getName().c_str(),
                          volume.rule == uos::InsideRule::Below ? "below" : "above", volume.threshold);
-        result = uos::convert_volume(volume, options, progress);
+        try {
+            result = uos::convert_volume(volume, options, progress);
+        } catch (const uos::Cancelled&) {
+            throw;
+        } catch (const uos::Error& e) {
+            throw uos::Error(a.input + ": " + e.what());
+        }
     } else {
         if (!a.grid.empty() || a.threshold || !a.inside.empty())
             throw uos::Error(a.input + ": --grid, --threshold and --inside are for .vdb files");

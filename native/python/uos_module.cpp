@@ -63,7 +63,7 @@ Progress to_progress(const py::object& callback) {
         if (std::this_thread::get_id() != owner) return true;
         py::gil_scoped_acquire gil;
         py::object r = (*fn)(stage, fraction);
-        return r.is_none() || r.cast<bool>();
+        return r.is_none() || PyObject_IsTrue(r.ptr()) == 1;
     });
 }
 

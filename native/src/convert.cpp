@@ -60,7 +60,7 @@ void finish(ConvertResult& result, const std::vector<DelaunaySphere>& spheres,
         if (small > 0)
             throw Error("all " + std::to_string(small) + " inside spheres are smaller than min radius " +
                         fmt(options.min_radius));
-        throw Error("no sphere is inside: the source encloses no volume at this resolution");
+        throw Error("no Delaunay sphere is inside: the source encloses no volume at this resolution");
     }
 }
 
@@ -68,6 +68,13 @@ void check_options(const ConvertOptions& o) {
     if (!(o.min_radius >= 0) || !std::isfinite(o.min_radius))
         throw Error("min radius must be a finite number >= 0, got " + fmt(o.min_radius));
     if (o.histogram_bins < 1) throw Error("histogram bins must be at least 1");
+}
+
+/// True when some active voxel is below @p value (the solid is thicker than a sheet).
+bool has_voxel_below(const openvdb::FloatGrid& grid, float value) {
+    for (auto it = grid.cbeginValueOn(); it; ++it)
+        if (*it < value) return true;
+    return false;
 }
 
 }  // namespace
@@ -92,8 +99,9 @@ ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& opt
         float lo = 0, hi = 0;
         volume.grid->evalMinMax(lo, hi);
         throw Error("grid '" + volume.grid->getName() + "': no voxels cross the threshold " +
-                    fmt(volume.threshold) + " (values range from " + fmt(lo) + " to " + fmt(hi) +
-                    ", inside is " + (volume.rule == InsideRule::Below ? "below" : "above") + ")");
+                    fmt(volume.threshold) + " (active values range from " + fmt(lo) + " to " + fmt(hi) +
+                    ", background " + fmt(volume.grid->background()) + "; inside is " +
+                    (volume.rule == InsideRule::Below ? "below" : "above") + " the threshold)");
     }
     const auto spheres = delaunay_spheres(points, progress);
     timer.lap("delaunay");
@@ -152,19 +160,18 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
     auto grid = mesh_to_level_set(mesh, voxel, progress);
     const double t_level_set = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     grid->setName("mesh");
+    if (!topo.closed && !has_voxel_below(*grid, -0.5f * float(voxel)))
+        throw Error("the mesh is not closed (" + std::to_string(topo.border_edges) +
+                    " border edges) and encloses no volume at voxel size " + fmt(voxel) +
+                    ": OpenVDB's flood fill leaks through its holes. Close the holes or use a larger voxel size");
     VolumeGrid volume;
     volume.grid = grid;
     volume.threshold = 0.0f;
     volume.rule = InsideRule::Below;
-    ConvertResult result;
-    try {
-        result = convert_volume(volume, options, progress);
-    } catch (const Cancelled&) {
-        throw;
-    } catch (const Error& e) {
-        throw Error(std::string("the mesh encloses no volume at voxel size ") + fmt(voxel) +
-                    (topo.closed ? "" : " (it is not closed)") + ": " + e.what());
-    }
+    if (!has_voxel_below(*grid, 0.0f))
+        throw Error("the mesh encloses no volume at voxel size " + fmt(voxel) +
+                    (topo.closed ? "" : " (it is not closed)") + ": is it flat, or far thinner than a voxel?");
+    ConvertResult result = convert_volume(volume, options, progress);
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh to level set", t_level_set});
     result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
     return result;

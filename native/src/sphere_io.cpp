@@ -21,6 +21,12 @@ using DoublePoint = CGAL::Exact_predicates_inexact_constructions_kernel::Point_3
 
 void write_spheres(const std::string& path, const SphereSet& spheres, bool ascii) {
     namespace fs = std::filesystem;
+    for (Eigen::Index i = 0; i < spheres.radii.size(); ++i) {
+        if (!spheres.centers.row(i).allFinite() || !std::isfinite(spheres.radii[i]))
+            throw Error(path + ": sphere " + std::to_string(i) + " has a NaN or infinite value; nothing written");
+        if (spheres.radii[i] < 0)
+            throw Error(path + ": sphere " + std::to_string(i) + " has a negative radius; nothing written");
+    }
     CGAL::Point_set_3<FloatPoint> ps;
     ps.reserve(spheres.size());
     auto radius = ps.add_property_map<float>("radius", 0.f).first;

@@ -104,6 +104,10 @@ inline DenseSolid dense_solid(const AnalyticSolid& solid, double voxel) {
 
 }  // namespace uos::test
 
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+
 #include "uos/sphere_set.h"
 #include "uos/union_surface.h"
 
@@ -122,17 +126,27 @@ inline std::size_t hausdorff_violations(const SphereSet& spheres, const std::fun
                                         double eps, double w, const Vec3& lo, const Vec3& hi,
                                         bool report = true) {
     const UnionIndex index(spheres);
-    std::size_t bad = 0, surface = 0, shell = 0;
+    std::atomic<std::size_t> bad{0}, surface{0}, shell{0};
     const double h = 1e-6;
     auto gradient = [&](const Vec3& p) {
         const double f = sdf(p);
         return Vec3((sdf(p + Vec3(h, 0, 0)) - f) / h, (sdf(p + Vec3(0, h, 0)) - f) / h,
                     (sdf(p + Vec3(0, 0, h)) - f) / h);
     };
-    for (double x = lo.x(); x <= hi.x(); x += w)
-        for (double y = lo.y(); y <= hi.y(); y += w)
-            for (double z = lo.z(); z <= hi.z(); z += w) {
-                Vec3 p(x, y, z);
+    // Blocks of B^3 lattice points far from the surface (sdf is 1-Lipschitz) are skipped.
+    const int B = 8;
+    const double reach = eps + 4 * w + std::sqrt(3.0) * B * w / 2 + w;
+    const Eigen::Vector3i n = ((hi - lo) / w).array().ceil().cast<int>() + 1;
+    tbb::parallel_for(0, (n.x() + B - 1) / B, [&](int block) {
+        const int bi = block * B;
+        for (int bj = 0; bj < n.y(); bj += B)
+            for (int bk = 0; bk < n.z(); bk += B) {
+                const Vec3 centre = lo + w * Vec3(bi + B / 2.0 - 0.5, bj + B / 2.0 - 0.5, bk + B / 2.0 - 0.5);
+                if (std::abs(sdf(centre)) > reach) continue;
+                for (int i = bi; i < std::min(bi + B, n.x()); ++i)
+                    for (int j = bj; j < std::min(bj + B, n.y()); ++j)
+                        for (int k = bk; k < std::min(bk + B, n.z()); ++k) {
+                Vec3 p = lo + w * Vec3(i, j, k);
                 const double f = sdf(p);
                 if (f > eps && f < eps + 4 * w) {
                     ++shell;
@@ -157,10 +171,12 @@ inline std::size_t hausdorff_violations(const SphereSet& spheres, const std::fun
                         ADD_FAILURE() << "true surface point " << p.transpose() << " is over " << eps
                                       << " from the union surface";
                 }
+                        }
             }
-    EXPECT_GT(surface, 100u) << "too few surface samples: the check would be vacuous";
-    EXPECT_GT(shell, 100u) << "too few shell samples: the check would be vacuous";
-    return bad;
+    });
+    EXPECT_GT(surface.load(), 100u) << "too few surface samples: the check would be vacuous";
+    EXPECT_GT(shell.load(), 100u) << "too few shell samples: the check would be vacuous";
+    return bad.load();
 }
 
 }  // namespace uos::test

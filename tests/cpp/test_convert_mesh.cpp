@@ -1,0 +1,184 @@
+// Mesh route (mesh -> narrow-band level set -> volume route) and mesh-vertex route on
+// CGAL's real meshes: Theorem 3 against the mesh, bad meshes, determinism.
+#include <gtest/gtest.h>
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <cmath>
+
+#include "test_support.h"
+#include "uos/convert.h"
+#include "uos/error.h"
+#include "uos/mesh_io.h"
+#include "uos/mesh_topology.h"
+
+namespace uos {
+namespace {
+
+using K = CGAL::Simple_cartesian<double>;
+using Point = K::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<Mesh>>>;
+
+/// Signed distance to a closed mesh: CGAL AABB-tree distance, sign by CGAL's Side_of_triangle_mesh.
+class MeshSdf {
+public:
+    explicit MeshSdf(const TriangleMesh& m) {
+        std::vector<Mesh::Vertex_index> vs;
+        for (const auto& v : m.vertices) vs.push_back(mesh_.add_vertex(Point(v.x(), v.y(), v.z())));
+        for (const auto& t : m.triangles) mesh_.add_face(vs[t[0]], vs[t[1]], vs[t[2]]);
+        tree_ = std::make_unique<Tree>(faces(mesh_).first, faces(mesh_).second, mesh_);
+        tree_->accelerate_distance_queries();
+        side_ = std::make_unique<CGAL::Side_of_triangle_mesh<Mesh, K>>(mesh_);
+    }
+    /// Points farther than @p far from the surface get +distance without the (costly) sign.
+    double operator()(const Vec3& v, double far = std::numeric_limits<double>::infinity()) const {
+        const Point p(v.x(), v.y(), v.z());
+        const double d = std::sqrt(tree_->squared_distance(p));
+        if (d > far) return d;
+        return (*side_)(p) == CGAL::ON_BOUNDED_SIDE ? -d : d;
+    }
+
+private:
+    Mesh mesh_;
+    std::unique_ptr<Tree> tree_;
+    std::unique_ptr<CGAL::Side_of_triangle_mesh<Mesh, K>> side_;
+};
+
+TEST(MeshRoute, BunnyTheorem3AndCounts) {
+    const auto mesh = read_mesh(test::cgal_mesh("bunny00.off"));
+    ConvertOptions o;
+    o.resolution = 128;
+    const auto r = convert_mesh(mesh, o);
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    EXPECT_NEAR(r.voxel_size, (hi - lo).maxCoeff() / 128, 1e-12);
+    EXPECT_GT(r.boundary_point_count, 3000u);
+    EXPECT_GT(r.spheres.size(), 2 * r.boundary_point_count);
+    EXPECT_TRUE(r.warnings.empty());
+    const MeshSdf sdf(mesh);
+    const double v = r.voxel_size;
+    // Theorem 3 bounds the error against the sampled solid; the level set itself is within
+    // a small fraction of a voxel of the mesh, so the bound is checked against the mesh.
+    // It needs an r-regular solid: at 80 voxels the bunny's ear tips are too thin for it
+    // (one surface point fails), at 128 they are not.
+    const double bound = std::sqrt(3.0) * v, w = v / 2;
+    EXPECT_EQ(test::hausdorff_violations(r.spheres, [&](const Vec3& p) { return sdf(p, bound + 5 * w); }, bound,
+                                         w, lo - Vec3::Constant(2 * v), hi + Vec3::Constant(2 * v)),
+              0u);
+}
+
+TEST(MeshRoute, FlippedFacesGiveTheSameSolid) {
+    auto mesh = read_mesh(test::cgal_mesh("knot1.off"));
+    ConvertOptions o;
+    o.resolution = 40;
+    const auto a = convert_mesh(mesh, o);
+    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+    const auto b = convert_mesh(mesh, o);
+    ASSERT_EQ(a.spheres.size(), b.spheres.size());
+    EXPECT_TRUE((a.spheres.radii.array() == b.spheres.radii.array()).all());
+}
+
+TEST(MeshRoute, SeveralPartsAllBecomeSpheres) {
+    auto one = read_mesh(test::cgal_mesh("knot1.off"));
+    Vec3 lo, hi;
+    mesh_bounds(one, lo, hi);
+    const double shift = 1.5 * (hi - lo).x();
+    TriangleMesh two = one;
+    const auto n = std::uint32_t(one.vertices.size());
+    for (const auto& v : one.vertices) two.vertices.push_back(v + Vec3(shift, 0, 0));
+    for (const auto& t : one.triangles) two.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
+    EXPECT_EQ(mesh_topology(two).components, 2u);
+    ConvertOptions o;
+    o.voxel_size = (hi - lo).maxCoeff() / 40;
+    const auto a = convert_mesh(one, o);
+    const auto b = convert_mesh(two, o);
+    std::size_t left = 0, right = 0;
+    for (Eigen::Index s = 0; s < b.spheres.centers.rows(); ++s)
+        (b.spheres.centers(s, 0) < hi.x() + 0.25 * shift ? left : right) += 1;
+    // Each copy gets about the spheres of the lone knot (the grid offset differs slightly).
+    EXPECT_NEAR(double(left), double(a.spheres.size()), 0.05 * a.spheres.size());
+    EXPECT_NEAR(double(right), double(a.spheres.size()), 0.05 * a.spheres.size());
+}
+
+TEST(MeshRoute, OpenMeshGivesASolidOrAClearError) {
+    for (const char* name : {"cube-ouvert.off", "holes.off", "elephant-with-holes.off"}) {
+        const auto mesh = read_mesh(test::cgal_mesh(name));
+        EXPECT_FALSE(mesh_topology(mesh).closed) << name;
+        ConvertOptions o;
+        o.resolution = 32;
+        try {
+            const auto r = convert_mesh(mesh, o);
+            EXPECT_GT(r.spheres.size(), 0u) << name;
+            ASSERT_FALSE(r.warnings.empty()) << name << ": an open mesh must come with a warning";
+            EXPECT_NE(r.warnings.front().find("not closed"), std::string::npos) << r.warnings.front();
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("encloses no volume"), std::string::npos) << name << ": " << e.what();
+            EXPECT_NE(std::string(e.what()).find("not closed"), std::string::npos) << name << ": " << e.what();
+        }
+    }
+}
+
+TEST(MeshRoute, BadMeshesAreClearErrors) {
+    TriangleMesh empty;
+    EXPECT_THROW(convert_mesh(empty, ConvertOptions{}), Error);
+    auto mesh = read_mesh(test::cgal_mesh("knot1.off"));
+    auto nan = mesh;
+    nan.vertices[7].y() = std::nan("");
+    try {
+        convert_mesh(nan, ConvertOptions{});
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("vertex 7"), std::string::npos) << e.what();
+    }
+    ConvertOptions huge;
+    huge.resolution = 100000;
+    try {
+        convert_mesh(mesh, huge);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("memory limit"), std::string::npos) << e.what();
+    }
+    TriangleMesh flat;
+    flat.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+    flat.triangles = {{0, 1, 2}};
+    EXPECT_THROW(convert_mesh(flat, ConvertOptions{}), Error);
+}
+
+TEST(MeshRoute, DeterministicOnARealMesh) {
+    const auto mesh = read_mesh(test::cgal_mesh("hand.off"));
+    ConvertOptions o;
+    o.resolution = 64;
+    const auto a = convert_mesh(mesh, o);
+    const auto b = convert_mesh(mesh, o);
+    ASSERT_EQ(a.spheres.size(), b.spheres.size());
+    EXPECT_TRUE((a.spheres.centers.array() == b.spheres.centers.array()).all());
+    EXPECT_TRUE((a.spheres.radii.array() == b.spheres.radii.array()).all());
+}
+
+TEST(MeshVertexRoute, FourDotProductTestKeepsInsideSpheres) {
+    const auto mesh = read_mesh(test::cgal_mesh("bunny00.off"));
+    const auto r = convert_mesh_vertices(mesh, ConvertOptions{});
+    EXPECT_EQ(r.boundary_point_count, mesh.vertices.size());
+    EXPECT_GT(r.spheres.size(), mesh.vertices.size());
+    const MeshSdf sdf(mesh);
+    // Sphere centres lie inside the mesh (the local test may keep a few spheres whose
+    // centre pokes out in concave places; the thesis verifies those by ray casting).
+    std::size_t outside = 0;
+    for (Eigen::Index s = 0; s < r.spheres.centers.rows(); ++s)
+        if (sdf(r.spheres.centers.row(s).transpose()) > 0) ++outside;
+    EXPECT_LT(double(outside), 0.01 * r.spheres.size()) << outside << " of " << r.spheres.size();
+    // Flipping every face must not matter: CGAL orients the closed mesh outward.
+    auto flipped = mesh;
+    for (auto& t : flipped.triangles) std::swap(t[1], t[2]);
+    const auto f = convert_mesh_vertices(flipped, ConvertOptions{});
+    EXPECT_EQ(f.spheres.size(), r.spheres.size());
+}
+
+}  // namespace
+}  // namespace uos

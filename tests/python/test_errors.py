@@ -1,0 +1,139 @@
+"""convert_mesh rejects bad input with a UosError that says what is wrong (no crash)."""
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import shapes
+from conftest import PYTHON_DIR
+
+
+def _cube():
+    return shapes.box()
+
+
+def _case(name):
+    v, f = _cube()
+    kw = {}
+    if name == "empty":
+        v, f = np.zeros((0, 3)), np.zeros((0, 3), np.int64)
+    elif name == "no_triangles":
+        f = np.zeros((0, 3), np.int64)
+    elif name == "nan_vertex":
+        v = v.copy()
+        v[3, 1] = np.nan
+    elif name == "inf_vertex":
+        v = v.copy()
+        v[6, 2] = np.inf
+    elif name == "index_out_of_range":
+        f = f.copy()
+        f[5, 2] = 8
+    elif name == "negative_index":
+        f = f.copy()
+        f[2, 0] = -1
+    elif name == "vertices_2_columns":
+        v = v[:, :2]
+    elif name == "vertices_1d":
+        v = v.ravel()
+    elif name == "triangles_4_columns":
+        f = np.hstack([f, f[:, :1]])
+    elif name == "triangles_1d":
+        f = f.ravel()
+    elif name == "resolution_1":
+        kw = dict(resolution=1)
+    elif name == "voxel_size_negative":
+        kw = dict(voxel_size=-0.1)
+    elif name == "voxel_size_nan":
+        kw = dict(voxel_size=float("nan"))
+    elif name == "memory_limit":
+        kw = dict(resolution=512, memory_limit_gb=0.001)
+    elif name == "source_bogus":
+        kw = dict(source="bogus")
+    elif name == "min_radius_negative":
+        kw = dict(min_radius=-1.0)
+    elif name == "single_point_mesh":
+        v = np.zeros((4, 3))  # all corners at one point: zero-size bounding box
+        f = np.array([[0, 1, 2], [0, 2, 3]])
+    elif name == "flat_square":
+        # A planar sheet: encloses no volume, so there is no solid to fill with spheres.
+        v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+        f = np.array([[0, 1, 2], [0, 2, 3]])
+        kw = dict(resolution=32)
+    return v, f, kw
+
+
+CASES = {
+    "empty": ["empty", "0 vertices"],
+    "no_triangles": ["empty", "0 triangles"],
+    "nan_vertex": ["vertex 3", "NaN"],
+    "inf_vertex": ["vertex 6", "infinite"],
+    "index_out_of_range": ["triangle 5", "vertex 8", "only 8"],
+    "negative_index": ["triangle 2", "vertex -1"],
+    "vertices_2_columns": ["vertices", "(N, 3)"],
+    "vertices_1d": ["vertices", "(N, 3)"],
+    "triangles_4_columns": ["triangles", "(T, 3)"],
+    "triangles_1d": ["triangles", "(T, 3)"],
+    "resolution_1": ["resolution", "at least 2", "1"],
+    "voxel_size_negative": ["voxel size", "-0.1"],
+    "voxel_size_nan": ["voxel size"],
+    "memory_limit": ["memory limit", "0.001"],
+    "source_bogus": ["source", "bogus"],
+    "min_radius_negative": ["min radius"],
+    "single_point_mesh": ["zero size"],
+    "flat_square": ["encloses no volume"],
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_convert_mesh_error(uos, name):
+    v, f, kw = _case(name)
+    with pytest.raises(uos.UosError) as e:
+        uos.convert_mesh(v, f, **kw)
+    assert type(e.value) is uos.UosError  # not Cancelled, not a bare RuntimeError
+    msg = str(e.value)
+    for word in CASES[name]:
+        assert word in msg, f"{name}: {msg!r} lacks {word!r}"
+
+
+def test_memory_limit_is_checked_before_allocating(uos):
+    # At resolution 512 a tiny limit must refuse at once rather than start the work.
+    import time
+    v, f = _cube()
+    t = time.perf_counter()
+    with pytest.raises(uos.UosError, match="memory limit"):
+        uos.convert_mesh(v, f, resolution=512, memory_limit_gb=0.001)
+    assert time.perf_counter() - t < 1.0
+
+
+def test_errors_do_not_crash_the_interpreter():
+    # Run the error cases in a child interpreter: a crash (abort, segfault) would show as a
+    # signal exit code instead of the marker line.
+    code = f"""
+import sys
+sys.path.insert(0, {str(PYTHON_DIR)!r})
+sys.path.insert(0, {str(__import__('pathlib').Path(__file__).parent)!r})
+import numpy as np, uos, test_errors
+for name in sorted(test_errors.CASES):
+    v, f, kw = test_errors._case(name)
+    try:
+        uos.convert_mesh(v, f, **kw)
+    except uos.UosError:
+        pass
+    else:
+        raise SystemExit(name + ' did not raise')
+print('survived')
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, (out.returncode, out.stderr)
+    assert out.stdout.strip() == "survived"
+
+
+def test_module_still_works_after_errors(uos):
+    v, f = _cube()
+    for name in ("nan_vertex", "index_out_of_range", "memory_limit"):
+        vv, ff, kw = _case(name)
+        with pytest.raises(uos.UosError):
+            uos.convert_mesh(vv, ff, **kw)
+    r = uos.convert_mesh(v, f, resolution=16)
+    assert len(r.radii) > 0

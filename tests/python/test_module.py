@@ -1,0 +1,48 @@
+"""Module basics: import from the system interpreter, exception hierarchy, version."""
+import re
+import subprocess
+
+from conftest import PYTHON_DIR
+
+
+def test_import_from_system_python():
+    # The module is built for /usr/bin/python3 (3.11); importing it there must work in a
+    # fresh interpreter, not only inside this pytest process.
+    code = (
+        "import sys; sys.path.insert(0, %r); import uos; "
+        "print(uos.__file__); print(sys.version_info[:2])" % str(PYTHON_DIR)
+    )
+    out = subprocess.run(["/usr/bin/python3", "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[0].startswith(str(PYTHON_DIR))
+    assert lines[1] == "(3, 11)"
+
+
+def test_module_is_the_built_one(uos):
+    assert uos.__file__.startswith(str(PYTHON_DIR))
+
+
+def test_exception_hierarchy(uos):
+    assert issubclass(uos.UosError, RuntimeError)
+    assert issubclass(uos.Cancelled, uos.UosError)
+    assert issubclass(uos.Cancelled, RuntimeError)
+    assert not issubclass(uos.UosError, uos.Cancelled)
+
+
+def test_version(uos):
+    assert isinstance(uos.__version__, str)
+    assert re.fullmatch(r"\d+\.\d+\.\d+", uos.__version__), uos.__version__
+
+
+def test_version_matches_cli(uos, cli):
+    out = subprocess.run([cli, "--version"], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 0
+    assert uos.__version__ in out.stdout + out.stderr
+
+
+def test_public_api_present(uos):
+    for name in ("convert_mesh", "convert_vdb", "convert_dense", "convert_points", "read_mesh",
+                 "read_spheres", "write_spheres", "vdb_grids", "mesh_to_vdb", "dense_to_vdb",
+                 "radius_histogram", "mesh_topology", "ConvertResult"):
+        assert hasattr(uos, name), name
