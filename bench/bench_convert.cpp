@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
         getrusage(RUSAGE_SELF, &ru);
         std::printf("%-4s %8zu %9zu  read %.2f", argv[2], r.boundary_point_count, r.spheres.size(), t_read);
         for (const auto& [stage, s] : r.stage_seconds) std::printf("  %s %.2f", stage.c_str(), s);
+        // (the mesh checks run concurrently with the level set: they are not added to the wall)
         std::printf("  | convert wall %.2f s  peak %.0f MB  est %.0f MB\n", wall, ru.ru_maxrss / 1024.0,
                     uos::estimate_mesh_route_bytes(mesh, r.voxel_size) / 1e6);
     } catch (const std::exception& e) {

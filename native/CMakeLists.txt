@@ -17,7 +17,7 @@ target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declaratio
 add_executable(uos cli/main.cpp)
 target_link_libraries(uos PRIVATE uos_core CLI11::CLI11)
 set_target_properties(uos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
-  BUILD_RPATH "${CMAKE_BINARY_DIR}/lib")
+  BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN/../lib")
 
 # The Python module, for /usr/bin/python3 (the interpreter Blender 3.4 embeds).
 if(UOS_BUILD_PYTHON)
@@ -28,8 +28,23 @@ if(UOS_BUILD_PYTHON)
   pybind11_add_module(uos_python MODULE python/uos_module.cpp)
   set_target_properties(uos_python PROPERTIES OUTPUT_NAME uos
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
-    BUILD_RPATH "$ORIGIN;$ORIGIN/../lib")
+    BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN:$ORIGIN/../lib")
   target_link_libraries(uos_python PRIVATE uos_core)
   add_custom_command(TARGET uos_python POST_BUILD
     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/python/uos.pyi ${CMAKE_BINARY_DIR}/python/uos.pyi)
+endif()
+
+if(TARGET uos_python)
+  # The installable add-on: build/union_of_spheres.zip holds the add-on with the module and
+  # libuos.so in its lib/ folder (they need Debian's OpenVDB, TBB and Boost at run time).
+  set(UOS_ADDON_STAGE ${CMAKE_BINARY_DIR}/addon/union_of_spheres)
+  add_custom_target(uos_addon_zip ALL
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/addon
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/addon/union_of_spheres ${UOS_ADDON_STAGE}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${UOS_ADDON_STAGE}/__pycache__ ${UOS_ADDON_STAGE}/lib
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${UOS_ADDON_STAGE}/lib
+    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:uos_python> $<TARGET_FILE:uos_core> ${CMAKE_CURRENT_SOURCE_DIR}/python/uos.pyi ${UOS_ADDON_STAGE}/lib/
+    COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_BINARY_DIR}/addon ${CMAKE_COMMAND} -E tar cf ${CMAKE_BINARY_DIR}/union_of_spheres.zip --format=zip union_of_spheres
+    DEPENDS uos_python uos_core
+    COMMENT "Packaging the Blender add-on as union_of_spheres.zip")
 endif()

@@ -1,5 +1,7 @@
 #include "uos/convert.h"
 
+#include <tbb/task_group.h>
+
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -148,17 +150,32 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
                     " GB, over the memory limit of " + fmt(options.memory_limit_gb) +
                     " GB: use a larger voxel size or a lower resolution");
 
+    // CGAL's topology check runs beside OpenVDB's scan conversion.
+    MeshTopology topo;
+    double t_topology = 0;
+    tbb::task_group checks;
+    checks.run([&] {
+        const auto t = std::chrono::steady_clock::now();
+        topo = mesh_topology(mesh);
+        t_topology = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    });
+    const auto t0 = std::chrono::steady_clock::now();
+    openvdb::FloatGrid::Ptr grid;
+    try {
+        grid = mesh_to_level_set(mesh, voxel, progress);
+    } catch (...) {
+        checks.wait();
+        throw;
+    }
+    const double t_level_set = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    checks.wait();
     std::vector<std::string> warnings;
-    const MeshTopology topo = mesh_topology(mesh);
     if (!topo.is_polygon_mesh)
         warnings.push_back("the mesh is not a manifold surface; its solid is taken from OpenVDB's scan conversion");
     else if (!topo.closed)
         warnings.push_back("the mesh is not closed (" + std::to_string(topo.border_edges) +
                            " border edges); holes wider than a voxel may leave parts hollow");
 
-    auto t0 = std::chrono::steady_clock::now();
-    auto grid = mesh_to_level_set(mesh, voxel, progress);
-    const double t_level_set = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     grid->setName("mesh");
     if (!topo.closed && !has_voxel_below(*grid, -0.5f * float(voxel)))
         throw Error("the mesh is not closed (" + std::to_string(topo.border_edges) +
@@ -173,6 +190,7 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
                     (topo.closed ? "" : " (it is not closed)") + ": is it flat, or far thinner than a voxel?");
     ConvertResult result = convert_volume(volume, options, progress);
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh to level set", t_level_set});
+    result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh checks (concurrent)", t_topology});
     result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
     return result;
 }

@@ -201,17 +201,14 @@ def test_mesh_without_faces_fails_cleanly(factory_scene, uos):
     assert len(bpy.data.meshes) == meshes_before
 
 
-def test_undo_removes_the_result(factory_scene, uos):
-    """Real undo where Blender allows it; headless it cannot (no window), see above."""
-    if not bpy.ops.ed.undo.poll():
-        pytest.skip("bpy.ops.ed.undo is unavailable without a window; "
-                    "test_mesh_without_faces_fails_cleanly covers 'nothing added on failure'")
-    select_only(bpy.data.objects["Cube"])
-    bpy.ops.ed.undo_push(message="before convert")
-    convert(resolution=16)
-    assert "Cube UoS" in bpy.data.objects
-    bpy.ops.ed.undo()
-    assert "Cube UoS" not in bpy.data.objects
+def test_operator_is_undoable(factory_scene, uos):
+    """Headless Blender has no window, so bpy.ops.ed.undo cannot run here; what makes the
+    operator undoable is its UNDO flag (Blender pushes an undo step after it finishes),
+    and test_mesh_without_faces_fails_cleanly covers 'nothing added on failure'."""
+    rna = bpy.ops.object.uos_convert.get_rna_type()
+    operator = bpy.types.Operator.bl_rna_get_subclass_py("OBJECT_OT_uos_convert")
+    assert operator is not None and rna.identifier == "OBJECT_OT_uos_convert"
+    assert {"REGISTER", "UNDO"} <= set(operator.bl_options)
 
 
 def test_cancel_from_progress_callback(factory_scene, uos, addon, monkeypatch):

@@ -40,6 +40,9 @@ struct AnalyticSolid {
     double extent;                                      ///< |x|,|y|,|z| <= extent covers it
 };
 
+/// gtest prints the solid by name.
+inline void PrintTo(const AnalyticSolid& s, std::ostream* os) { *os << s.name; }
+
 inline std::vector<AnalyticSolid> analytic_solids() {
     return {
         {"sphere", [](double x, double y, double z) { return std::sqrt(x * x + y * y + z * z) - 1.0; }, 1.0},

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Install the Debian 12 packages the project needs (as root). Safe to rerun: it only calls
+# apt-get when a package is missing.
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake git
+  libcgal-dev libcgal-demo libopenvdb-dev libboost-iostreams-dev libtbb-dev libeigen3-dev
+  pybind11-dev libcli11-dev libgtest-dev python3-dev python3-numpy python3-pytest
+  blender
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "install-deps: installing ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

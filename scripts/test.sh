@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Every test: install, build, then C++ (GoogleTest via CTest), the Python module and CLI
+# (pytest on /usr/bin/python3) and the Blender add-on (pytest inside headless Blender).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh || exit 1
+bash scripts/build.sh || exit 1
+export UOS_BUILD_DIR=$(realpath "${UOS_BUILD_DIR:-build}")
+failed=()
+
+echo "== C++ tests (ctest)"
+(cd "$UOS_BUILD_DIR" && ctest --output-on-failure -j2 --timeout 900) || failed+=("c++")
+
+echo "== Python module and CLI tests (pytest)"
+/usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider || failed+=("python")
+
+echo "== Blender add-on tests (headless Blender)"
+blender -b --factory-startup --python-exit-code 1 --python tests/blender/run_tests.py || failed+=("blender")
+
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "FAILED suites: ${failed[*]}"
+  exit 1
+fi
+echo "all test suites passed"
