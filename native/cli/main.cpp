@@ -12,6 +12,7 @@
 #include "uos/convert.h"
 #include "uos/error.h"
 #include "uos/mesh_io.h"
+#include "uos/simplify_sphericity.h"
 #include "uos/sphere_io.h"
 #include "uos/volume_grid.h"
 
@@ -108,6 +109,31 @@ int run_convert(const ConvertArgs& a) {
     return 0;
 }
 
+struct SimplifyArgs {
+    std::string input, output;
+    double sphericity = 0.95;
+    bool ascii = false;
+    bool quiet = false;
+};
+
+int run_simplify(const SimplifyArgs& a) {
+    const auto spheres = uos::read_spheres(a.input);
+    if (spheres.empty()) throw uos::Error(a.input + ": holds no spheres");
+    uos::ClusterResult r;
+    try {
+        r = uos::cluster_by_sphericity(spheres, a.sphericity, stderr_progress(a.quiet));
+    } catch (const uos::Cancelled&) {
+        throw;
+    } catch (const uos::Error& e) {
+        throw uos::Error(a.input + ": " + e.what());
+    }
+    uos::write_spheres(a.output, r.spheres, a.ascii);
+    if (!a.quiet)
+        std::fprintf(stderr, "%zu spheres -> %zu at sphericity %g (added error at most %g)\nwrote %s\n",
+                     spheres.size(), r.spheres.size(), a.sphericity, r.added_error_bound, a.output.c_str());
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -141,6 +167,18 @@ int main(int argc, char** argv) {
     conv->add_flag("-q,--quiet", c.quiet, "no progress on stderr");
     conv->callback([&] {});
 
+    SimplifyArgs sa;
+    auto* simp = app.add_subcommand(
+        "simplify",
+        "Simplify a sphere file by sphericity clustering (thesis 4.2.2): the result contains the input,\n"
+        "every cluster has sphericity >= S, and the added error is at most 2 r_max (1 - S) / S.");
+    simp->add_option("INPUT", sa.input, "sphere file (.ply with x y z radius)")->required();
+    simp->add_option("-o,--output", sa.output, "sphere file to write (.ply)")->required();
+    simp->add_option("--sphericity", sa.sphericity, "sphericity S in (0, 1] (default 0.95)")
+        ->check(CLI::Range(0.0, 1.0));
+    simp->add_flag("--ascii", sa.ascii, "write an ascii PLY instead of binary little-endian");
+    simp->add_flag("-q,--quiet", sa.quiet, "no progress on stderr");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -148,6 +186,7 @@ int main(int argc, char** argv) {
     }
     try {
         if (conv->parsed()) return run_convert(c);
+        if (simp->parsed()) return run_simplify(sa);
     } catch (const uos::Cancelled&) {
         std::fprintf(stderr, "uos: cancelled\n");
         return 130;

@@ -3,7 +3,9 @@
 Every function takes and returns numpy arrays, releases the GIL while it computes, and
 raises ``UosError`` (with what is wrong and with which input) instead of crashing.
 ``progress`` callbacks are called as ``progress(stage: str, fraction: float)``; returning
-``False`` stops the work, which then raises ``Cancelled``.
+``False`` stops the work, which then raises ``Cancelled``. Stages, each reported from 0 to 1:
+mesh route "mesh to level set", "boundary points", "delaunay", "circumspheres", "classify";
+.vdb and dense routes the last four; point and vertex routes "delaunay", "circumspheres".
 """
 from typing import Callable, Optional, Sequence, Tuple, List, Dict
 
@@ -78,9 +80,18 @@ def convert_points(
     directions: npt.ArrayLike,        # (N, 3) outward normals / directions seen from
     *,
     min_radius: float = 0.0,
+    keep_boundary_points: bool = False,
     progress: Optional[ProgressFn] = None,
 ) -> ConvertResult:
     """Points with view directions, classified by the four-dot-product test."""
+
+def cluster_by_sphericity(
+    centers: npt.ArrayLike, radii: npt.ArrayLike, *, sphericity: float,
+    progress: Optional[ProgressFn] = None,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.uint32], float]:
+    """Sphericity clustering (thesis 4.2.2). Returns (centers, radii, cluster index of each
+    input sphere, Observation-3 bound on the added error 2 r_max (1 - s) / s). The result's
+    union contains the input's."""
 
 def read_mesh(path: str) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32]]:
     """Read .obj/.off/.ply/.stl as (vertices (V,3), triangles (T,3))."""

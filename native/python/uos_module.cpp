@@ -16,6 +16,7 @@
 #include "uos/mesh_to_level_set.h"
 #include "uos/mesh_topology.h"
 #include "uos/radius_histogram.h"
+#include "uos/simplify_sphericity.h"
 #include "uos/sphere_io.h"
 #include "uos/volume_grid.h"
 
@@ -63,7 +64,10 @@ Progress to_progress(const py::object& callback) {
         if (std::this_thread::get_id() != owner) return true;
         py::gil_scoped_acquire gil;
         py::object r = (*fn)(stage, fraction);
-        return r.is_none() || PyObject_IsTrue(r.ptr()) == 1;
+        if (r.is_none()) return true;
+        const int truth = PyObject_IsTrue(r.ptr());
+        if (truth < 0) throw py::error_already_set();
+        return truth == 1;
     });
 }
 
@@ -225,6 +229,21 @@ PYBIND11_MODULE(uos, m) {
           py::arg("points"), py::arg("directions"), py::kw_only(), py::arg("min_radius") = 0.0,
           py::arg("keep_boundary_points") = false, py::arg("progress") = py::none(),
           "Points with view directions (outward normals), classified by the four-dot-product test.");
+
+    m.def("cluster_by_sphericity",
+          [](const DoubleArray& centers, const DoubleArray& radii, double sphericity, const py::object& progress) {
+              const auto c = to_points(centers, "centers");
+              if (radii.ndim() != 1 || radii.shape(0) != static_cast<py::ssize_t>(c.size()))
+                  throw Error("radii must be a (N,) array matching centers");
+              SphereSet s = make_sphere_set(c, std::vector<double>(radii.data(), radii.data() + radii.shape(0)));
+              const Progress p = to_progress(progress);
+              ClusterResult r = without_gil([&] { return cluster_by_sphericity(s, sphericity, p); });
+              py::array_t<std::uint32_t> cluster(py::ssize_t(r.cluster.size()), r.cluster.data());
+              return py::make_tuple(r.spheres.centers, r.spheres.radii, cluster, r.added_error_bound);
+          },
+          py::arg("centers"), py::arg("radii"), py::kw_only(), py::arg("sphericity"),
+          py::arg("progress") = py::none(),
+          "Sphericity clustering (thesis 4.2.2): (centers, radii, cluster of each input, added error bound).");
 
     m.def("read_mesh",
           [](const std::string& path) {

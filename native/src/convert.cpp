@@ -67,6 +67,8 @@ void finish(ConvertResult& result, const std::vector<DelaunaySphere>& spheres,
 }
 
 void check_options(const ConvertOptions& o) {
+    if (!(o.memory_limit_gb > 0))
+        throw Error("memory limit must be a positive number of GB, got " + fmt(o.memory_limit_gb));
     if (!(o.min_radius >= 0) || !std::isfinite(o.min_radius))
         throw Error("min radius must be a finite number >= 0, got " + fmt(o.min_radius));
     if (o.histogram_bins < 1) throw Error("histogram bins must be at least 1");
@@ -90,6 +92,18 @@ ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& opt
         throw Error("grid '" + volume.grid->getName() +
                     "' has a non-uniform or non-linear transform; spheres need cubic voxels");
     if (!std::isfinite(volume.threshold)) throw Error("threshold must be a finite number");
+
+    const std::string name = "grid '" + volume.grid->getName() + "'";
+    if (!std::isfinite(volume.grid->background()))
+        throw Error(name + " has a NaN or infinite background value");
+    for (auto it = volume.grid->cbeginValueOn(); it; ++it)
+        if (!std::isfinite(*it))
+            throw Error(name + ": voxel (" + std::to_string(it.getCoord().x()) + ", " +
+                        std::to_string(it.getCoord().y()) + ", " + std::to_string(it.getCoord().z()) +
+                        ") holds a NaN or infinite value");
+    if (volume.grid->tree().hasActiveTiles() && volume.grid->activeVoxelCount() > (openvdb::Index64(1) << 28))
+        throw Error(name + " has active tiles holding " + std::to_string(volume.grid->activeVoxelCount()) +
+                    " voxels, too many to expand: prune or resample it first");
 
     ConvertResult result;
     result.voxel_size = xform.voxelSize()[0];
@@ -177,9 +191,11 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
                            " border edges); holes wider than a voxel may leave parts hollow");
 
     grid->setName("mesh");
+    const std::string not_closed = topo.is_polygon_mesh
+                                       ? "the mesh is not closed (" + std::to_string(topo.border_edges) + " border edges)"
+                                       : "the mesh is not a closed manifold surface";
     if (!topo.closed && !has_voxel_below(*grid, -0.5f * float(voxel)))
-        throw Error("the mesh is not closed (" + std::to_string(topo.border_edges) +
-                    " border edges) and encloses no volume at voxel size " + fmt(voxel) +
+        throw Error(not_closed + " and encloses no volume at voxel size " + fmt(voxel) +
                     ": OpenVDB's flood fill leaks through its holes. Close the holes or use a larger voxel size");
     VolumeGrid volume;
     volume.grid = grid;
@@ -219,6 +235,7 @@ ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
 
 ConvertResult convert_mesh_vertices(const TriangleMesh& mesh, const ConvertOptions& options,
                                     const Progress& progress) {
+    check_options(options);
     validate_mesh(mesh, "mesh");
     const MeshTopology topo = mesh_topology(mesh);
     const OrientedPoints oriented = outward_vertex_normals(mesh);

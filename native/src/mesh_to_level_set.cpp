@@ -13,9 +13,20 @@ openvdb::FloatGrid::Ptr mesh_to_level_set(const TriangleMesh& mesh, double voxel
     init_openvdb();
     if (!(voxel_size > 0) || !std::isfinite(voxel_size))
         throw Error("mesh to level set: voxel size must be positive, got " + std::to_string(voxel_size));
+    // Work near the origin: OpenVDB scan-converts in float, which far from the origin
+    // (georeferenced or millimetre data) would lose whole voxels.
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    if (((hi - lo) / voxel_size).maxCoeff() > 1e6)
+        throw Error("mesh to level set: the mesh spans over a million voxels of size " + std::to_string(voxel_size) +
+                    "; use a larger voxel size");
+    const Vec3 origin = (lo / voxel_size).array().floor() * voxel_size;
     std::vector<openvdb::Vec3s> points;
     points.reserve(mesh.vertices.size());
-    for (const auto& v : mesh.vertices) points.emplace_back(float(v.x()), float(v.y()), float(v.z()));
+    for (const auto& w : mesh.vertices) {
+        const Vec3 v = w - origin;
+        points.emplace_back(float(v.x()), float(v.y()), float(v.z()));
+    }
     std::vector<openvdb::Vec3I> triangles;
     triangles.reserve(mesh.triangles.size());
     for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
@@ -24,6 +35,9 @@ openvdb::FloatGrid::Ptr mesh_to_level_set(const TriangleMesh& mesh, double voxel
     progress.report("mesh to level set", 0.0);
     auto grid = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(interrupter, *xform, points, triangles, 3.0f);
     interrupter.rethrow();
+    auto world = openvdb::math::Transform::createLinearTransform(voxel_size);
+    world->postTranslate(openvdb::Vec3d(origin.x(), origin.y(), origin.z()));
+    grid->setTransform(world);
     progress.report("mesh to level set", 1.0);
     return grid;
 }

@@ -3,6 +3,7 @@
 #include <openvdb/util/NullInterrupter.h>
 
 #include <atomic>
+#include <exception>
 #include <chrono>
 #include <string>
 #include <thread>
@@ -25,14 +26,16 @@ public:
         if (std::this_thread::get_id() == owner_ && !cancelled_ && due()) {
             try {
                 progress_.report(stage_, percent < 0 ? 0.5 : percent / 100.0);
-            } catch (const Cancelled&) {
+            } catch (...) {  // Cancelled or the callback's own error: stop OpenVDB, rethrow later
+                error_ = std::current_exception();
                 cancelled_ = true;
             }
         }
         return cancelled_;
     }
-    /// Throws Cancelled when the callback asked to stop.
+    /// Rethrows the callback's error, or throws Cancelled when it asked to stop.
     void rethrow() const {
+        if (error_) std::rethrow_exception(error_);
         if (cancelled_) throw Cancelled();
     }
 
@@ -49,6 +52,7 @@ private:
     std::string stage_;
     std::thread::id owner_;
     std::atomic<bool> cancelled_{false};
+    std::exception_ptr error_;
 };
 
 }  // namespace uos::detail

@@ -13,7 +13,7 @@
 
 namespace uos {
 
-/// @brief Options shared by all routes.
+/// @brief Options of the routes (voxel size, resolution and memory limit are for the mesh route).
 struct ConvertOptions {
     double voxel_size = 0.0;   ///< mesh route: voxel size in world units; 0 = from resolution
     int resolution = 128;      ///< mesh route: voxels along the longest bounding-box side
