@@ -55,7 +55,10 @@ int run_convert(const ConvertArgs& a) {
     uos::ConvertOptions options;
     options.min_radius = a.min_radius;
     options.memory_limit_gb = a.memory_limit_gb;
-    if (a.voxel_size) options.voxel_size = *a.voxel_size;
+    if (a.voxel_size) {
+        if (!(*a.voxel_size > 0)) throw uos::Error("--voxel-size must be positive");
+        options.voxel_size = *a.voxel_size;
+    }
     if (a.resolution) options.resolution = *a.resolution;
     const auto progress = stderr_progress(a.quiet);
     const std::string ext = lower_extension(a.input);
@@ -99,7 +102,8 @@ int run_convert(const ConvertArgs& a) {
     for (const auto& w : result.warnings) std::fprintf(stderr, "warning: %s: %s\n", a.input.c_str(), w.c_str());
     if (!a.quiet) {
         double total = 0;
-        for (const auto& [stage, s] : result.stage_seconds) total += s;
+        for (const auto& [stage, s] : result.stage_seconds)
+            if (stage.find("(concurrent)") == std::string::npos) total += s;
         std::fprintf(stderr, "%zu boundary points -> %zu spheres", result.boundary_point_count,
                      result.spheres.size());
         if (result.voxel_size > 0) std::fprintf(stderr, " at voxel size %g", result.voxel_size);

@@ -21,6 +21,11 @@ std::vector<std::uint8_t> classify_by_grid(const std::vector<DelaunaySphere>& sp
             if (!std::isfinite(s.radius)) continue;  // a degenerate tetrahedron
             const openvdb::Vec3d c = xform.worldToIndex(openvdb::Vec3d(s.center.x(), s.center.y(), s.center.z()));
             const double r = s.radius / voxel;
+            // A sliver's centre can lie beyond the 32-bit index range: far out is background.
+            if (!(std::abs(c.x()) < 1e9 && std::abs(c.y()) < 1e9 && std::abs(c.z()) < 1e9)) {
+                inside[k] = volume.inside(grid.background()) ? 1 : 0;
+                continue;
+            }
             const openvdb::Coord nearest(static_cast<openvdb::Int32>(std::lround(c.x())),
                                          static_cast<openvdb::Int32>(std::lround(c.y())),
                                          static_cast<openvdb::Int32>(std::lround(c.z())));

@@ -10,6 +10,7 @@ RadiusHistogram radius_histogram(const Eigen::VectorXd& radii, int bins) {
     if (bins < 1) throw Error("radius histogram: bins must be at least 1, got " + std::to_string(bins));
     RadiusHistogram h;
     if (radii.size() == 0) return h;
+    if (!radii.allFinite()) throw Error("radius histogram: a radius is NaN or infinite");
     const double lo = radii.minCoeff();
     const double hi = radii.maxCoeff();
     const double width = (hi - lo) / bins;

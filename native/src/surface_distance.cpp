@@ -46,6 +46,7 @@ SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh
 
     const auto union_samples = sample_union_surface(spheres, spacing);
     d.union_samples = union_samples.size();
+    if (union_samples.empty()) throw Error("surface distance: the union has no surface samples");
     std::vector<double> du(union_samples.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, du.size(), 1024), [&](const auto& range) {
         for (std::size_t i = range.begin(); i != range.end(); ++i) {
@@ -61,7 +62,10 @@ SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh
     CGAL::Polygon_mesh_processing::sample_triangle_soup(
         mesh_points, faces, std::back_inserter(mesh_samples),
         CGAL::parameters::use_grid_sampling(true).grid_spacing(spacing));
-    mesh_samples.insert(mesh_samples.end(), mesh_points.begin(), mesh_points.end());
+    std::vector<char> used(mesh_points.size(), 0);
+    for (const auto& t : mesh.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
+    for (std::size_t i = 0; i < mesh_points.size(); ++i)
+        if (used[i]) mesh_samples.push_back(mesh_points[i]);
     d.mesh_samples = mesh_samples.size();
     std::vector<Point> union_pts;
     union_pts.reserve(union_samples.size());

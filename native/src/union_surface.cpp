@@ -47,8 +47,10 @@ UnionIndex::UnionIndex(const SphereSet& spheres) : impl_(std::make_unique<Impl>(
     if (n == 0) return;
     auto& I = *impl_;
     const double rmax = spheres.radii.maxCoeff();
-    I.base = std::max(2.0 * spheres.radii.minCoeff(), 2.0 * rmax * std::ldexp(1.0, -20));
-    I.base = std::max(I.base, 1e-300);
+    const double extent = (spheres.centers.colwise().maxCoeff() - spheres.centers.colwise().minCoeff()).maxCoeff();
+    // Level 0 no finer than 2^-20 of the largest radius or of the extent (zero radii allowed).
+    I.base = std::max({2.0 * spheres.radii.minCoeff(), 2.0 * rmax * std::ldexp(1.0, -20),
+                       extent * std::ldexp(1.0, -18), 1e-12});
     I.origin = spheres.centers.colwise().minCoeff().transpose() - Vec3::Constant(rmax);
     I.entries.reserve(n * 4);
     for (std::size_t s = 0; s < n; ++s) {
@@ -91,6 +93,10 @@ bool UnionIndex::inside(const Vec3& p, double eps, std::size_t skip) const {
 
 std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing) {
     if (!(spacing > 0)) throw Error("union surface sampling: spacing must be positive");
+    double area = 0;
+    for (Eigen::Index s = 0; s < spheres.radii.size(); ++s) area += 4 * M_PI * spheres.radii[s] * spheres.radii[s];
+    if (area / (spacing * spacing) > 2e9)
+        throw Error("union surface sampling: spacing " + std::to_string(spacing) + " would need over 2e9 samples");
     const UnionIndex index(spheres);
     const std::size_t n = spheres.size();
     std::vector<std::vector<Vec3>> per_sphere(n);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 
 #include "uos/error.h"
@@ -26,17 +27,26 @@ VolumeGrid default_volume(openvdb::FloatGrid::ConstPtr grid) {
 
 namespace {
 
-openvdb::io::File open_vdb(const std::string& path) {
+/// The opened file (io::File has no move constructor, so it lives on the heap).
+std::unique_ptr<openvdb::io::File> open_vdb(const std::string& path) {
     init_openvdb();
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
-    openvdb::io::File file(path);
+    auto file = std::make_unique<openvdb::io::File>(path);
     try {
-        file.open(false);
+        file->open(false);
     } catch (const std::exception& e) {
         throw Error(path + ": not a readable VDB file (" + e.what() + ")");
     }
     return file;
+}
+
+openvdb::GridPtrVecPtr read_metadata(openvdb::io::File& file, const std::string& path) {
+    try {
+        return file.readAllGridMetadata();
+    } catch (const std::exception& e) {
+        throw Error(path + ": cannot read the grid list (" + e.what() + ")");
+    }
 }
 
 }  // namespace
@@ -44,15 +54,15 @@ openvdb::io::File open_vdb(const std::string& path) {
 std::vector<std::pair<std::string, std::string>> list_vdb_grids(const std::string& path) {
     auto file = open_vdb(path);
     std::vector<std::pair<std::string, std::string>> out;
-    auto grids = file.readAllGridMetadata();
+    auto grids = read_metadata(*file, path);
     for (const auto& g : *grids) out.emplace_back(g->getName(), g->valueType());
-    file.close();
+    file->close();
     return out;
 }
 
 openvdb::FloatGrid::Ptr read_vdb_grid(const std::string& path, const std::string& grid_name) {
     auto file = open_vdb(path);
-    auto grids = file.readAllGridMetadata();
+    auto grids = read_metadata(*file, path);
     std::string names;
     std::string chosen = grid_name;
     for (const auto& g : *grids) {
@@ -62,15 +72,15 @@ openvdb::FloatGrid::Ptr read_vdb_grid(const std::string& path, const std::string
     }
     if (grids->empty()) throw Error(path + ": the file holds no grids");
     if (chosen.empty()) throw Error(path + ": no scalar (float or double) grid; grids: " + names);
-    if (!file.hasGrid(chosen))
+    if (!file->hasGrid(chosen))
         throw Error(path + ": no grid named '" + chosen + "'; grids: " + names);
     openvdb::GridBase::Ptr base;
     try {
-        base = file.readGrid(chosen);
+        base = file->readGrid(chosen);
     } catch (const std::exception& e) {
         throw Error(path + ": cannot read grid '" + chosen + "': " + e.what());
     }
-    file.close();
+    file->close();
     if (auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(base)) return fg;
     if (auto dg = openvdb::gridPtrCast<openvdb::DoubleGrid>(base)) {
         auto tree = std::make_shared<openvdb::FloatTree>(dg->tree());

@@ -17,7 +17,7 @@ struct SurfaceDistance {
 };
 
 /// @brief Sample both surfaces at @p spacing; union samples are measured to the mesh with
-/// CGAL's AABB tree, mesh samples (CGAL's sample_triangle_mesh) to the nearest union sample
+/// CGAL's AABB tree, mesh samples (CGAL's sample_triangle_soup grid, plus the vertices) to the nearest union sample
 /// with CGAL's kd-tree.
 SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing);
 
