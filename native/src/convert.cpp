@@ -1,5 +1,6 @@
 #include "uos/convert.h"
 
+#include <openvdb/tools/Count.h>
 #include <tbb/task_group.h>
 
 #include <chrono>
@@ -43,19 +44,15 @@ void finish(ConvertResult& result, const std::vector<DelaunaySphere>& spheres,
             const std::vector<std::uint8_t>& inside, const ConvertOptions& options) {
     std::vector<Vec3> centers;
     std::vector<double> radii;
-    std::size_t small = 0;
-    for (std::size_t k = 0; k < spheres.size(); ++k) {
-        if (!inside[k]) continue;
-        if (spheres[k].radius < options.min_radius) {
-            ++small;
-            continue;
+    for (std::size_t k = 0; k < spheres.size(); ++k)
+        if (inside[k]) {
+            centers.push_back(spheres[k].center);
+            radii.push_back(spheres[k].radius);
         }
-        centers.push_back(spheres[k].center);
-        radii.push_back(spheres[k].radius);
-    }
     result.delaunay_sphere_count = spheres.size();
+    result.spheres = filter_min_radius(make_sphere_set(centers, radii), options.min_radius);
+    const std::size_t small = radii.size() - result.spheres.size();
     result.removed_small = small;
-    result.spheres = make_sphere_set(centers, radii);
     sort_canonical(result.spheres);
     result.histogram = radius_histogram(result.spheres.radii, options.histogram_bins);
     if (result.spheres.empty()) {
@@ -74,11 +71,9 @@ void check_options(const ConvertOptions& o) {
     if (o.histogram_bins < 1) throw Error("histogram bins must be at least 1");
 }
 
-/// True when some active voxel is below @p value (the solid is thicker than a sheet).
+/// True when some active voxel or tile is below @p value (the solid is thicker than a sheet).
 bool has_voxel_below(const openvdb::FloatGrid& grid, float value) {
-    for (auto it = grid.cbeginValueOn(); it; ++it)
-        if (*it < value) return true;
-    return false;
+    return grid.activeVoxelCount() > 0 && openvdb::tools::minMax(grid.tree()).min() < value;
 }
 
 }  // namespace
@@ -237,13 +232,12 @@ ConvertResult convert_mesh_vertices(const TriangleMesh& mesh, const ConvertOptio
                                     const Progress& progress) {
     check_options(options);
     validate_mesh(mesh, "mesh");
-    const MeshTopology topo = mesh_topology(mesh);
     const OrientedPoints oriented = outward_vertex_normals(mesh);
     if (oriented.points.empty())
         throw Error("the mesh cannot be oriented (CGAL could not make a polygon mesh of it); "
                     "use the volume route");
     ConvertResult result = convert_oriented_points(oriented.points, oriented.directions, options, progress);
-    if (!topo.closed)
+    if (!oriented.closed)
         result.warnings.push_back("the mesh is not closed: outward normals may be wrong on some parts");
     return result;
 }

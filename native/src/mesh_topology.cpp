@@ -55,7 +55,8 @@ OrientedPoints outward_vertex_normals(const TriangleMesh& in) {
     OrientedPoints out;
     Mesh mesh;
     if (!soup_to_mesh(in, mesh)) return out;
-    if (CGAL::is_closed(mesh)) PMP::orient_to_bound_a_volume(mesh);
+    out.closed = CGAL::is_closed(mesh);
+    if (out.closed) PMP::orient_to_bound_a_volume(mesh);
     auto vnormals = mesh.add_property_map<Mesh::Vertex_index, K::Vector_3>("v:normals", CGAL::NULL_VECTOR).first;
     PMP::compute_vertex_normals(mesh, vnormals);
     out.points.reserve(mesh.number_of_vertices());

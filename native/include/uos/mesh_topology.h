@@ -22,6 +22,7 @@ MeshTopology mesh_topology(const TriangleMesh& mesh);
 struct OrientedPoints {
     std::vector<Vec3> points;
     std::vector<Vec3> directions;
+    bool closed = false;  ///< the mesh had no border, so the normals bound a volume
 };
 
 /// @brief The mesh vertices with unit vertex normals (CGAL's compute_vertex_normals), the
