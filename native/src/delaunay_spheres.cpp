@@ -76,19 +76,15 @@ std::vector<DelaunaySphere> delaunay_spheres(const std::vector<Vec3>& points, co
             std::array<int, 4> order{0, 1, 2, 3};
             std::sort(order.begin(), order.end(),
                       [&](int l, int r) { return c->vertex(l)->info() < c->vertex(r)->info(); });
-            Vec3 p[4];
+            const Point* p[4];
             for (int j = 0; j < 4; ++j) {
                 const auto v = c->vertex(order[j]);
                 s.vertices[j] = v->info();
-                p[j] = Vec3(v->point().x(), v->point().y(), v->point().z());
+                p[j] = &v->point();
             }
-            // Circumcentre relative to p0: solves 2 [a b c]^T x = [|a|^2 |b|^2 |c|^2].
-            const Vec3 a = p[1] - p[0], b = p[2] - p[0], d = p[3] - p[0];
-            const double det = 2.0 * a.dot(b.cross(d));
-            const Vec3 x = (a.squaredNorm() * b.cross(d) + b.squaredNorm() * d.cross(a) +
-                            d.squaredNorm() * a.cross(b)) / det;
-            s.center = p[0] + x;
-            s.radius = x.norm();
+            const Point centre = CGAL::circumcenter(*p[0], *p[1], *p[2], *p[3]);
+            s.center = Vec3(centre.x(), centre.y(), centre.z());
+            s.radius = std::sqrt(CGAL::squared_distance(centre, *p[0]));
         }
     });
     // Sort by defining vertices so that the output order does not depend on threads.

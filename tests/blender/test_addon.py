@@ -111,15 +111,18 @@ def test_missing_native_module_is_a_clear_error(factory_scene, addon, monkeypatc
         native.forget()
 
 
+class FakeWindowManager:
+    """Records what the operator's progress sends to the window manager."""
+
+    def __init__(self):
+        self.values = []
+
+    def progress_update(self, value):
+        self.values.append(value)
+
+
 def test_progress_feeds_window_manager(addon):
     operators = sys.modules[ADDON + ".operators"]
-
-    class FakeWindowManager:
-        def __init__(self):
-            self.values = []
-
-        def progress_update(self, value):
-            self.values.append(value)
 
     wm = FakeWindowManager()
     progress = operators._Progress(wm, 2)
@@ -139,13 +142,6 @@ def test_progress_is_fed_by_uos(factory_scene, uos, addon):
     mesh_data = sys.modules[ADDON + ".mesh_data"]
     cube = bpy.data.objects["Cube"]
     vertices, triangles = mesh_data.evaluated_world_triangles(cube, bpy.context.evaluated_depsgraph_get())
-
-    class FakeWindowManager:
-        def __init__(self):
-            self.values = []
-
-        def progress_update(self, value):
-            self.values.append(value)
 
     wm = FakeWindowManager()
     progress = operators._Progress(wm, 1)
