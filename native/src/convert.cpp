@@ -71,9 +71,10 @@ void check_options(const ConvertOptions& o) {
     if (o.histogram_bins < 1) throw Error("histogram bins must be at least 1");
 }
 
-/// True when some active voxel or tile is below @p value (the solid is thicker than a sheet).
-bool has_voxel_below(const openvdb::FloatGrid& grid, float value) {
-    return grid.activeVoxelCount() > 0 && openvdb::tools::minMax(grid.tree()).min() < value;
+/// The lowest active value of @p grid (+infinity when nothing is active).
+float lowest_value(const openvdb::FloatGrid& grid) {
+    if (grid.activeVoxelCount() == 0) return std::numeric_limits<float>::infinity();
+    return openvdb::tools::minMax(grid.tree()).min();
 }
 
 }  // namespace
@@ -178,27 +179,27 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
     }
     const double t_level_set = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     checks.wait();
-    std::vector<std::string> warnings;
-    if (!topo.is_polygon_mesh)
-        warnings.push_back("the mesh is not a manifold surface; its solid is taken from OpenVDB's scan conversion");
-    else if (!topo.closed)
-        warnings.push_back("the mesh is not closed (" + std::to_string(topo.border_edges) +
-                           " border edges); holes wider than a voxel may leave parts hollow");
-
     grid->setName("mesh");
-    const std::string not_closed = topo.is_polygon_mesh
-                                       ? "the mesh is not closed (" + std::to_string(topo.border_edges) + " border edges)"
-                                       : "the mesh is not a closed manifold surface";
-    if (!topo.closed && !has_voxel_below(*grid, -0.5f * float(voxel)))
-        throw Error(not_closed + " and encloses no volume at voxel size " + fmt(voxel) +
-                    ": OpenVDB's flood fill leaks through its holes. Close the holes or use a larger voxel size");
+    // An open mesh may still enclose volume (OpenVDB's flood fill does not leak through
+    // holes narrower than a voxel): warn; when it leaked, no voxel is deeper than a sheet.
+    std::vector<std::string> warnings;
+    const float deepest = lowest_value(*grid);
+    if (!topo.closed) {
+        const std::string not_closed = topo.is_polygon_mesh ? "the mesh is not closed (" +
+                                                                  std::to_string(topo.border_edges) + " border edges)"
+                                                            : "the mesh is not a closed manifold surface";
+        if (!(deepest < -0.5f * float(voxel)))
+            throw Error(not_closed + " and encloses no volume at voxel size " + fmt(voxel) +
+                        ": OpenVDB's flood fill leaks through its holes. Close the holes or use a larger voxel size");
+        warnings.push_back(not_closed + "; holes wider than a voxel may leave parts hollow");
+    } else if (!(deepest < 0.0f)) {
+        throw Error("the mesh encloses no volume at voxel size " + fmt(voxel) +
+                    ": is it flat, or far thinner than a voxel?");
+    }
     VolumeGrid volume;
     volume.grid = grid;
     volume.threshold = 0.0f;
     volume.rule = InsideRule::Below;
-    if (!has_voxel_below(*grid, 0.0f))
-        throw Error("the mesh encloses no volume at voxel size " + fmt(voxel) +
-                    (topo.closed ? "" : " (it is not closed)") + ": is it flat, or far thinner than a voxel?");
     ConvertResult result = convert_volume(volume, options, progress);
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh to level set", t_level_set});
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh checks (concurrent)", t_topology});

@@ -66,3 +66,42 @@ TEST(UnionSurface, LoneSphereIsSampledEvenly) {
 
 }  // namespace
 }  // namespace uos
+
+#include "uos/surface_distance.h"
+
+namespace uos {
+namespace {
+
+/// A UV sphere mesh of radius @p r around @p c.
+TriangleMesh uv_sphere(const Vec3& c, double r, int rings, int segments) {
+    TriangleMesh m;
+    for (int i = 0; i <= rings; ++i)
+        for (int j = 0; j < segments; ++j) {
+            const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
+            m.vertices.push_back(c + r * Vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)));
+        }
+    auto id = [&](int i, int j) { return std::uint32_t(i * segments + (j % segments)); };
+    for (int i = 0; i < rings; ++i)
+        for (int j = 0; j < segments; ++j) {
+            m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+            m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+    return m;
+}
+
+TEST(SurfaceDistance, SphereAgainstItsMeshAndAShiftedMesh) {
+    const auto ball = make_sphere_set({Vec3(0, 0, 0)}, {1.0});
+    const double spacing = 0.02;
+    const auto same = union_mesh_distance(ball, uv_sphere(Vec3(0, 0, 0), 1.0, 64, 128), spacing);
+    // Chord error of the tessellation is about 1 - cos(pi / 128) < 3.1e-4.
+    EXPECT_LT(same.hausdorff, spacing);
+    EXPECT_LT(same.mean, 0.005);
+    const auto shifted = union_mesh_distance(ball, uv_sphere(Vec3(0.1, 0, 0), 1.0, 64, 128), spacing);
+    EXPECT_NEAR(shifted.hausdorff, 0.1, spacing);
+    EXPECT_GT(shifted.mean, 0.03);
+    EXPECT_GT(shifted.union_samples, 1000u);
+    EXPECT_GT(shifted.mesh_samples, 1000u);
+}
+
+}  // namespace
+}  // namespace uos
