@@ -85,13 +85,83 @@ def convert_points(
 ) -> ConvertResult:
     """Points with view directions, classified by the four-dot-product test."""
 
+class SimplifyResult:
+    """A simplified sphere set and what it guarantees."""
+    centers: npt.NDArray[np.float64]            # (M, 3)
+    radii: npt.NDArray[np.float64]              # (M,)
+    cluster: npt.NDArray[np.int64]              # (N,) cluster of each input sphere (index into the
+                                                #  clusters before redundant ones were removed); empty for a fit
+    sigma: float                                # the sphericity reached (count mode: the one found;
+                                                #  tolerance mode: the smallest over the clusters); 0 for a fit
+    error_bound: float                          # Observation 3: the simplification adds at most this
+                                                #  to the input's error (inf for a non-conservative fit)
+    redundant_removed: int                      # spheres dropped because they added no volume
+    hausdorff: float                            # fit only: two-sided Hausdorff to the mesh (nan otherwise)
+    mean_distance: float                        # fit only: mean two-sided distance to the mesh (nan otherwise)
+
+def simplify(
+    centers: npt.ArrayLike, radii: npt.ArrayLike, *,
+    sphericity: Optional[float] = None,         # exactly one of sphericity / tolerance / count
+    tolerance: Optional[float] = None,          # absolute error tolerance, world units (thesis 4.2.4)
+    count: Optional[int] = None,                # target sphere count (reached exactly or within 1%)
+    remove_redundant: bool = True,              # thesis 4.2.3 (power diagram)
+    progress: Optional[ProgressFn] = None,      # stages "cluster", "redundant"
+) -> SimplifyResult:
+    """Sphericity clustering (thesis 4.2.2). The result's union contains the input's."""
+
+def fit_spheres(
+    centers: npt.ArrayLike, radii: npt.ArrayLike,   # the dense spheres of the mesh (candidates)
+    vertices: npt.ArrayLike, triangles: npt.ArrayLike,  # the source mesh (closed), world units
+    count: int, *,
+    conservative: bool = False,                 # True: the union must contain the mesh's solid
+    progress: Optional[ProgressFn] = None,      # stages "fit: sample", "fit: select", "fit: refine"
+) -> SimplifyResult:
+    """Budget fit: choose and refine `count` spheres that minimise the two-sided Hausdorff and
+    mean distance to the mesh surface."""
+
 def cluster_by_sphericity(
     centers: npt.ArrayLike, radii: npt.ArrayLike, *, sphericity: float,
     progress: Optional[ProgressFn] = None,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.uint32], float]:
-    """Sphericity clustering (thesis 4.2.2). Returns (centers, radii, cluster index of each
-    input sphere, Observation-3 bound on the added error 2 r_max (1 - s) / s). The result's
-    union contains the input's."""
+    """Sphericity clustering alone (thesis 4.2.2, no redundancy removal). Returns (centers,
+    radii, cluster index of each input sphere, Observation-3 bound 2 r_max (1 - s) / s)."""
+
+def redundant_spheres(centers: npt.ArrayLike, radii: npt.ArrayLike) -> npt.NDArray[np.int64]:
+    """Indices (ascending) of the spheres that add no volume (thesis 4.2.3)."""
+
+class UnionMeasures:
+    volume: float
+    area: float
+    centroid: npt.NDArray[np.float64]           # (3,)
+    inertia: npt.NDArray[np.float64]            # (3, 3) about the centroid, unit density
+    relative_accuracy: float                    # stated bound on the relative error of volume and area
+
+def measure_union(centers: npt.ArrayLike, radii: npt.ArrayLike, *, relative_accuracy: float = 1e-4,
+                  progress: Optional[ProgressFn] = None) -> UnionMeasures:
+    """Volume, area, centre of mass and inertia tensor of the union."""
+
+class SurfaceDistance:
+    hausdorff: float                            # two-sided
+    mean: float
+    union_to_mesh: float
+    mesh_to_union: float
+    accuracy: float                             # each value is within about this of the exact one
+
+def surface_distance(centers: npt.ArrayLike, radii: npt.ArrayLike, vertices: npt.ArrayLike,
+                     triangles: npt.ArrayLike, *, spacing: float = 0.0) -> SurfaceDistance:
+    """Two-sided Hausdorff and mean distance between the union's surface and a mesh, by
+    sampling both at `spacing` (0: 1/500 of the mesh's bounding-box diagonal)."""
+
+class VolumeOverlap:
+    mesh_volume: float
+    union_volume: float
+    intersection: float
+    iou: float
+    accuracy: float
+
+def volume_overlap(centers: npt.ArrayLike, radii: npt.ArrayLike, vertices: npt.ArrayLike,
+                   triangles: npt.ArrayLike, *, cell_size: float = 0.0) -> VolumeOverlap:
+    """Volume IoU of the union and the closed mesh's solid, on a grid (0: 1/256 of the bounds)."""
 
 def read_mesh(path: str) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32]]:
     """Read .obj/.off/.ply/.stl as (vertices (V,3), triangles (T,3))."""

@@ -1,0 +1,24 @@
+/// @file redundant_spheres.h
+/// @brief Spheres that add no volume to a union (thesis 4.2.3), found with the power
+/// diagram (CGAL's Regular_triangulation_3).
+#pragma once
+#include <cstddef>
+#include <vector>
+
+#include "uos/progress.h"
+#include "uos/sphere_set.h"
+
+namespace uos {
+
+/// @brief Indices (ascending) of the spheres whose ball does not meet their power cell,
+/// i.e. that lie inside the union of the other spheres. Removing all of them at once keeps
+/// the union unchanged; of several identical spheres all but one are reported.
+/// @param progress reports "redundant".
+/// @throws uos::Error for a non-positive radius or a non-finite value.
+std::vector<std::size_t> find_redundant_spheres(const SphereSet& spheres, const Progress& progress = {});
+
+/// @brief @p spheres without the redundant ones; @p kept (optional) receives the indices kept.
+SphereSet remove_redundant_spheres(const SphereSet& spheres, std::vector<std::size_t>* kept = nullptr,
+                                   const Progress& progress = {});
+
+}  // namespace uos
