@@ -9,9 +9,13 @@ Files, one concept each:
 
 * ``native.py``        finds and imports ``uos`` (never at register time)
 * ``mesh_data.py``     bpy <-> numpy: evaluated world-space meshes, sphere-set objects
-* ``display_nodes.py`` the "UoS Spheres" Geometry Nodes group and its material
+* ``display_nodes.py`` the "UoS Spheres" Geometry Nodes group, its material and
+                       the radius display filter (``Object.uos_display``)
+* ``reduce.py``        simplify / fit options and the ``uos`` calls behind them
+* ``stats.py``         measurements cached on sphere-set objects for the panel
 * ``operators.py``     the Convert operator
-* ``ui.py``            Object menu entry and sidebar panel
+* ``simplify.py``      the Simplify and Measure operators
+* ``ui.py``            Object menu entries and sidebar panel
 
 Registration of everything happens here, in one place.
 """
@@ -21,7 +25,7 @@ bl_info = {
     "author": "Union of Spheres project",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "View3D > Object > Convert to Union of Spheres; Sidebar > Union of Spheres",
+    "location": "View3D > Object > Convert / Simplify Union of Spheres; Sidebar > Union of Spheres",
     "description": "Convert meshes and OpenVDB volumes into unions of spheres (Ranjan 1996)",
     "support": "COMMUNITY",
     "category": "Object",
@@ -31,29 +35,34 @@ if "bpy" in locals():
     # Script reload (F3 "Reload Scripts"): reload the submodules too.
     import importlib
 
-    for _module in (native, mesh_data, display_nodes, operators, ui):  # noqa: F821
+    for _module in (native, mesh_data, display_nodes, reduce, stats, operators, simplify, ui):  # noqa: F821
         importlib.reload(_module)
     del _module
 
 import bpy
 
-from . import native, mesh_data, display_nodes, operators, ui
+from . import native, mesh_data, display_nodes, reduce, stats, operators, simplify, ui
 
 _CLASSES = (
+    *display_nodes.CLASSES,
     *operators.CLASSES,
+    *simplify.CLASSES,
     *ui.CLASSES,
 )
 
 
 def register():
-    """Register the operator, the panel and the menu entry (does not import ``uos``)."""
+    """Register the operators, the panel, the menu entries and ``Object.uos_display``
+    (does not import ``uos``)."""
     for cls in _CLASSES:
         bpy.utils.register_class(cls)
+    display_nodes.register_properties()
     ui.register_menus()
 
 
 def unregister():
     """Undo :func:`register` in reverse order."""
     ui.unregister_menus()
+    display_nodes.unregister_properties()
     for cls in reversed(_CLASSES):
         bpy.utils.unregister_class(cls)

@@ -8,15 +8,26 @@ Input: a mesh whose vertices are sphere centres, with a float POINT attribute
   attribute, so Cycles renders exact spheres (point cloud primitives).
 * Viewport (Is Viewport true): Instance on Points of a low-resolution Ico
   Sphere scaled by ``radius`` (point clouds draw as dots in the viewport).
+* Before both: Delete Geometry removes, from the evaluated geometry only, the
+  points whose ``radius`` is below the group input "Min Radius" (default 0:
+  nothing is removed). This is the radius-range display of the thesis's
+  figures 3.14-3.15 (largest spheres first); the mesh keeps every sphere.
 
 Both branches get the material "UoS Material" (Principled BSDF) through Set
 Material, so renders are neither black nor pink. The group and the material
-are created once per .blend and reused.
+are created once per .blend and reused. A group made by an older version of
+the add-on (``uos_version`` custom property missing or lower than
+:data:`GROUP_VERSION`) is upgraded in place: missing inputs are added (the
+existing ones keep their identifiers, so modifier values survive) and the
+nodes are rebuilt.
 
 Blender API differences handled here:
 
-* group interface: 3.x ``tree.inputs.new(type, name)`` / ``tree.outputs.new``;
-  4.0+ ``tree.interface.new_socket(name, in_out=..., socket_type=...)``;
+* group interface: 3.x ``tree.inputs.new(type, name)`` / ``tree.outputs.new``
+  (sockets with ``bl_socket_idname``); 4.0+ ``tree.interface.new_socket(name,
+  in_out=..., socket_type=...)`` (items in ``tree.interface.items_tree`` with
+  ``item_type``, ``in_out`` and ``socket_type``); modifier inputs are keyed by
+  the socket's ``identifier`` on both ("Input_3" / "Socket_3");
 * Switch node: 3.x has one socket set per type, the unused ones unavailable
   (for geometry: ``Switch_001``, ``False_006``, ``True_006``, ``Output_006``);
   4.1+ has a single set whose type follows ``input_type``;
@@ -27,8 +38,14 @@ Node sockets are therefore looked up by name, socket type and availability
 (``socket.is_unavailable``), which is right on all versions.
 """
 
-import bpy
+import math
+import traceback
 
+import bpy
+import numpy as np
+from bpy.props import EnumProperty, FloatProperty, PointerProperty
+
+from . import mesh_data
 from .mesh_data import RADIUS_ATTRIBUTE
 
 GROUP_NAME = "UoS Spheres"
@@ -36,6 +53,8 @@ MATERIAL_NAME = "UoS Material"
 MODIFIER_NAME = "UoS Display"
 DETAIL_INPUT = "Viewport Detail"
 DEFAULT_DETAIL = 1  # Ico Sphere subdivisions in the viewport: 20 triangles per sphere
+MIN_RADIUS_INPUT = "Min Radius"
+GROUP_VERSION = 2  # 1: no "Min Radius" filter (add-on 0.1)
 
 
 def _new_interface_socket(tree, name, in_out, socket_type):
@@ -44,6 +63,66 @@ def _new_interface_socket(tree, name, in_out, socket_type):
         return tree.interface.new_socket(name=name, in_out=in_out, socket_type=socket_type)
     sockets = tree.inputs if in_out == 'INPUT' else tree.outputs
     return sockets.new(socket_type, name)
+
+
+def _interface_sockets(tree, in_out):
+    """[(name, socket type idname, socket)] of the group's inputs or outputs, in order."""
+    if bpy.app.version >= (4, 0, 0):
+        return [(item.name, item.socket_type, item) for item in tree.interface.items_tree
+                if item.item_type == 'SOCKET' and item.in_out == in_out]
+    sockets = tree.inputs if in_out == 'INPUT' else tree.outputs
+    return [(socket.name, socket.bl_socket_idname, socket) for socket in sockets]
+
+
+def _interface_socket(tree, name, in_out, socket_type):
+    """The group's interface socket ``name`` of type ``socket_type``, or None."""
+    for socket_name, idname, socket in _interface_sockets(tree, in_out):
+        if socket_name == name and idname == socket_type:
+            return socket
+    return None
+
+
+def input_identifier(tree, name):
+    """The identifier of group input ``name`` (the key of its value on a modifier), or None."""
+    for socket_name, _idname, socket in _interface_sockets(tree, 'INPUT'):
+        if socket_name == name:
+            return socket.identifier
+    return None
+
+
+# (name, in/out, socket type) of the group interface, in order.
+_INTERFACE = (
+    ("Geometry", 'INPUT', "NodeSocketGeometry"),
+    (DETAIL_INPUT, 'INPUT', "NodeSocketInt"),
+    (MIN_RADIUS_INPUT, 'INPUT', "NodeSocketFloat"),
+    ("Geometry", 'OUTPUT', "NodeSocketGeometry"),
+)
+
+
+def _ensure_interface(tree):
+    """Add the group inputs and outputs that are missing; existing ones are kept as they are."""
+    for name, in_out, socket_type in _INTERFACE:
+        if _interface_socket(tree, name, in_out, socket_type) is not None:
+            continue
+        socket = _new_interface_socket(tree, name, in_out, socket_type)
+        if name == DETAIL_INPUT:
+            socket.default_value = DEFAULT_DETAIL
+            socket.min_value = 1
+            socket.max_value = 6
+            socket.description = "Ico Sphere subdivisions of the spheres drawn in the viewport"
+        elif name == MIN_RADIUS_INPUT:
+            socket.default_value = 0.0
+            socket.min_value = 0.0
+            socket.description = ("Display only spheres whose radius attribute is at least this "
+                                  "(object space); the mesh keeps every sphere")
+
+
+def _is_current(tree):
+    """True when ``tree`` was built by this version of the add-on."""
+    if tree.get("uos_version", 1) < GROUP_VERSION:
+        return False
+    return all(_interface_socket(tree, name, in_out, socket_type) is not None
+               for name, in_out, socket_type in _INTERFACE)
 
 
 def _socket(sockets, name, socket_type):
@@ -77,34 +156,43 @@ def ensure_material():
 
 
 def _build(tree, material):
-    """Fill an empty Geometry Nodes tree with the sphere display network."""
+    """(Re)build the sphere display network in ``tree``: interface completed, nodes replaced."""
+    _ensure_interface(tree)
     nodes, links = tree.nodes, tree.links
-
-    _new_interface_socket(tree, "Geometry", 'INPUT', "NodeSocketGeometry")
-    detail = _new_interface_socket(tree, DETAIL_INPUT, 'INPUT', "NodeSocketInt")
-    detail.default_value = DEFAULT_DETAIL
-    detail.min_value = 1
-    detail.max_value = 6
-    detail.description = "Ico Sphere subdivisions of the spheres drawn in the viewport"
-    _new_interface_socket(tree, "Geometry", 'OUTPUT', "NodeSocketGeometry")
+    nodes.clear()
 
     group_in = nodes.new("NodeGroupInput")
-    group_in.location = (-800, 0)
+    group_in.location = (-1200, 0)
     group_out = nodes.new("NodeGroupOutput")
     group_out.location = (600, 0)
 
     radius = nodes.new("GeometryNodeInputNamedAttribute")
     radius.data_type = 'FLOAT'
-    radius.location = (-800, -250)
+    radius.location = (-1200, -250)
     _socket(radius.inputs, "Name", 'STRING').default_value = RADIUS_ATTRIBUTE
     radius_out = _socket(radius.outputs, "Attribute", 'VALUE')
+
+    # Radius filter: delete (from the evaluated geometry only) points with radius < Min Radius.
+    smaller = nodes.new("FunctionNodeCompare")
+    smaller.data_type = 'FLOAT'
+    smaller.operation = 'LESS_THAN'
+    smaller.location = (-1000, -250)
+    links.new(radius_out, _socket(smaller.inputs, "A", 'VALUE'))
+    links.new(_socket(group_in.outputs, MIN_RADIUS_INPUT, 'VALUE'), _socket(smaller.inputs, "B", 'VALUE'))
+
+    delete = nodes.new("GeometryNodeDeleteGeometry")
+    delete.domain = 'POINT'
+    delete.mode = 'ALL'
+    delete.location = (-800, 100)
+    links.new(_socket(group_in.outputs, "Geometry", 'GEOMETRY'), _socket(delete.inputs, "Geometry", 'GEOMETRY'))
+    links.new(_socket(smaller.outputs, "Result", 'BOOLEAN'), _socket(delete.inputs, "Selection", 'BOOLEAN'))
+    kept = _socket(delete.outputs, "Geometry", 'GEOMETRY')
 
     # Render branch: true spheres as a point cloud.
     to_points = nodes.new("GeometryNodeMeshToPoints")
     to_points.mode = 'VERTICES'
     to_points.location = (-400, 200)
-    links.new(_socket(group_in.outputs, "Geometry", 'GEOMETRY'),
-              _socket(to_points.inputs, "Mesh", 'GEOMETRY'))
+    links.new(kept, _socket(to_points.inputs, "Mesh", 'GEOMETRY'))
     links.new(radius_out, _socket(to_points.inputs, "Radius", 'VALUE'))
 
     points_material = nodes.new("GeometryNodeSetMaterial")
@@ -128,8 +216,7 @@ def _build(tree, material):
 
     instances = nodes.new("GeometryNodeInstanceOnPoints")
     instances.location = (-150, -200)
-    links.new(_socket(group_in.outputs, "Geometry", 'GEOMETRY'),
-              _socket(instances.inputs, "Points", 'GEOMETRY'))
+    links.new(kept, _socket(instances.inputs, "Points", 'GEOMETRY'))
     links.new(_socket(ico_material.outputs, "Geometry", 'GEOMETRY'),
               _socket(instances.inputs, "Instance", 'GEOMETRY'))
     links.new(radius_out, _socket(instances.inputs, "Scale", 'VECTOR'))
@@ -152,9 +239,16 @@ def _build(tree, material):
 
 
 def ensure_node_group():
-    """The Geometry Nodes group "UoS Spheres", created once and then reused."""
+    """The Geometry Nodes group "UoS Spheres": created once, reused, upgraded when it is old.
+
+    A group linked from a library cannot be changed and is returned as it is.
+    """
     tree = bpy.data.node_groups.get(GROUP_NAME)
     if tree is not None and tree.bl_idname == "GeometryNodeTree":
+        if not _is_current(tree) and tree.library is None:
+            _build(tree, ensure_material())
+            tree["uos_version"] = GROUP_VERSION
+            _refresh_modifiers(tree)
         return tree
     tree = bpy.data.node_groups.new(GROUP_NAME, "GeometryNodeTree")
     try:
@@ -162,9 +256,20 @@ def ensure_node_group():
     except Exception:
         bpy.data.node_groups.remove(tree)
         raise
+    tree["uos_version"] = GROUP_VERSION
     if hasattr(tree, "is_modifier"):  # 4.0+
         tree.is_modifier = True
     return tree
+
+
+def _refresh_modifiers(tree):
+    """Make the modifiers that use ``tree`` pick up its new inputs (re-assigning syncs them)."""
+    for obj in bpy.data.objects:
+        if obj.library is not None:
+            continue
+        for modifier in obj.modifiers:
+            if modifier.type == 'NODES' and modifier.node_group == tree:
+                modifier.node_group = tree
 
 
 def add_display_modifier(obj):
@@ -172,3 +277,132 @@ def add_display_modifier(obj):
     modifier = obj.modifiers.new(MODIFIER_NAME, 'NODES')
     modifier.node_group = ensure_node_group()
     return modifier
+
+
+def display_modifier(obj):
+    """The Geometry Nodes modifier of ``obj`` that uses a "UoS Spheres" group, or None."""
+    for modifier in obj.modifiers:
+        group = getattr(modifier, "node_group", None)
+        if modifier.type == 'NODES' and group is not None and group.name.startswith(GROUP_NAME):
+            return modifier
+    return None
+
+
+def min_radius_value(obj):
+    """The "Min Radius" the display modifier of ``obj`` uses (0 when it has none)."""
+    modifier = display_modifier(obj)
+    if modifier is None:
+        return 0.0
+    key = input_identifier(modifier.node_group, MIN_RADIUS_INPUT)
+    if key is None or key not in modifier.keys():
+        return 0.0
+    return float(modifier[key])
+
+
+def set_min_radius(obj, value):
+    """Set the "Min Radius" input of the display modifier of ``obj`` (object-space radius).
+
+    Upgrades an old "UoS Spheres" group first and adds the modifier when the object has
+    none. Only the display changes; the mesh keeps every sphere.
+    :returns: the modifier.
+    """
+    group = ensure_node_group()
+    modifier = display_modifier(obj)
+    if modifier is None:
+        modifier = add_display_modifier(obj)
+    elif modifier.node_group != group and input_identifier(modifier.node_group, MIN_RADIUS_INPUT) is None:
+        modifier.node_group = group  # a copy of an old group without the filter
+    key = input_identifier(modifier.node_group, MIN_RADIUS_INPUT)
+    if key is None:
+        raise RuntimeError(f"the node group '{modifier.node_group.name}' has no '{MIN_RADIUS_INPUT}' input")
+    modifier[key] = float(value)
+    obj.update_tag()
+    return modifier
+
+
+# -- the radius filter as an object property --------------------------------------------
+
+FILTER_ITEMS = (
+    ('ALL', "All", "Show every sphere"),
+    ('LARGEST', "Largest", "Show the largest spheres: the given fraction of them, largest first "
+                           "(spheres as large as the smallest one shown are shown too)"),
+    ('MIN_RADIUS', "Min Radius", "Show the spheres whose radius is at least Min Radius"),
+)
+
+
+def filter_threshold(obj):
+    """The "Min Radius" input value the object's filter settings ask for (object space)."""
+    settings = obj.uos_display
+    if settings.filter == 'MIN_RADIUS':
+        return float(settings.min_radius)
+    if settings.filter == 'LARGEST' and obj.type == 'MESH':
+        radii = mesh_data.read_radii(obj.data)
+        if radii is None or len(radii) == 0:
+            return 0.0
+        shown = min(max(int(math.ceil(settings.largest * len(radii))), 1), len(radii))
+        return float(np.partition(radii, len(radii) - shown)[len(radii) - shown])
+    return 0.0
+
+
+def refresh_filter(obj):
+    """Set the display modifier's "Min Radius" from the object's filter settings.
+
+    Needed after the spheres change, since Largest depends on the radii. Does
+    nothing for objects without a display modifier whose filter is All.
+    """
+    if obj.uos_display.filter == 'ALL' and min_radius_value(obj) == 0.0:
+        return
+    set_min_radius(obj, filter_threshold(obj))
+
+
+def copy_filter(source, target):
+    """Give ``target`` the filter settings of ``source`` and apply them."""
+    for name in ("filter", "largest", "min_radius"):
+        setattr(target.uos_display, name, getattr(source.uos_display, name))
+    refresh_filter(target)
+
+
+def _filter_changed(settings, context):
+    obj = settings.id_data
+    try:
+        set_min_radius(obj, filter_threshold(obj))
+    except Exception:  # an update callback must not raise into the UI
+        traceback.print_exc()
+
+
+class UOS_PG_display(bpy.types.PropertyGroup):
+    """Display settings of a sphere-set object (``Object.uos_display``)."""
+
+    filter: EnumProperty(
+        name="Show",
+        description="Which spheres the display modifier shows; the mesh keeps all of them",
+        items=FILTER_ITEMS,
+        default='ALL',
+        update=_filter_changed,
+    )
+    largest: FloatProperty(
+        name="Largest",
+        description="Fraction of the spheres to show, largest first (at least one is shown)",
+        default=0.1, min=0.001, max=1.0, subtype='FACTOR',
+        update=_filter_changed,
+    )
+    min_radius: FloatProperty(
+        name="Min Radius",
+        description="Show only spheres with at least this radius (object space, the units of "
+                    "the radius attribute)",
+        default=0.0, min=0.0, soft_max=1.0, precision=4,
+        update=_filter_changed,
+    )
+
+
+CLASSES = (UOS_PG_display,)
+
+
+def register_properties():
+    """Add ``Object.uos_display`` (after :data:`CLASSES` are registered)."""
+    bpy.types.Object.uos_display = PointerProperty(type=UOS_PG_display)
+
+
+def unregister_properties():
+    """Remove ``Object.uos_display``."""
+    del bpy.types.Object.uos_display

@@ -2,7 +2,9 @@
 """Move data between Blender and numpy.
 
 No geometry is computed here: numpy is used only to copy arrays and to apply
-object matrices. Everything returned is float64 / int32 in WORLD space.
+object matrices. Meshes read for conversion are returned in WORLD space;
+:func:`read_vertices` and :func:`read_radii` give a sphere set's stored
+(object-space) values. Arrays are float64 / int32.
 """
 
 import bpy
@@ -75,12 +77,9 @@ def new_mesh_object(name, vertices, triangles, collection):
     return obj
 
 
-def new_sphere_set_object(name, centers, radii, collection):
-    """Create and link a mesh object whose vertices are sphere centres.
-
-    The radii go into the float POINT attribute ``radius``; the mesh has no
-    edges or faces.
-    """
+def new_sphere_set_mesh(name, centers, radii):
+    """A new mesh whose vertices are sphere centres and whose float POINT attribute
+    ``radius`` holds the radii (no edges or faces)."""
     centers = np.ascontiguousarray(centers, dtype=np.float32).reshape(-1, 3)
     radii = np.ascontiguousarray(radii, dtype=np.float32).reshape(-1)
     if len(centers) != len(radii):
@@ -91,6 +90,12 @@ def new_sphere_set_object(name, centers, radii, collection):
     attribute = mesh.attributes.new(RADIUS_ATTRIBUTE, 'FLOAT', 'POINT')
     attribute.data.foreach_set("value", radii)
     mesh.update()
+    return mesh
+
+
+def new_sphere_set_object(name, centers, radii, collection):
+    """Create and link an object with a :func:`new_sphere_set_mesh`."""
+    mesh = new_sphere_set_mesh(name, centers, radii)
     obj = bpy.data.objects.new(name, mesh)
     collection.objects.link(obj)
     return obj
@@ -119,3 +124,9 @@ def read_vertices(mesh):
     coords = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", coords)
     return coords.reshape(-1, 3).astype(np.float64)
+
+
+def inverse_matrix(matrix):
+    """The inverse of a 4x4 matrix as a float64 numpy array."""
+    m = matrix_to_numpy(matrix) if not isinstance(matrix, np.ndarray) else matrix
+    return np.linalg.inv(m)

@@ -1,10 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The "Convert to Union of Spheres" operator.
+"""The "Convert to Union of Spheres" operator (and helpers the other operators share).
 
 Every selected mesh (evaluated, with modifiers, in world space) and every
-selected volume (its .vdb file) is converted by the native ``uos`` module. All
-conversions are computed first; objects are created only when every one
-succeeded, so a failure leaves the scene as it was.
+selected volume (its .vdb file) is converted by the native ``uos`` module,
+optionally simplified or fitted in the same step (:mod:`.reduce`) and measured
+for the panel (:mod:`.stats`). All conversions are computed first; objects are
+created only when every one succeeded, so a failure leaves the scene as it was.
 """
 
 import os
@@ -12,12 +13,12 @@ import threading
 import time
 import traceback
 from dataclasses import dataclass, field
-from typing import List
+from typing import List, Optional
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import display_nodes, mesh_data, native
+from . import display_nodes, mesh_data, native, reduce, stats
 
 CONVERTIBLE_TYPES = {'MESH', 'VOLUME'}
 
@@ -38,6 +39,8 @@ class Conversion:
     method: str
     seconds: float
     warnings: List[str] = field(default_factory=list)
+    reduction: Optional[reduce.Reduction] = None  # when simplified or fitted in the same step
+    measurements: Optional[stats.Measurements] = None
 
 
 class _Progress:
@@ -126,7 +129,7 @@ def _target_collection(context, source):
     return context.scene.collection
 
 
-class OBJECT_OT_uos_convert(bpy.types.Operator):
+class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     """Convert the selected meshes and volumes into new union-of-spheres objects."""
 
     bl_idname = "object.uos_convert"
@@ -189,6 +192,19 @@ class OBJECT_OT_uos_convert(bpy.types.Operator):
         description="Iso value of the grid that separates inside from outside",
         default=0.0,
     )
+    simplify: EnumProperty(
+        name="Simplify",
+        description="Simplify or fit the spheres in the same step, as Simplify Union of Spheres "
+                    "does (Fit modes: meshes only, fitted to the evaluated mesh)",
+        items=(reduce.NONE_ITEM, *reduce.MODE_ITEMS),
+        default='NONE',
+    )
+    measure: BoolProperty(
+        name="Measure",
+        description="Measure the union volume and radius histogram for the sidebar panel "
+                    "(can be slow for very many spheres; the panel's Measure button does it later)",
+        default=True,
+    )
 
     @classmethod
     def poll(cls, context):
@@ -218,6 +234,12 @@ class OBJECT_OT_uos_convert(bpy.types.Operator):
 
         layout.prop(self, "min_radius")
 
+        column = layout.column(heading="Simplify")
+        column.prop(self, "simplify", text="Simplify")
+        if self.simplify != 'NONE':
+            self.draw_reduction(column, self.simplify)
+        layout.prop(self, "measure")
+
     # -- conversions (no scene changes) ---------------------------------------------
 
     def _convert_mesh(self, uos, obj, depsgraph, progress):
@@ -234,7 +256,7 @@ class OBJECT_OT_uos_convert(bpy.types.Operator):
             progress=progress,
         )
         method = "level set" if self.source == 'VOLUME' else "mesh vertices"
-        return result.centers, result.radii, result.voxel_size, method, result, []
+        return result.centers, result.radii, result.voxel_size, method, result, [], (vertices, triangles)
 
     def _convert_volume(self, uos, obj, depsgraph, progress):
         path = _volume_path(obj.data)
@@ -262,21 +284,42 @@ class OBJECT_OT_uos_convert(bpy.types.Operator):
             raise ConversionError(f"{ex}{_grid_list(uos, path)}") from ex
         centers = mesh_data.transform_points(matrix, result.centers)
         radii = result.radii * scale
-        return centers, radii, result.voxel_size * scale, "vdb", result, warnings
+        return centers, radii, result.voxel_size * scale, "vdb", result, warnings, None
 
     def _convert(self, uos, obj, depsgraph, progress):
         start = time.perf_counter()
+        if self.simplify in reduce.FIT_MODES and obj.type != 'MESH':
+            raise ConversionError("Fit needs a mesh, but it is a volume; choose another Simplify mode")
         if obj.type == 'MESH':
-            centers, radii, voxel, method, result, warnings = self._convert_mesh(uos, obj, depsgraph, progress)
+            convert = self._convert_mesh
         else:
-            centers, radii, voxel, method, result, warnings = self._convert_volume(uos, obj, depsgraph, progress)
+            convert = self._convert_volume
+        centers, radii, voxel, method, result, warnings, mesh = convert(uos, obj, depsgraph, progress)
         if len(radii) == 0:
             raise ConversionError("no spheres were made (is Min Radius too large, or the object empty?)")
         warnings.extend(f"{obj.name}: {w}" for w in result.warnings)
+        reduction = None
+        if self.simplify != 'NONE':
+            try:
+                reduction = self.reduce(uos, self.simplify, centers, radii, mesh, progress)
+            except reduce.ReductionError as ex:
+                raise ConversionError(str(ex)) from ex
+            centers, radii = reduction.centers, reduction.radii
+            if len(radii) == 0:
+                raise ConversionError("the simplification left no spheres")
+        measurements = None
+        if self.measure:
+            try:  # the new object has the identity matrix: world space is its object space
+                measurements = stats.measure(uos, centers, radii, progress)
+            except uos.Cancelled:
+                raise
+            except (stats.MeasureUnavailable, uos.UosError) as ex:
+                warnings.append(f"{obj.name}: not measured: {ex}")
         return Conversion(
             source=obj, centers=centers, radii=radii,
             boundary_points=int(result.boundary_point_count), voxel_size=float(voxel),
             method=method, seconds=time.perf_counter() - start, warnings=warnings,
+            reduction=reduction, measurements=measurements,
         )
 
     # -- object creation -----------------------------------------------------------
@@ -293,6 +336,10 @@ class OBJECT_OT_uos_convert(bpy.types.Operator):
         obj["uos_boundary_points"] = conversion.boundary_points
         obj["uos_voxel_size"] = conversion.voxel_size
         obj["uos_method"] = conversion.method
+        if conversion.reduction is not None:
+            stats.store_reduction(obj, conversion.reduction, 1.0)
+        if conversion.measurements is not None:
+            stats.store_measurements(obj, conversion.measurements)
         display_nodes.add_display_modifier(obj)
         return obj
 
@@ -362,7 +409,9 @@ class OBJECT_OT_uos_convert(bpy.types.Operator):
         window_manager.progress_begin(0.0, 1.0)
         try:
             for index, obj in enumerate(sources):
-                progress.start(index, _STAGES['VDB'] if obj.type == 'VOLUME' else _STAGES[self.source])
+                stages = _STAGES['VDB'] if obj.type == 'VOLUME' else _STAGES[self.source]
+                stages += reduce.STAGES.get(self.simplify, 0) + (1 if self.measure else 0)
+                progress.start(index, stages)
                 try:
                     conversions.append(self._convert(uos, obj, depsgraph, progress))
                 except uos.Cancelled:
@@ -387,9 +436,10 @@ class OBJECT_OT_uos_convert(bpy.types.Operator):
         for conversion, obj in zip(conversions, created):
             voxel = (f"voxel size {conversion.voxel_size:.4g}" if conversion.voxel_size > 0
                      else "no voxels (vertex route)")
+            simplified = "" if conversion.reduction is None else f", {reduce.describe(conversion.reduction)}"
             self.report({'INFO'}, (
                 f"'{obj.name}': {len(conversion.radii)} spheres from "
-                f"{conversion.boundary_points} boundary points, {voxel}, "
+                f"{conversion.boundary_points} boundary points, {voxel}{simplified}, "
                 f"{conversion.seconds:.2f} s"))
         if len(created) > 1:
             self.report({'INFO'}, (

@@ -1,10 +1,19 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""User interface: an Object menu entry (found by F3 menu search) and a sidebar panel."""
+"""User interface: Object menu entries (found by F3 menu search) and a sidebar panel.
+
+The panel only reads what the operators stored on the object (see :mod:`.stats`);
+nothing heavy is computed in ``draw``.
+"""
+
+import math
 
 import bpy
 
 from . import mesh_data, native
 from .operators import OBJECT_OT_uos_convert
+from .simplify import OBJECT_OT_uos_measure, OBJECT_OT_uos_simplify
+
+BAR_WIDTH = 20  # characters of the widest histogram bar (Blender 3.x, no layout.progress)
 
 
 def has_sphere_info(obj):
@@ -15,14 +24,99 @@ def has_sphere_info(obj):
 
 
 def draw_object_menu(self, context):
-    """Entry in View3D > Object."""
+    """Entries in View3D > Object."""
     layout = self.layout
     layout.separator()
     layout.operator(OBJECT_OT_uos_convert.bl_idname, icon='MESH_UVSPHERE')
+    layout.operator(OBJECT_OT_uos_simplify.bl_idname, icon='MOD_DECIM')
+
+
+def _length(value, scale):
+    return f"{value * scale:.4g}"
+
+
+def _draw_measurements(layout, obj, scale, uniform):
+    column = layout.column(align=True)
+    if "uos_volume" not in obj:
+        column.label(text="Volume: not measured")
+        return
+    power = "" if uniform else " (object space)"
+    s = scale if uniform else 1.0
+    column.label(text=f"Volume: {float(obj['uos_volume']) * s ** 3:.5g}{power}")
+    column.label(text=f"Area: {float(obj['uos_area']) * s ** 2:.5g}{power}")
+    accuracy = float(obj.get("uos_measure_accuracy", 0.0))
+    if accuracy > 0.0:
+        column.label(text=f"Relative accuracy: {accuracy:.1g}")
+    if int(obj.get("uos_measured_count", -1)) != len(obj.data.vertices):
+        row = column.row()
+        row.alert = True
+        row.label(text="Out of date: the spheres changed", icon='ERROR')
+
+
+def _draw_reduction(layout, obj, scale):
+    if "uos_reduction" not in obj:
+        return
+    column = layout.column(align=True)
+    mode = str(obj["uos_reduction"])
+    value = float(obj.get("uos_reduction_value", 0.0))
+    shown = {
+        'SPHERICITY': f"sphericity {value:.3g}",
+        'TOLERANCE': f"tolerance {value:.4g}",
+        'COUNT': f"count {int(value)}",
+        'FIT': f"fit, {int(value)} spheres",
+        'FIT_CONSERVATIVE': f"conservative fit, {int(value)} spheres",
+    }.get(mode, mode.lower())
+    column.label(text=f"Simplified: {shown}, from {obj.get('uos_reduced_from', '?')}")
+    if mode not in {'FIT', 'FIT_CONSERVATIVE'}:
+        column.label(text=f"Sphericity reached: {float(obj.get('uos_sigma', 0.0)):.4g}")
+        removed = int(obj.get("uos_redundant_removed", 0))
+        if removed:
+            column.label(text=f"Redundant removed: {removed}")
+    bound = float(obj.get("uos_error_bound", math.inf))
+    column.label(text=f"Error bound: {_length(bound, scale)}" if math.isfinite(bound)
+                 else "Error bound: none (the union need not contain the solid)")
+    total = float(obj.get("uos_error_bound_total", bound))
+    if math.isfinite(total) and total != bound:
+        column.label(text=f"Error bound, all simplifications: {_length(total, scale)}")
+    if "uos_hausdorff" in obj:
+        column.label(text=f"Hausdorff to mesh: {_length(float(obj['uos_hausdorff']), scale)}")
+        column.label(text=f"Mean distance: {_length(float(obj['uos_mean_distance']), scale)}")
+
+
+def _draw_histogram(layout, obj, scale):
+    edges = obj.get("uos_histogram_edges")
+    counts = obj.get("uos_histogram_counts")
+    if edges is None or counts is None or len(edges) != len(counts) + 1 or not len(counts):
+        return
+    column = layout.column(align=True)
+    column.label(text="Radius histogram:")
+    largest = max(max(counts), 1)
+    bars = bpy.app.version >= (4, 0, 0)  # UILayout.progress is new in 4.0
+    for index in reversed(range(len(counts))):  # largest radii on top
+        count = int(counts[index])
+        split = column.split(factor=0.45, align=True)
+        split.label(text=f"{_length(edges[index], scale)} – {_length(edges[index + 1], scale)}")
+        if bars:
+            split.progress(factor=count / largest, type='BAR', text=str(count))
+        else:
+            split.label(text="█" * int(round(BAR_WIDTH * count / largest)) + f" {count}")
+
+
+def _draw_display(layout, obj):
+    settings = getattr(obj, "uos_display", None)
+    if settings is None:
+        return
+    column = layout.column(align=True)
+    column.label(text="Display:")
+    column.row(align=True).prop(settings, "filter", expand=True)
+    if settings.filter == 'LARGEST':
+        column.prop(settings, "largest", slider=True)
+    elif settings.filter == 'MIN_RADIUS':
+        column.prop(settings, "min_radius")
 
 
 class VIEW3D_PT_uos(bpy.types.Panel):
-    """Sidebar panel: the Convert button and facts about the active sphere set."""
+    """Sidebar panel: the operators and facts about the active sphere set."""
 
     bl_idname = "VIEW3D_PT_uos"
     bl_label = "Union of Spheres"
@@ -32,7 +126,9 @@ class VIEW3D_PT_uos(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.operator(OBJECT_OT_uos_convert.bl_idname, icon='MESH_UVSPHERE')
+        buttons = layout.column(align=True)
+        buttons.operator(OBJECT_OT_uos_convert.bl_idname, icon='MESH_UVSPHERE')
+        buttons.operator(OBJECT_OT_uos_simplify.bl_idname, icon='MOD_DECIM')
         if not native.available():
             box = layout.box()
             box.alert = True
@@ -56,22 +152,40 @@ class VIEW3D_PT_uos(bpy.types.Panel):
             column.label(text=f"Source: {source.name}")
         elif "uos_source" in obj:
             column.label(text="Source: (deleted)")
-        if obj.mode == 'EDIT':
+
+        scale, uniform = mesh_data.radius_scale(obj.matrix_world)
+        if not uniform:
+            row = column.row()
+            row.alert = True
+            row.label(text="Non-uniform scale: values in object space", icon='ERROR')
+        length_scale = scale if uniform else 1.0
+        edges = obj.get("uos_histogram_edges")
+        if edges is not None and len(edges) >= 2:
+            column.label(text=f"Radius: {_length(edges[0], length_scale)} – "
+                              f"{_length(edges[-1], length_scale)}")
+        elif obj.mode == 'EDIT':
             column.label(text="Radius range: (leave Edit Mode)")
-            return
-        radii = mesh_data.read_radii(obj.data)
-        if radii is not None and len(radii):
-            column.label(text=f"Radius: {radii.min():.4g} – {radii.max():.4g}")
+        else:
+            radii = mesh_data.read_radii(obj.data)
+            if radii is not None and len(radii):
+                column.label(text=f"Radius: {_length(radii.min(), length_scale)} – "
+                                  f"{_length(radii.max(), length_scale)}")
+
+        _draw_measurements(box, obj, scale, uniform)
+        box.operator(OBJECT_OT_uos_measure.bl_idname, text="Measure", icon='DRIVER_DISTANCE')
+        _draw_reduction(box, obj, length_scale)
+        _draw_histogram(box, obj, length_scale)
+        _draw_display(box, obj)
 
 
 CLASSES = (VIEW3D_PT_uos,)
 
 
 def register_menus():
-    """Add the Object menu entry."""
+    """Add the Object menu entries."""
     bpy.types.VIEW3D_MT_object.append(draw_object_menu)
 
 
 def unregister_menus():
-    """Remove the Object menu entry."""
+    """Remove the Object menu entries."""
     bpy.types.VIEW3D_MT_object.remove(draw_object_menu)

@@ -42,3 +42,44 @@ def world_bounds(obj):
     m = np.array([list(row) for row in obj.matrix_world])
     corners = np.array([list(c) for c in obj.bound_box]) @ m[:3, :3].T + m[:3, 3]
     return corners.min(0), corners.max(0)
+
+
+class RecordingLayout:
+    """Stands in for bpy.types.UILayout (which cannot be made headless): records labels,
+    operators and the properties drawn; every sub-layout records into the same lists."""
+
+    def __init__(self):
+        self.labels = []
+        self.operators = []
+        self.props = []  # (data, property name)
+        self.alert = False
+        self.active = True
+        self.use_property_split = False
+        self.use_property_decorate = False
+
+    def label(self, text="", icon='NONE'):
+        self.labels.append(text)
+
+    def operator(self, idname, **_kwargs):
+        self.operators.append(idname)
+
+    def prop(self, data, name, **_kwargs):
+        self.props.append((data, name))
+
+    def prop_search(self, data, name, *_args, **_kwargs):
+        self.props.append((data, name))
+
+    def progress(self, text="", **_kwargs):  # Blender 4.0+ only
+        self.labels.append(text)
+
+    def box(self):
+        return self
+
+    def column(self, **_kwargs):
+        return self
+
+    def row(self, **_kwargs):
+        return self
+
+    def split(self, **_kwargs):
+        return self

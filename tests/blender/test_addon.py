@@ -5,7 +5,7 @@ import sys
 import bpy
 import pytest
 
-from bl_helpers import ADDON, select_only
+from bl_helpers import ADDON, RecordingLayout, select_only
 
 
 def test_enabled_through_addon_utils(addon):
@@ -16,7 +16,10 @@ def test_enabled_through_addon_utils(addon):
     assert addon.bl_info["blender"] == (3, 4, 0)
     assert addon.bl_info["category"] == "Object"
     assert hasattr(bpy.types, "OBJECT_OT_uos_convert")
+    assert hasattr(bpy.types, "OBJECT_OT_uos_simplify")
+    assert hasattr(bpy.types, "OBJECT_OT_uos_measure")
     assert hasattr(bpy.types, "VIEW3D_PT_uos")
+    assert hasattr(bpy.types.Object, "uos_display")
 
 
 def test_operator_metadata(addon):
@@ -165,31 +168,6 @@ def test_radius_scale_helper(addon):
     assert factor == pytest.approx(3.0) and uniform
 
 
-class _RecordingLayout:
-    """Stands in for bpy.types.UILayout (which cannot be made headless) and records labels."""
-
-    def __init__(self, labels=None):
-        self.labels = [] if labels is None else labels
-        self.operators = []
-        self.alert = False
-        self.active = True
-
-    def label(self, text="", icon='NONE'):
-        self.labels.append(text)
-
-    def operator(self, idname, **_kwargs):
-        self.operators.append(idname)
-
-    def box(self):
-        return self
-
-    def column(self, **_kwargs):
-        return self
-
-    def row(self, **_kwargs):
-        return self
-
-
 def test_panel_shows_sphere_set_facts(factory_scene, uos):
     select_only(bpy.data.objects["Cube"])
     assert bpy.ops.object.uos_convert(resolution=16) == {'FINISHED'}
@@ -197,11 +175,11 @@ def test_panel_shows_sphere_set_facts(factory_scene, uos):
     assert obj.name == "Cube UoS"
 
     class FakePanel:
-        layout = _RecordingLayout()
+        layout = RecordingLayout()
 
     bpy.types.VIEW3D_PT_uos.draw(FakePanel, bpy.context)
     labels = FakePanel.layout.labels
-    assert FakePanel.layout.operators == ["object.uos_convert"]
+    assert FakePanel.layout.operators == ["object.uos_convert", "object.uos_simplify", "object.uos_measure"]
     assert f"Spheres: {len(obj.data.vertices)}" in labels
     assert f"Boundary points: {obj['uos_boundary_points']}" in labels
     assert "Source: Cube" in labels

@@ -1,0 +1,396 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The "Simplify Union of Spheres" and "Measure Union of Spheres" operators.
+
+Simplify works on every selected sphere-set object. Spheres are stored in
+object space; they are taken to world space (the object must be scaled
+uniformly, or spheres would be ellipsoids), reduced there by ``uos`` (so
+Tolerance and the stored distances are world units at that moment), and
+written back in the object space of the object they go to. All objects are
+computed first; the scene is changed only when every one succeeded.
+"""
+
+import math
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, StringProperty
+
+from . import display_nodes, mesh_data, native, reduce, stats
+from .operators import _Progress, _target_collection, is_sphere_set
+
+# Custom properties a new simplified object takes over from its original.
+_COPIED_KEYS = ("uos_source", "uos_boundary_points", "uos_voxel_size", "uos_method")
+
+
+class SimplifyError(Exception):
+    """A problem with one sphere-set object, reported to the user as is."""
+
+
+@dataclass
+class Job:
+    """One finished simplification, waiting to be written to the scene."""
+
+    obj: bpy.types.Object
+    matrix: object  # (4, 4) float64, the object's world matrix
+    scale: float  # the object's uniform world scale
+    centers: object  # (M, 3) float64, OBJECT space
+    radii: object  # (M,) float64, object space
+    reduction: reduce.Reduction  # world units
+    measurements: Optional[stats.Measurements]
+    fit_source: Optional[bpy.types.Object]
+    seconds: float
+    warnings: List[str] = field(default_factory=list)
+
+
+def world_spheres(obj):
+    """(world centres, world radii, matrix, scale) of a sphere-set object.
+
+    :raises SimplifyError: no ``radius`` attribute, no spheres, Edit Mode, or a
+        matrix that is not a uniform scale (times rotation and translation).
+    """
+    if obj.mode == 'EDIT':
+        raise SimplifyError("it is in Edit Mode; leave Edit Mode first")
+    radii = mesh_data.read_radii(obj.data)
+    if radii is None:
+        raise SimplifyError("its mesh has no float point attribute 'radius'")
+    if len(radii) == 0:
+        raise SimplifyError("it has no spheres")
+    local = mesh_data.read_vertices(obj.data)
+    if len(local) != len(radii):
+        raise SimplifyError(f"{len(local)} vertices but {len(radii)} radii")
+    matrix = mesh_data.matrix_to_numpy(obj.matrix_world)
+    scale, uniform = mesh_data.radius_scale(matrix)
+    if scale <= 0.0:
+        raise SimplifyError("its object matrix has zero scale")
+    if not uniform:
+        sx, sy, sz = (abs(v) for v in obj.matrix_world.to_scale())
+        raise SimplifyError(f"it is scaled non-uniformly ({sx:.4g}, {sy:.4g}, {sz:.4g}), so its "
+                            "spheres are ellipsoids; give it a uniform scale first")
+    return mesh_data.transform_points(matrix, local), radii * scale, matrix, scale
+
+
+def to_object_space(matrix, scale, centers, radii):
+    """World-space spheres in the object space of ``matrix`` (uniform ``scale``)."""
+    inverse = mesh_data.inverse_matrix(matrix)
+    return mesh_data.transform_points(inverse, centers), radii / scale
+
+
+def fit_mesh(obj, override_name, depsgraph):
+    """(source object, world (vertices, triangles)) of the mesh a fit of ``obj`` uses.
+
+    :param override_name: name of a mesh object chosen in the operator ('' = the remembered one).
+    :raises SimplifyError: when there is no usable mesh.
+    """
+    if override_name:
+        source = bpy.data.objects.get(override_name)
+        if source is None:
+            raise SimplifyError(f"the source mesh '{override_name}' does not exist")
+    else:
+        source = obj.get("uos_source")
+        if not isinstance(source, bpy.types.Object):
+            raise SimplifyError("Fit needs the source mesh, and this sphere set remembers none "
+                                "(or it was deleted); choose one in Source Mesh")
+    if source.type != 'MESH' or is_sphere_set(source):
+        kind = "a sphere set" if is_sphere_set(source) else source.type.lower()
+        raise SimplifyError(f"Fit needs a mesh as source, but '{source.name}' is {kind}")
+    vertices, triangles = mesh_data.evaluated_world_triangles(source, depsgraph)
+    if len(triangles) == 0:
+        raise SimplifyError(f"the source mesh '{source.name}' has no faces")
+    return source, (vertices, triangles)
+
+
+def measure_or_warn(uos, centers, radii, progress, name):
+    """:func:`stats.measure`, or None with a warning when measuring is not possible."""
+    try:
+        return stats.measure(uos, centers, radii, progress), None
+    except uos.Cancelled:
+        raise
+    except (stats.MeasureUnavailable, uos.UosError) as ex:
+        return None, f"{name}: not measured: {ex}"
+
+
+def write_reduction(obj, job):
+    """Store the reduction facts and measurements of ``job`` on ``obj``."""
+    previous = 0.0 if job.reduction.mode in reduce.FIT_MODES else stats.previous_error_total(job.obj)
+    stats.store_reduction(obj, job.reduction, job.scale, previous)
+    stats.clear_measurements(obj)
+    if job.measurements is not None:
+        stats.store_measurements(obj, job.measurements)
+    obj["uos_sphere_count"] = len(job.radii)
+    if job.fit_source is not None:
+        obj["uos_source"] = job.fit_source
+
+
+class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
+    """Make the selected union-of-spheres objects use fewer spheres."""
+
+    bl_idname = "object.uos_simplify"
+    bl_label = "Simplify Union of Spheres"
+    bl_description = (
+        "Replace the spheres of each selected sphere set by fewer spheres: merge them by "
+        "sphericity (the new union contains the old one) or fit a number of spheres to the "
+        "source mesh. Makes a new object unless In Place"
+    )
+    bl_options = {'REGISTER', 'UNDO'}
+
+    mode: EnumProperty(
+        name="Mode",
+        description="How the number of spheres is reduced",
+        items=reduce.MODE_ITEMS,
+        default='SPHERICITY',
+    )
+    in_place: BoolProperty(
+        name="In Place",
+        description="Replace the spheres of the selected objects instead of making new objects "
+                    "(other attributes of their meshes are not kept)",
+        default=False,
+    )
+    source_mesh: StringProperty(
+        name="Source Mesh",
+        description="Mesh object the fit modes match (empty: the mesh the sphere set was "
+                    "converted from)",
+        default="",
+    )
+    measure: BoolProperty(
+        name="Measure",
+        description="Measure the volume and radius histogram of the result for the sidebar panel",
+        default=True,
+    )
+
+    @classmethod
+    def poll(cls, context):
+        return any(is_sphere_set(obj) for obj in context.selected_objects)
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        layout.prop(self, "mode")
+        self.draw_reduction(layout, self.mode)
+        row = layout.row()
+        row.active = self.mode in reduce.FIT_MODES
+        row.prop_search(self, "source_mesh", bpy.data, "objects")
+        layout.prop(self, "in_place")
+        layout.prop(self, "measure")
+
+    def execute(self, context):
+        try:
+            return self._execute(context)
+        except Exception as ex:  # last line of defence: report, never raise into Blender
+            traceback.print_exc()
+            self.report({'ERROR'}, f"Simplify failed: {type(ex).__name__}: {ex}")
+            return {'CANCELLED'}
+
+    # -- computing (no scene changes) ------------------------------------------------
+
+    def _inputs(self, obj, depsgraph):
+        """World spheres (and the mesh for a fit) of ``obj``; cheap checks only."""
+        centers, radii, matrix, scale = world_spheres(obj)
+        fit_source, mesh = None, None
+        if self.mode in reduce.FIT_MODES:
+            fit_source, mesh = fit_mesh(obj, self.source_mesh, depsgraph)
+        return centers, radii, matrix, scale, fit_source, mesh
+
+    def _compute(self, uos, obj, inputs, progress):
+        start = time.perf_counter()
+        centers, radii, matrix, scale, fit_source, mesh = inputs
+        try:
+            reduction = self.reduce(uos, self.mode, centers, radii, mesh, progress)
+        except reduce.ReductionError as ex:
+            raise SimplifyError(str(ex)) from ex
+        if len(reduction.radii) == 0:
+            raise SimplifyError("the simplification left no spheres")
+        local_centers, local_radii = to_object_space(matrix, scale, reduction.centers, reduction.radii)
+        warnings = []
+        measurements = None
+        if self.measure:
+            measurements, warning = measure_or_warn(uos, local_centers, local_radii, progress, obj.name)
+            if warning:
+                warnings.append(warning)
+        return Job(obj=obj, matrix=matrix, scale=scale, centers=local_centers, radii=local_radii,
+                   reduction=reduction, measurements=measurements, fit_source=fit_source,
+                   seconds=time.perf_counter() - start, warnings=warnings)
+
+    # -- writing to the scene ----------------------------------------------------------
+
+    @staticmethod
+    def _replace_spheres(job):
+        obj = job.obj
+        old = obj.data
+        mesh = mesh_data.new_sphere_set_mesh(old.name, job.centers, job.radii)
+        obj.data = mesh
+        if old.users == 0:
+            name = old.name
+            bpy.data.meshes.remove(old)
+            mesh.name = name
+        write_reduction(obj, job)
+        display_nodes.refresh_filter(obj)
+        return obj
+
+    @staticmethod
+    def _new_object(context, job):
+        source = job.obj
+        obj = mesh_data.new_sphere_set_object(f"{source.name} Simplified", job.centers, job.radii,
+                                              _target_collection(context, source))
+        try:
+            obj.matrix_world = source.matrix_world.copy()
+            for key in _COPIED_KEYS:
+                if key in source:
+                    obj[key] = source[key]
+            write_reduction(obj, job)
+            display_nodes.add_display_modifier(obj)
+            display_nodes.copy_filter(source, obj)
+        except Exception:
+            mesh = obj.data
+            bpy.data.objects.remove(obj)
+            bpy.data.meshes.remove(mesh)
+            raise
+        return obj
+
+    def _write_all(self, context, jobs):
+        if self.in_place:
+            return [self._replace_spheres(job) for job in jobs]
+        created = []
+        try:
+            for job in jobs:
+                created.append(self._new_object(context, job))
+        except Exception:
+            for obj in created:  # leave the scene as it was
+                mesh = obj.data
+                bpy.data.objects.remove(obj)
+                bpy.data.meshes.remove(mesh)
+            raise
+        for job in jobs:
+            try:
+                job.obj.select_set(False)
+            except RuntimeError:
+                pass
+        for obj in created:
+            try:
+                obj.select_set(True)
+            except RuntimeError:  # in a collection excluded from the view layer
+                pass
+        if created and created[-1].name in context.view_layer.objects:
+            context.view_layer.objects.active = created[-1]
+        return created
+
+    # -- execute -----------------------------------------------------------------------
+
+    def _execute(self, context):
+        targets = []
+        for obj in context.selected_objects:
+            if is_sphere_set(obj):
+                targets.append(obj)
+            else:
+                self.report({'WARNING'}, f"Skipped '{obj.name}': not a union of spheres")
+        if not targets:
+            self.report({'ERROR'}, "Select at least one union-of-spheres object to simplify")
+            return {'CANCELLED'}
+        try:
+            uos = native.load()
+        except native.NativeMissing as ex:
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+
+        depsgraph = context.evaluated_depsgraph_get()
+        inputs = []
+        for obj in targets:  # every cheap check first, so bad input fails before any work
+            try:
+                inputs.append(self._inputs(obj, depsgraph))
+            except SimplifyError as ex:
+                self.report({'ERROR'}, f"Cannot simplify '{obj.name}': {ex}")
+                return {'CANCELLED'}
+
+        window_manager = context.window_manager
+        progress = _Progress(window_manager, len(targets))
+        jobs = []
+        window_manager.progress_begin(0.0, 1.0)
+        try:
+            for index, (obj, data) in enumerate(zip(targets, inputs)):
+                progress.start(index, reduce.STAGES[self.mode] + (1 if self.measure else 0))
+                try:
+                    jobs.append(self._compute(uos, obj, data, progress))
+                except uos.Cancelled:
+                    self.report({'ERROR'}, f"Simplifying '{obj.name}' was cancelled; nothing was changed")
+                    return {'CANCELLED'}
+                except (uos.UosError, SimplifyError) as ex:
+                    self.report({'ERROR'}, f"Cannot simplify '{obj.name}': {ex}")
+                    return {'CANCELLED'}
+                except Exception as ex:
+                    traceback.print_exc()
+                    self.report({'ERROR'}, f"Cannot simplify '{obj.name}': {type(ex).__name__}: {ex}")
+                    return {'CANCELLED'}
+        finally:
+            window_manager.progress_end()
+
+        results = self._write_all(context, jobs)
+        for job in jobs:
+            for warning in job.warnings:
+                self.report({'WARNING'}, warning)
+        for job, obj in zip(jobs, results):
+            self.report({'INFO'}, f"'{obj.name}': {reduce.describe(job.reduction)}, {job.seconds:.2f} s")
+        return {'FINISHED'}
+
+
+class OBJECT_OT_uos_measure(bpy.types.Operator):
+    """Measure the selected union-of-spheres objects for the sidebar panel."""
+
+    bl_idname = "object.uos_measure"
+    bl_label = "Measure Union of Spheres"
+    bl_description = (
+        "Compute the union volume, area and radius histogram of the selected sphere sets and "
+        "store them on the objects, where the sidebar panel shows them"
+    )
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return any(is_sphere_set(obj) for obj in context.selected_objects)
+
+    def execute(self, context):
+        targets = [obj for obj in context.selected_objects if is_sphere_set(obj)]
+        if not targets:
+            self.report({'ERROR'}, "Select at least one union-of-spheres object to measure")
+            return {'CANCELLED'}
+        try:
+            uos = native.load()
+        except native.NativeMissing as ex:
+            self.report({'ERROR'}, str(ex))
+            return {'CANCELLED'}
+        window_manager = context.window_manager
+        progress = _Progress(window_manager, len(targets))
+        results = []
+        window_manager.progress_begin(0.0, 1.0)
+        try:
+            for index, obj in enumerate(targets):
+                progress.start(index, 1)
+                try:
+                    if obj.mode == 'EDIT':
+                        raise SimplifyError("it is in Edit Mode; leave Edit Mode first")
+                    radii = mesh_data.read_radii(obj.data)
+                    if radii is None or len(radii) == 0:
+                        raise SimplifyError("it has no spheres")
+                    centers = mesh_data.read_vertices(obj.data)
+                    results.append((obj, stats.measure(uos, centers, radii, progress)))
+                except uos.Cancelled:
+                    self.report({'ERROR'}, f"Measuring '{obj.name}' was cancelled; nothing was changed")
+                    return {'CANCELLED'}
+                except (uos.UosError, SimplifyError, stats.MeasureUnavailable) as ex:
+                    self.report({'ERROR'}, f"Cannot measure '{obj.name}': {ex}")
+                    return {'CANCELLED'}
+                except Exception as ex:
+                    traceback.print_exc()
+                    self.report({'ERROR'}, f"Cannot measure '{obj.name}': {type(ex).__name__}: {ex}")
+                    return {'CANCELLED'}
+        finally:
+            window_manager.progress_end()
+        for obj, measurements in results:
+            stats.store_measurements(obj, measurements)
+        self.report({'INFO'}, f"Measured {len(results)} object(s)")
+        return {'FINISHED'}
+
+
+CLASSES = (OBJECT_OT_uos_simplify, OBJECT_OT_uos_measure)
