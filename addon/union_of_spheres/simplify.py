@@ -9,7 +9,6 @@ written back in the object space of the object they go to. All objects are
 computed first; the scene is changed only when every one succeeded.
 """
 
-import math
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -188,6 +187,8 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
 
     def _inputs(self, obj, depsgraph):
         """World spheres (and the mesh for a fit) of ``obj``; cheap checks only."""
+        if self.in_place and (obj.library is not None or obj.override_library is not None):
+            raise SimplifyError("it is linked from a library, so it cannot be changed in place")
         centers, radii, matrix, scale = world_spheres(obj)
         fit_source, mesh = None, None
         if self.mode in reduce.FIT_MODES:

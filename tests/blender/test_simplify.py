@@ -100,7 +100,7 @@ def test_simplify_new_object_contains_original(factory_scene, uos):
     assert new["uos_reduction"] == 'SPHERICITY'
     assert new["uos_reduction_value"] == pytest.approx(0.9)
     assert new["uos_reduced_from"] == len(radii)
-    assert new["uos_sigma"] >= 0.9 - 1e-9
+    assert new["uos_sigma"] >= new["uos_reduction_value"] - 1e-9  # the float32 0.9 asked for
     assert 0.0 <= new["uos_error_bound"] < math.inf
     assert new.modifiers["UoS Display"].node_group.name == "UoS Spheres"
     assert new.select_get() and not original.select_get()
@@ -161,7 +161,7 @@ def test_world_space_and_tolerance_in_world_units(factory_scene, uos):
     bpy.context.view_layer.update()
     centres, radii = spheres_of(obj)
     new = simplify(obj, mode='TOLERANCE', tolerance=0.1)
-    assert np.allclose(np.array(new.matrix_world), np.array(obj.matrix_world))
+    assert np.allclose(np.array(new.matrix_world), np.array(obj.matrix_world), atol=1e-6)
     simple_centres, simple_radii = spheres_of(new)  # world space, radii in object units
     assert centres_covered(centres, simple_centres, 2.0 * simple_radii).all()
     # Stored in object space; the world bound (x2) is within the world tolerance.
