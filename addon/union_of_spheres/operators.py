@@ -136,7 +136,8 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     bl_label = "Convert to Union of Spheres"
     bl_description = (
         "Make a new object approximating each selected mesh or volume by a union of "
-        "spheres (Delaunay spheres of boundary points, Ranjan 1996). The originals are kept"
+        "spheres (Delaunay spheres of boundary points, Ranjan 1996), optionally simplified or "
+        "fitted in the same step. The originals are kept"
     )
     bl_options = {'REGISTER', 'UNDO'}
 

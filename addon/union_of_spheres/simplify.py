@@ -93,7 +93,7 @@ def fit_mesh(obj, override_name, depsgraph):
             raise SimplifyError("Fit needs the source mesh, and this sphere set remembers none "
                                 "(or it was deleted); choose one in Source Mesh")
     if source.type != 'MESH' or is_sphere_set(source):
-        kind = "a sphere set" if is_sphere_set(source) else source.type.lower()
+        kind = "a sphere set" if is_sphere_set(source) else f"a {source.type.lower()}"
         raise SimplifyError(f"Fit needs a mesh as source, but '{source.name}' is {kind}")
     vertices, triangles = mesh_data.evaluated_world_triangles(source, depsgraph)
     if len(triangles) == 0:

@@ -97,3 +97,19 @@ def test_missing_vdb_file_cancels(factory_scene, tmp_path):
     with pytest.raises(RuntimeError, match="Ghost.*not found"):
         bpy.ops.object.uos_convert()
     assert not sphere_objects()
+
+
+def test_fit_needs_a_mesh_not_a_volume(factory_scene, ball_vdb):
+    ball = add_volume_object("Ball", ball_vdb)
+    select_only(ball)
+    before = set(bpy.data.objects.keys())
+    with pytest.raises(RuntimeError, match="'Ball'.*Fit needs a mesh"):
+        bpy.ops.object.uos_convert(simplify='FIT', count=20)
+    assert set(bpy.data.objects.keys()) == before
+
+    assert bpy.ops.object.uos_convert() == {'FINISHED'}
+    spheres = bpy.data.objects["Ball UoS"]
+    select_only(spheres)
+    with pytest.raises(RuntimeError, match="'Ball UoS'.*'Ball' is a volume"):
+        bpy.ops.object.uos_simplify(mode='FIT', count=20)
+    assert set(bpy.data.objects.keys()) == before | {"Ball UoS"}
