@@ -1,3 +1,6 @@
 add_executable(uos_bench_convert bench_convert.cpp)
 target_link_libraries(uos_bench_convert PRIVATE uos_core)
 set_target_properties(uos_bench_convert PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(uos_bench_cluster bench_cluster.cpp)
+target_link_libraries(uos_bench_cluster PRIVATE uos_core)
+set_target_properties(uos_bench_cluster PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

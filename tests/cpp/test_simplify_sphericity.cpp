@@ -2,6 +2,14 @@
 // monotone counts, on a dense model of a real mesh.
 #include <gtest/gtest.h>
 
+#include <CGAL/Min_sphere_of_spheres_d.h>
+#include <CGAL/Min_sphere_of_spheres_d_traits_3.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
 #include "test_support.h"
 #include "uos/convert.h"
 #include "uos/error.h"
@@ -57,6 +65,103 @@ TEST(SphericityClustering, SigmaOneKeepsDistinctSpheresAndBadSigmaIsAnError) {
     EXPECT_EQ(r.cluster[2], r.cluster[0]);
     EXPECT_THROW(cluster_by_sphericity(s, 0.0), Error);
     EXPECT_THROW(cluster_by_sphericity(s, 1.5), Error);
+}
+
+}  // namespace
+}  // namespace uos
+
+namespace uos {
+namespace {
+
+/// The algorithm of thesis 4.2.2 written plainly: Min_sphere_of_spheres_d over all
+/// candidates for every trial removal. The library's working-set version must agree.
+std::vector<std::uint32_t> reference_clusters(const SphereSet& s, double sigma) {
+    using Kr = CGAL::Simple_cartesian<double>;
+    using Traits = CGAL::Min_sphere_of_spheres_d_traits_3<Kr, double>;
+    using Ms = CGAL::Min_sphere_of_spheres_d<Traits>;
+    const std::size_t n = s.size();
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return s.radii[Eigen::Index(a)] > s.radii[Eigen::Index(b)]; });
+    std::vector<std::uint32_t> cluster(n, std::uint32_t(-1));
+    std::uint32_t next = 0;
+    auto ball = [&](std::size_t i) {
+        const auto c = s.centers.row(Eigen::Index(i));
+        return Traits::Sphere(Kr::Point_3(c(0), c(1), c(2)), s.radii[Eigen::Index(i)]);
+    };
+    auto radius_of = [&](const std::vector<std::size_t>& m) {
+        std::vector<Traits::Sphere> b;
+        for (auto i : m) b.push_back(ball(i));
+        Ms ms(b.begin(), b.end());
+        std::vector<std::size_t> support;
+        for (auto it = ms.support_begin(); it != ms.support_end(); ++it)
+            for (auto i : m)
+                if (ball(i) == *it) { support.push_back(i); break; }
+        return std::make_pair(double(ms.radius()), support);
+    };
+    for (auto a : order) {
+        if (cluster[a] != std::uint32_t(-1)) continue;
+        const double ra = s.radii[Eigen::Index(a)], rb = ra * (2 / sigma - 1);
+        std::vector<std::size_t> m{a};
+        for (std::size_t i = 0; i < n; ++i)
+            if (i != a && cluster[i] == std::uint32_t(-1) &&
+                (s.centers.row(Eigen::Index(i)) - s.centers.row(Eigen::Index(a))).norm() + s.radii[Eigen::Index(i)] <= rb)
+                m.push_back(i);
+        auto [rc, support] = radius_of(m);
+        while (ra < sigma * rc) {
+            double best = 1e300;
+            std::size_t drop = 0;
+            for (auto k : support) {
+                if (k == a) continue;
+                std::vector<std::size_t> t;
+                for (auto i : m) if (i != k) t.push_back(i);
+                const double r = radius_of(t).first;
+                if (r < best * (1 - 1e-12)) { best = r; drop = k; }
+            }
+            m.erase(std::find(m.begin(), m.end(), drop));
+            std::tie(rc, support) = radius_of(m);
+        }
+        for (auto i : m) cluster[i] = next;
+        ++next;
+    }
+    return cluster;
+}
+
+TEST(SphericityClustering, WorkingSetAgreesWithThePlainAlgorithm) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> pos(0, 4), rad(0.2, 1.0);
+    std::vector<Vec3> c;
+    std::vector<double> r;
+    for (int i = 0; i < 2000; ++i) {
+        c.emplace_back(pos(rng), pos(rng), pos(rng) * 0.3);
+        r.push_back(rad(rng));
+    }
+    const auto s = make_sphere_set(c, r);
+    for (double sigma : {0.97, 0.9, 0.8}) {
+        const auto fast = cluster_by_sphericity(s, sigma);
+        const auto plain = reference_clusters(s, sigma);
+        ASSERT_EQ(fast.cluster, plain) << "sigma " << sigma;
+    }
+}
+
+TEST(SphericityClustering, ToleranceBoundsTheReachOfEveryCluster) {
+    const auto& dense = dense_hand();
+    const double eps = 0.02 * dense.radii.maxCoeff();
+    const auto r = cluster_by_tolerance(dense, eps);
+    ASSERT_LT(r.spheres.size(), dense.size());
+    EXPECT_EQ(r.added_error_bound, eps);
+    // Each cluster sphere contains its largest member a and reaches at most eps beyond it.
+    std::vector<std::size_t> largest(r.spheres.size(), std::size_t(-1));
+    for (std::size_t i = 0; i < dense.size(); ++i) {
+        auto& l = largest[r.cluster[i]];
+        if (l == std::size_t(-1) || dense.radii[Eigen::Index(i)] > dense.radii[Eigen::Index(l)]) l = i;
+    }
+    for (std::size_t k = 0; k < r.spheres.size(); ++k) {
+        const auto a = Eigen::Index(largest[k]);
+        const double beyond = (r.spheres.centers.row(Eigen::Index(k)) - dense.centers.row(a)).norm() +
+                              r.spheres.radii[Eigen::Index(k)] - dense.radii[a];
+        ASSERT_LE(beyond, eps * (1 + 1e-9)) << "cluster " << k;
+    }
 }
 
 }  // namespace

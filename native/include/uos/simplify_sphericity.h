@@ -31,4 +31,15 @@ struct ClusterResult {
 /// @throws uos::Error when sigma is outside (0, 1].
 ClusterResult cluster_by_sphericity(const SphereSet& spheres, double sigma, const Progress& progress = {});
 
+/// @brief Cluster by an absolute tolerance (thesis 4.2.4): the sphericity of the cluster
+/// started by a sphere of radius r_a is 2 r_a / (2 r_a + tolerance), so that no cluster
+/// sphere reaches farther than @p tolerance beyond the input's union (Observation 3).
+/// ClusterResult::sigma is the smallest sphericity used, added_error_bound the tolerance.
+/// @throws uos::Error when the tolerance is negative or not finite.
+ClusterResult cluster_by_tolerance(const SphereSet& spheres, double tolerance, const Progress& progress = {});
+
+/// @brief cluster_by_sphericity for several sphericities, sharing the spatial index.
+std::vector<ClusterResult> cluster_by_sphericities(const SphereSet& spheres, const std::vector<double>& sigmas,
+                                                   const Progress& progress = {});
+
 }  // namespace uos

@@ -1,0 +1,48 @@
+/// @file simplify.h
+/// @brief Simplify a sphere set (thesis ch. 4): sphericity clustering by a sphericity, an
+/// absolute tolerance or a target count, then removal of redundant spheres.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "uos/progress.h"
+#include "uos/sphere_set.h"
+
+namespace uos {
+
+/// @brief How the amount of simplification is asked for.
+enum class SimplifyMode {
+    Sphericity,  ///< value = sigma in (0, 1]
+    Tolerance,   ///< value = absolute tolerance in world units (thesis 4.2.4)
+    Count,       ///< value = target sphere count
+};
+
+/// @brief What to simplify by.
+struct SimplifyOptions {
+    SimplifyMode mode = SimplifyMode::Sphericity;
+    double value = 0.95;
+    bool remove_redundant = true;  ///< thesis 4.2.3: drop spheres that add no volume
+};
+
+/// @brief The simplified set and what it guarantees: its union contains the input's and
+/// reaches at most error_bound beyond it.
+struct SimplifyResult {
+    SphereSet spheres;
+    std::vector<std::uint32_t> cluster;  ///< for each input sphere, its cluster (before redundant removal)
+    std::size_t cluster_count = 0;       ///< clusters before redundant spheres were removed
+    double sigma = 1.0;                  ///< the sphericity reached by every cluster
+    double error_bound = 0.0;            ///< Observation 3: added error <= this
+    std::size_t redundant_removed = 0;
+};
+
+/// @brief Simplify @p spheres as @p options asks. Count mode searches the sphericity
+/// (the count is monotone in it, thesis 4.2.4) until the count after redundant removal is
+/// the target, or within 1% of it when no sphericity gives it exactly.
+/// @param progress reports "cluster" (count mode: once per trial) and "redundant".
+/// @throws uos::Error for a value out of range (sigma outside (0, 1], negative tolerance,
+/// count < 1 or above what the input reduces to at sigma = 1), or bad spheres.
+SimplifyResult simplify_spheres(const SphereSet& spheres, const SimplifyOptions& options,
+                                const Progress& progress = {});
+
+}  // namespace uos
