@@ -1,0 +1,344 @@
+// Redundant spheres (thesis 4.2.3) through the power diagram.
+//
+// Power of a point x with respect to sphere i: pow_i(x) = |x - c_i|^2 - r_i^2 (< 0 inside
+// the ball). The power cell of i is {x : pow_i(x) <= pow_j(x) for every j}; the cells of the
+// spheres present in the regular triangulation tile space, a hidden sphere has an empty
+// cell, and the cell of a present vertex is bounded by the planes of its RT neighbours
+// only. Sphere i is redundant when its ball does not meet its cell.
+//
+// Why removing every redundant sphere at once keeps the union: let x lie in the ball of
+// any sphere i. Among the spheres present in the triangulation take j with the smallest
+// pow_j(x); hidden spheres never have a smaller power anywhere, so x lies in the cell of j,
+// and pow_j(x) <= pow_i(x) <= 0, so x lies in the ball of j. The ball of j thus meets the
+// cell of j: j is not redundant and is kept, and x stays in the union. (Of identical
+// spheres only the lowest index enters the triangulation; the others are reported.)
+// Every floating-point tolerance below leans towards "not redundant", so rounding can
+// only keep a sphere that an exact computation would have removed, never the converse.
+//
+// The criterion is sufficient, not necessary, for lying inside the union of the others: a
+// ball covered by several others can still meet its own cell (e.g. a ball whose centre
+// lies in its cell but is covered by six balls around it); such a sphere is kept.
+#include "uos/redundant_spheres.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Regular_triangulation_3.h>
+#include <CGAL/Regular_triangulation_cell_base_3.h>
+#include <CGAL/Regular_triangulation_vertex_base_3.h>
+#include <CGAL/Triangulation_data_structure_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/Spatial_sort_traits_adapter_3.h>
+#include <CGAL/property_map.h>
+#include <CGAL/spatial_sort.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <tuple>
+
+#include "uos/error.h"
+
+namespace uos {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb0 = CGAL::Regular_triangulation_vertex_base_3<K>;
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K, Vb0>;
+using Cb = CGAL::Regular_triangulation_cell_base_3<K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+using Regular = CGAL::Regular_triangulation_3<K, Tds>;
+using Point = K::Point_3;
+using WPoint = K::Weighted_point_3;
+using VertexHandle = Regular::Vertex_handle;
+
+/// Relative slack of the floating-point tests (always towards "not redundant").
+constexpr double kSlack = 1e-10;
+
+/// One face plane of a power cell in coordinates centred on c_i: n . y <= h, with
+/// n = c_j - c_i and h = (|n|^2 + r_i^2 - r_j^2) / 2.
+struct Plane {
+    Vec3 n;
+    double h;
+    double tol;  ///< rounding allowance of n . y - h for |y| about r_i
+};
+
+Plane make_plane(const Vec3& ci, double ri, const Vec3& cj, double rj) {
+    Plane p;
+    p.n = cj - ci;
+    const double nn = p.n.squaredNorm();
+    p.h = 0.5 * (nn + ri * ri - rj * rj);
+    p.tol = kSlack * (nn + ri * ri + rj * rj + std::sqrt(nn) * ri);
+    return p;
+}
+
+bool feasible(const std::vector<Plane>& planes, const Vec3& y) {
+    for (const Plane& p : planes)
+        if (p.n.dot(y) > p.h + p.tol) return false;
+    return true;
+}
+
+/// Slow path: does the ball |y| <= r meet the polyhedron {n_j . y <= h_j}? Called when the
+/// origin (the centre) is outside the polyhedron and no vertex of the polyhedron lies in
+/// the ball, so the point of the polyhedron closest to the origin, if within r, lies in
+/// the relative interior of a 2-face (it is then the projection of the origin onto that
+/// face's plane) or of an edge (the projection onto the line where two of the planes
+/// through it meet). Only planes within r of the origin can carry it. Every such
+/// projection that lies in the polyhedron and in the ball proves that they meet; the
+/// closest point is among the candidates, so finding none proves they do not.
+bool ball_meets_cell_slow(const std::vector<Plane>& planes, double r, std::vector<std::size_t>& near) {
+    const double r2 = r * r * (1 + kSlack);
+    near.clear();
+    for (std::size_t j = 0; j < planes.size(); ++j) {
+        const Plane& p = planes[j];
+        const double nn = p.n.squaredNorm();
+        if (nn == 0) {
+            if (p.h < -p.tol) return false;  // concentric and larger: the cell is empty
+            continue;
+        }
+        if (p.h * p.h > r2 * nn) {  // the plane is farther than r from the centre
+            // With h < 0 the whole cell lies beyond it (n . y <= h < 0 gives |y| > r).
+            if (p.h < -p.tol) return false;
+            continue;
+        }
+        near.push_back(j);
+        const Vec3 y = (p.h / nn) * p.n;
+        if (feasible(planes, y)) return true;  // |y| <= r by the test above
+    }
+    for (std::size_t a = 0; a < near.size(); ++a) {
+        const Plane& p = planes[near[a]];
+        const double pp = p.n.squaredNorm();
+        for (std::size_t b = a + 1; b < near.size(); ++b) {
+            const Plane& q = planes[near[b]];
+            const double qq = q.n.squaredNorm(), pq = p.n.dot(q.n);
+            const double det = pp * qq - pq * pq;  // |n_p x n_q|^2
+            if (!(det > 1e-20 * pp * qq)) continue;  // parallel planes meet in no line
+            // y = s n_p + t n_q with n_p . y = h_p, n_q . y = h_q.
+            const double s = (p.h * qq - q.h * pq) / det, t = (q.h * pp - p.h * pq) / det;
+            const Vec3 y = s * p.n + t * q.n;
+            if (y.squaredNorm() <= r2 && feasible(planes, y)) return true;
+        }
+    }
+    return false;
+}
+
+void check_input(const SphereSet& spheres) {
+    if (spheres.centers.rows() != spheres.radii.size())
+        throw Error("redundant: " + std::to_string(spheres.centers.rows()) + " centres but " +
+                    std::to_string(spheres.radii.size()) + " radii");
+    if (spheres.size() >= std::numeric_limits<std::uint32_t>::max())
+        throw Error("redundant: too many spheres (" + std::to_string(spheres.size()) + ")");
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+        const double r = spheres.radii[Eigen::Index(i)];
+        if (!std::isfinite(r) || !(r > 0) || !spheres.centers.row(Eigen::Index(i)).allFinite())
+            throw Error("sphere " + std::to_string(i) + " has a non-positive radius or a non-finite value");
+    }
+}
+
+/// A flag per input sphere, written from several threads.
+using Flags = std::unique_ptr<std::atomic<std::uint8_t>[]>;
+
+Flags make_flags(std::size_t n) {
+    Flags f(new std::atomic<std::uint8_t>[n]);
+    for (std::size_t i = 0; i < n; ++i) f[i].store(0, std::memory_order_relaxed);
+    return f;
+}
+
+/// Runs body(k) for k in [0, n) in parallel, in a few batches with a progress report
+/// (from this thread) between them, mapping the batches onto [from, to].
+template <class Body>
+void parallel_with_progress(std::size_t n, const Progress& progress, double from, double to, const Body& body) {
+    const std::size_t batches = std::min<std::size_t>(16, std::max<std::size_t>(1, n / 4096));
+    for (std::size_t b = 0; b < batches; ++b) {
+        const std::size_t lo = n * b / batches, hi = n * (b + 1) / batches;
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(lo, hi, 1024), [&](const auto& range) {
+            for (std::size_t k = range.begin(); k != range.end(); ++k) body(k);
+        });
+        progress.report("redundant", from + (to - from) * double(b + 1) / double(batches));
+    }
+}
+
+}  // namespace
+
+std::vector<std::size_t> find_redundant_spheres(const SphereSet& spheres, const Progress& progress) {
+    check_input(spheres);
+    const std::size_t n = spheres.size();
+    progress.report("redundant", 0.0);
+    if (n == 0) {
+        progress.report("redundant", 1.0);
+        return {};
+    }
+    auto center = [&](std::size_t i) { return Vec3(spheres.centers.row(Eigen::Index(i)).transpose()); };
+    auto radius = [&](std::size_t i) { return spheres.radii[Eigen::Index(i)]; };
+
+    // Identical spheres: the lowest index enters the triangulation, the others are redundant.
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    auto key = [&](std::size_t i) {
+        const auto c = spheres.centers.row(Eigen::Index(i));
+        return std::make_tuple(c(0), c(1), c(2), radius(i), i);
+    };
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+    std::vector<std::size_t> distinct;
+    distinct.reserve(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t i = order[k];
+        if (k > 0) {
+            const std::size_t p = order[k - 1];
+            if (spheres.centers.row(Eigen::Index(i)) == spheres.centers.row(Eigen::Index(p)) && radius(i) == radius(p))
+                continue;
+        }
+        distinct.push_back(i);
+    }
+    order.clear();
+    order.shrink_to_fit();
+
+    // The regular triangulation, inserted in spatial order (what CGAL's range insert does),
+    // point by point so that progress can be reported and cancellation honoured. (CGAL's
+    // parallel insertion was slower and erratic on two busy cores.)
+    std::vector<Point> points(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto c = spheres.centers.row(Eigen::Index(i));
+        points[i] = Point(c(0), c(1), c(2));
+    }
+    using PointMap = CGAL::Pointer_property_map<Point>::type;
+    CGAL::spatial_sort(distinct.begin(), distinct.end(),
+                       CGAL::Spatial_sort_traits_adapter_3<K, PointMap>(PointMap(points.data())));
+    Regular rt;
+    {
+        Regular::Cell_handle hint;
+        const std::size_t step = distinct.size() / 32 + 1;
+        for (std::size_t k = 0; k < distinct.size(); ++k) {
+            const std::size_t i = distinct[k];
+            const VertexHandle v = rt.insert(WPoint(points[i], radius(i) * radius(i)), hint);
+            if (v != VertexHandle()) {
+                v->info() = static_cast<std::uint32_t>(i);
+                hint = v->cell();
+            }
+            if ((k + 1) % step == 0) progress.report("redundant", 0.6 * double(k + 1) / double(distinct.size()));
+        }
+    }
+    distinct.clear();
+    distinct.shrink_to_fit();
+    points.clear();
+    points.shrink_to_fit();
+
+    std::vector<VertexHandle> vertices;
+    vertices.reserve(rt.number_of_vertices());
+    for (const VertexHandle v : rt.finite_vertex_handles()) vertices.push_back(v);
+    Flags present = make_flags(n);  // in the triangulation
+    Flags outside = make_flags(n);  // the centre lies outside its own cell
+    Flags meets = make_flags(n);    // the ball meets the cell (the sphere is kept)
+    for (const VertexHandle v : vertices) present[v->info()].store(1, std::memory_order_relaxed);
+    auto set = [](const Flags& f, std::uint32_t i) { f[i].store(1, std::memory_order_relaxed); };
+    auto get = [](const Flags& f, std::uint32_t i) { return f[i].load(std::memory_order_relaxed) != 0; };
+
+    if (rt.dimension() == 3) {
+        // Fast path 1: c_i is in its cell iff h >= 0 for every RT edge (i, j); every finite
+        // edge is an edge of a finite cell, so the finite cells visit them all.
+        std::vector<Regular::Cell_handle> cells;
+        cells.reserve(rt.number_of_finite_cells());
+        for (const auto c : rt.finite_cell_handles()) cells.push_back(c);
+        parallel_with_progress(cells.size(), progress, 0.6, 0.7, [&](std::size_t k) {
+            const auto c = cells[k];
+            for (int a = 0; a < 4; ++a)
+                for (int b = a + 1; b < 4; ++b) {
+                    const std::uint32_t i = c->vertex(a)->info(), j = c->vertex(b)->info();
+                    const Plane pij = make_plane(center(i), radius(i), center(j), radius(j));
+                    const Plane pji = make_plane(center(j), radius(j), center(i), radius(i));
+                    if (pij.h < -pij.tol) set(outside, i);
+                    if (pji.h < -pji.tol) set(outside, j);
+                }
+        });
+        // Fast path 2: a vertex of the cell (the weighted circumcentre of an incident cell)
+        // in the ball.
+        const auto circumcentre = rt.geom_traits().construct_weighted_circumcenter_3_object();
+        parallel_with_progress(cells.size(), progress, 0.7, 0.85, [&](std::size_t k) {
+            const auto c = cells[k];
+            bool any = false;
+            for (int a = 0; a < 4; ++a) {
+                const std::uint32_t i = c->vertex(a)->info();
+                any = any || (get(outside, i) && !get(meets, i));
+            }
+            if (!any) return;
+            const Point w = circumcentre(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
+                                         c->vertex(3)->point());
+            const Vec3 p(w.x(), w.y(), w.z());
+            for (int a = 0; a < 4; ++a) {
+                const std::uint32_t i = c->vertex(a)->info();
+                if (get(outside, i) && !get(meets, i) &&
+                    (p - center(i)).squaredNorm() <= radius(i) * radius(i) * (1 + kSlack))
+                    set(meets, i);
+            }
+        });
+    } else {
+        // Centres coplanar or collinear (or a single distinct sphere): the cells are prisms
+        // or slabs without vertices; every vertex goes through the general test below.
+        for (const VertexHandle v : vertices) set(outside, v->info());
+    }
+
+    // General test for the rest: the centre outside its cell and no cell vertex in the ball.
+    std::vector<VertexHandle> pending;
+    for (const VertexHandle v : vertices)
+        if (get(outside, v->info()) && !get(meets, v->info())) pending.push_back(v);
+    struct Scratch {
+        std::vector<VertexHandle> adjacent;
+        std::vector<Plane> planes;
+        std::vector<std::size_t> near;
+    };
+    tbb::enumerable_thread_specific<Scratch> scratch;
+    parallel_with_progress(pending.size(), progress, 0.85, 0.99, [&](std::size_t k) {
+        Scratch& s = scratch.local();
+        const VertexHandle v = pending[k];
+        const std::uint32_t i = v->info();
+        s.adjacent.clear();
+        rt.adjacent_vertices_threadsafe(v, std::back_inserter(s.adjacent));
+        s.planes.clear();
+        for (const VertexHandle w : s.adjacent)
+            if (!rt.is_infinite(w)) s.planes.push_back(make_plane(center(i), radius(i), center(w->info()), radius(w->info())));
+        bool in = true;  // the origin (the centre) in the cell
+        for (const Plane& p : s.planes) in = in && p.h >= -p.tol;
+        if (in || ball_meets_cell_slow(s.planes, radius(i), s.near)) set(meets, i);
+    });
+
+    std::vector<std::size_t> redundant;
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto id = static_cast<std::uint32_t>(i);
+        // Present vertices whose centre lies in their cell are kept (the ball meets the
+        // cell at the centre).
+        const bool kept = get(present, id) && (!get(outside, id) || get(meets, id));
+        if (!kept) redundant.push_back(i);
+    }
+    progress.report("redundant", 1.0);
+    return redundant;
+}
+
+SphereSet remove_redundant_spheres(const SphereSet& spheres, std::vector<std::size_t>* kept,
+                                   const Progress& progress) {
+    const auto redundant = find_redundant_spheres(spheres, progress);
+    std::vector<std::size_t> keep;
+    keep.reserve(spheres.size() - redundant.size());
+    std::size_t r = 0;
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+        if (r < redundant.size() && redundant[r] == i) {
+            ++r;
+            continue;
+        }
+        keep.push_back(i);
+    }
+    SphereSet out;
+    out.centers.resize(Eigen::Index(keep.size()), 3);
+    out.radii.resize(Eigen::Index(keep.size()));
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+        out.centers.row(Eigen::Index(k)) = spheres.centers.row(Eigen::Index(keep[k]));
+        out.radii[Eigen::Index(k)] = spheres.radii[Eigen::Index(keep[k])];
+    }
+    if (kept) *kept = std::move(keep);
+    return out;
+}
+
+}  // namespace uos
