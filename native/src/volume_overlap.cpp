@@ -1,0 +1,216 @@
+#include "uos/volume_overlap.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "uos/error.h"
+#include "uos/mesh_to_level_set.h"
+#include "uos/mesh_topology.h"
+
+// Both solids are sampled at the centres of one grid of cubic cells (the voxel centres of
+// the mesh's level set), each sample standing for its cell's volume h^3.
+//
+// Accuracy: a cell's sample is wrong by at most h^3, and only in a cell that the solid's
+// boundary passes through; such a cell's centre lies within half a cell diagonal
+// (delta = h sqrt(3) / 2) of the boundary. Those candidates are counted exactly: for the
+// mesh, |level set| < delta (exact distances in the narrow band); for the union, no ball
+// holds the centre deeper than delta (the distance to the union's boundary from inside is
+// at least that depth) yet some ball grown by delta holds it. With dM, dU, dI the candidate
+// volumes of the mesh, the union and either (for the intersection), the stated bound is
+//   |d iou| <= ((M + U) dI + I (dM + dU)) / (M + U - I)^2,
+// a worst case, about area * h / volume; on smooth shapes the boundary cells' errors
+// largely cancel and the actual error is far smaller.
+
+namespace uos {
+namespace {
+
+constexpr std::uint8_t kInside = 1;  // inside some ball
+constexpr std::uint8_t kDeep = 2;    // deeper than delta inside some ball
+constexpr std::uint8_t kNear = 4;    // inside some ball grown by delta
+
+struct Counts {
+    std::uint64_t mesh = 0, spheres = 0, both = 0, mesh_cut = 0, union_cut = 0, any_cut = 0;
+    float lowest = std::numeric_limits<float>::infinity();  // least level-set value sampled
+    void add(const Counts& o) {
+        lowest = std::min(lowest, o.lowest);
+        mesh += o.mesh, spheres += o.spheres, both += o.both;
+        mesh_cut += o.mesh_cut, union_cut += o.union_cut, any_cut += o.any_cut;
+    }
+};
+
+void check_spheres(const SphereSet& s) {
+    if (s.centers.rows() != s.radii.size())
+        throw Error("volume overlap: " + std::to_string(s.centers.rows()) + " centres but " +
+                    std::to_string(s.radii.size()) + " radii");
+    for (Eigen::Index i = 0; i < s.radii.size(); ++i) {
+        if (!s.centers.row(i).allFinite())
+            throw Error("volume overlap: sphere " + std::to_string(i) + " has a NaN or infinite centre");
+        if (!(s.radii[i] > 0) || !std::isfinite(s.radii[i]))
+            throw Error("volume overlap: sphere " + std::to_string(i) + " has radius " + std::to_string(s.radii[i]) +
+                        "; radii must be positive and finite");
+    }
+}
+
+}  // namespace
+
+VolumeOverlap union_mesh_overlap(const SphereSet& spheres, const TriangleMesh& mesh, double cell_size,
+                                 const Progress& progress) {
+    validate_mesh(mesh, "volume overlap mesh");
+    check_spheres(spheres);
+    if (!(cell_size >= 0) || !std::isfinite(cell_size))
+        throw Error("volume overlap: cell size must be 0 (automatic) or positive, got " + std::to_string(cell_size));
+    progress.report("overlap", 0.0);
+    const MeshTopology topo = mesh_topology(mesh);
+    if (!topo.closed)
+        throw Error("volume overlap: the mesh is not closed (" + std::to_string(topo.border_edges) +
+                    " border edges), so it bounds no definite solid");
+
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    for (Eigen::Index i = 0; i < spheres.radii.size(); ++i) {
+        const Vec3 c = spheres.centers.row(i).transpose();
+        lo = lo.cwiseMin(c - Vec3::Constant(spheres.radii[i]));
+        hi = hi.cwiseMax(c + Vec3::Constant(spheres.radii[i]));
+    }
+    const double h = cell_size > 0 ? cell_size : (hi - lo).maxCoeff() / 256.0;
+    if (!(h > 0)) throw Error("volume overlap: the mesh and the spheres have zero extent");
+    // Samples at integer multiples of h (the level set's voxel centres), one cell of margin.
+    std::int64_t first[3], count[3];
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) {
+        first[a] = std::int64_t(std::floor(lo[a] / h)) - 1;
+        count[a] = std::int64_t(std::ceil(hi[a] / h)) + 1 - first[a] + 1;
+        cells *= double(count[a]);
+    }
+    if (cells > std::ldexp(1.0, 31))
+        throw Error("volume overlap: cell size " + std::to_string(h) + " needs " + std::to_string(cells) +
+                    " cells, over 2^31; use a larger cell size");
+
+    // The mesh's solid, as the sign of its level set at the same voxel size.
+    double reported = 0;  // OpenVDB's fractions may go back: report the most so far
+    const auto grid = mesh_to_level_set(mesh, h, Progress([&](const std::string&, double f) {
+                                            reported = std::max(reported, 0.3 * f);
+                                            progress.report("overlap", reported);
+                                            return true;
+                                        }));
+    const openvdb::Vec3d idx = grid->transform().worldToIndex(
+        openvdb::Vec3d(double(first[0]) * h, double(first[1]) * h, double(first[2]) * h));
+    const openvdb::Coord offset(int(std::lround(idx.x())), int(std::lround(idx.y())), int(std::lround(idx.z())));
+    const double delta = 0.5 * std::sqrt(3.0) * h;
+
+    // Balls per x-slab of samples (compressed rows).
+    const std::int64_t nx = count[0], ny = count[1], nz = count[2];
+    std::vector<std::size_t> start(std::size_t(nx) + 1, 0);
+    auto slab_range = [&](Eigen::Index s, std::int64_t& a, std::int64_t& b) {
+        const double cx = spheres.centers(s, 0), R = spheres.radii[s] + delta;
+        a = std::max<std::int64_t>(0, std::int64_t(std::ceil((cx - R) / h)) - first[0]);
+        b = std::min<std::int64_t>(nx - 1, std::int64_t(std::floor((cx + R) / h)) - first[0]);
+    };
+    for (Eigen::Index s = 0; s < spheres.radii.size(); ++s) {
+        std::int64_t a, b;
+        slab_range(s, a, b);
+        for (auto i = a; i <= b; ++i) ++start[std::size_t(i) + 1];
+    }
+    for (std::size_t i = 0; i < std::size_t(nx); ++i) start[i + 1] += start[i];
+    std::vector<std::uint32_t> members(start.back());
+    {
+        std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+        for (Eigen::Index s = 0; s < spheres.radii.size(); ++s) {
+            std::int64_t a, b;
+            slab_range(s, a, b);
+            for (auto i = a; i <= b; ++i) members[fill[std::size_t(i)]++] = std::uint32_t(s);
+        }
+    }
+
+    tbb::enumerable_thread_specific<std::vector<std::uint8_t>> masks;
+    Counts total;
+    const std::int64_t chunk = std::max<std::int64_t>(1, nx / 32);
+    for (std::int64_t begin = 0; begin < nx; begin += chunk) {
+        progress.report("overlap", 0.3 + 0.7 * double(begin) / double(nx));
+        const Counts part = tbb::parallel_reduce(
+            tbb::blocked_range<std::int64_t>(begin, std::min(nx, begin + chunk), 1), Counts{},
+            [&](const tbb::blocked_range<std::int64_t>& range, Counts acc) {
+                auto& mask = masks.local();
+                mask.resize(std::size_t(ny * nz));
+                openvdb::FloatGrid::ConstAccessor access = grid->getConstAccessor();
+                for (std::int64_t i = range.begin(); i != range.end(); ++i) {
+                    std::fill(mask.begin(), mask.end(), std::uint8_t(0));
+                    const double x = double(first[0] + i) * h;
+                    for (std::size_t e = start[std::size_t(i)]; e < start[std::size_t(i) + 1]; ++e) {
+                        const Eigen::Index s = members[e];
+                        const double r = spheres.radii[s], dx = x - spheres.centers(s, 0);
+                        const double cy = spheres.centers(s, 1), cz = spheres.centers(s, 2);
+                        const double radius[3] = {r, r - delta, r + delta};
+                        const std::uint8_t bit[3] = {kInside, kDeep, kNear};
+                        const double outer2 = radius[2] * radius[2] - dx * dx;
+                        if (outer2 <= 0) continue;
+                        const double rho = std::sqrt(outer2);
+                        const auto j0 = std::max<std::int64_t>(0, std::int64_t(std::ceil((cy - rho) / h)) - first[1]);
+                        const auto j1 = std::min<std::int64_t>(ny - 1, std::int64_t(std::floor((cy + rho) / h)) - first[1]);
+                        for (auto j = j0; j <= j1; ++j) {
+                            const double dy = double(first[1] + j) * h - cy;
+                            std::uint8_t* row = mask.data() + std::size_t(j * nz);
+                            for (int q = 0; q < 3; ++q) {
+                                if (radius[q] <= 0) continue;
+                                const double w2 = radius[q] * radius[q] - dx * dx - dy * dy;
+                                if (w2 <= 0) continue;
+                                const double w = std::sqrt(w2);
+                                const auto k0 = std::max<std::int64_t>(0, std::int64_t(std::ceil((cz - w) / h)) - first[2]);
+                                const auto k1 =
+                                    std::min<std::int64_t>(nz - 1, std::int64_t(std::floor((cz + w) / h)) - first[2]);
+                                for (auto k = k0; k <= k1; ++k) row[k] |= bit[q];
+                            }
+                        }
+                    }
+                    for (std::int64_t j = 0; j < ny; ++j)
+                        for (std::int64_t k = 0; k < nz; ++k) {
+                            const float v = access.getValue(openvdb::Coord(offset.x() + int(i), offset.y() + int(j),
+                                                                           offset.z() + int(k)));
+                            const std::uint8_t u = mask[std::size_t(j * nz + k)];
+                            const bool in_mesh = v < 0, in_union = u & kInside;
+                            const bool mesh_cut = std::abs(v) < delta, union_cut = (u & kNear) && !(u & kDeep);
+                            acc.lowest = std::min(acc.lowest, v);
+                            acc.mesh += in_mesh;
+                            acc.spheres += in_union;
+                            acc.both += in_mesh && in_union;
+                            acc.mesh_cut += mesh_cut;
+                            acc.union_cut += union_cut;
+                            acc.any_cut += mesh_cut || union_cut;
+                        }
+                }
+                return acc;
+            },
+            [](Counts a, const Counts& b) {
+                a.add(b);
+                return a;
+            });
+        total.add(part);
+    }
+    if (!(total.lowest < -0.5 * h))  // no sample half a cell deep: flat, or leaked through
+        throw Error("volume overlap: the mesh encloses no volume at cell size " + std::to_string(h) +
+                    ": is it flat, or thinner than a cell?");
+
+    const double cell = h * h * h;
+    VolumeOverlap out;
+    out.cell_size = h;
+    out.mesh_volume = double(total.mesh) * cell;
+    out.union_volume = double(total.spheres) * cell;
+    out.intersection = double(total.both) * cell;
+    const double M = out.mesh_volume, U = out.union_volume, I = out.intersection, W = M + U - I;
+    out.iou = I / W;
+    const double dM = double(total.mesh_cut) * cell, dU = double(total.union_cut) * cell,
+                 dI = double(total.any_cut) * cell;
+    out.accuracy = std::min(1.0, ((M + U) * dI + I * (dM + dU)) / (W * W));
+    progress.report("overlap", 1.0);
+    return out;
+}
+
+}  // namespace uos
