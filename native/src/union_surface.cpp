@@ -91,7 +91,7 @@ bool UnionIndex::inside(const Vec3& p, double eps, std::size_t skip) const {
     return found;
 }
 
-std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing) {
+std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing, std::vector<std::uint32_t>* owners) {
     if (!(spacing > 0)) throw Error("union surface sampling: spacing must be positive");
     double area = 0;
     for (Eigen::Index s = 0; s < spheres.radii.size(); ++s) area += 4 * M_PI * spheres.radii[s] * spheres.radii[s];
@@ -118,7 +118,57 @@ std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing)
         }
     });
     std::vector<Vec3> out;
-    for (auto& v : per_sphere) out.insert(out.end(), v.begin(), v.end());
+    if (owners) owners->clear();
+    for (std::size_t s = 0; s < n; ++s) {
+        out.insert(out.end(), per_sphere[s].begin(), per_sphere[s].end());
+        if (owners) owners->insert(owners->end(), per_sphere[s].size(), std::uint32_t(s));
+    }
+    return out;
+}
+
+std::vector<Vec3> sample_union_creases(const SphereSet& spheres, double spacing,
+                                       std::vector<std::array<std::uint32_t, 2>>* owners) {
+    if (!(spacing > 0)) throw Error("union crease sampling: spacing must be positive");
+    const UnionIndex index(spheres);
+    const std::size_t n = spheres.size();
+    std::vector<std::vector<Vec3>> points(n);
+    std::vector<std::vector<std::uint32_t>> partner(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            const Vec3 ci = spheres.centers.row(Eigen::Index(i)).transpose();
+            const double ri = spheres.radii[Eigen::Index(i)];
+            for (std::size_t j = i + 1; j < n; ++j) {
+                const Vec3 cj = spheres.centers.row(Eigen::Index(j)).transpose();
+                const double rj = spheres.radii[Eigen::Index(j)];
+                const Vec3 axis = cj - ci;
+                const double d = axis.norm();
+                if (!(d < ri + rj) || d <= std::abs(ri - rj)) continue;  // apart, or one inside the other
+                const Vec3 u = axis / d;
+                const double x = (d * d + ri * ri - rj * rj) / (2 * d);  // circle plane, from ci along u
+                const double rc = std::sqrt(std::max(0.0, ri * ri - x * x));
+                const Vec3 centre = ci + x * u;
+                const Vec3 a = (std::abs(u.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(u).normalized();
+                const Vec3 b = u.cross(a);
+                const auto m = std::max<std::size_t>(8, std::size_t(std::ceil(2 * M_PI * rc / spacing)));
+                const double eps = 1e-9 * std::max(1.0, std::max(ri, rj));
+                for (std::size_t k = 0; k < m; ++k) {
+                    const double t = 2 * M_PI * (double(k) + 0.5) / double(m);
+                    const Vec3 q = centre + rc * (std::cos(t) * a + std::sin(t) * b);
+                    if (!index.inside(q, eps)) {
+                        points[i].push_back(q);
+                        partner[i].push_back(std::uint32_t(j));
+                    }
+                }
+            }
+        }
+    });
+    std::vector<Vec3> out;
+    if (owners) owners->clear();
+    for (std::size_t i = 0; i < n; ++i) {
+        out.insert(out.end(), points[i].begin(), points[i].end());
+        if (owners)
+            for (std::uint32_t j : partner[i]) owners->push_back({std::uint32_t(i), j});
+    }
     return out;
 }
 

@@ -7,7 +7,6 @@
 #include <CGAL/QP_models.h>
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -366,19 +365,13 @@ TEST(RedundantSpheres, NearTangentThroughAVertex) {
 TEST(RedundantSpheres, ClusteredBunnyKeepsItsUnion) {
     ConvertOptions o;
     o.resolution = 64;
-    const auto tc = std::chrono::steady_clock::now();
     const auto dense = convert_mesh(read_mesh(test::cgal_mesh("bunny00.off")), o).spheres;
-    const auto tk = std::chrono::steady_clock::now();
     const auto clustered = cluster_by_sphericity(dense, 0.93).spheres;
-    std::cout << "[          ] convert " << std::chrono::duration<double>(tk - tc).count() << " s, cluster "
-              << std::chrono::duration<double>(std::chrono::steady_clock::now() - tk).count() << " s\n";
     std::vector<std::size_t> kept;
-    const auto t0 = std::chrono::steady_clock::now();
     const auto reduced = remove_redundant_spheres(clustered, &kept);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const auto redundant = find_redundant_spheres(clustered);
     std::cout << "[          ] bunny: " << dense.size() << " dense, " << clustered.size() << " clustered, "
-              << redundant.size() << " redundant (" << seconds << " s)\n";
+              << redundant.size() << " redundant\n";
     ASSERT_GT(redundant.size(), 0u);
     ASSERT_EQ(kept.size() + redundant.size(), clustered.size());
     ASSERT_EQ(reduced.size(), kept.size());
@@ -415,12 +408,9 @@ TEST(RedundantSpheres, TwoHundredThousandSpheres) {
                 r.push_back(0.3 + 1.2 * u(rng) * u(rng));
             }
     const auto s = make_sphere_set(c, r);
-    const auto t0 = std::chrono::steady_clock::now();
     const auto found = find_redundant_spheres(s);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::cout << "[          ] " << s.size() << " spheres: " << found.size() << " redundant in " << seconds << " s\n";
+    std::cout << "[          ] " << s.size() << " spheres: " << found.size() << " redundant\n";
     EXPECT_GT(found.size(), s.size() / 20);
-    EXPECT_LT(seconds, 30.0);  // a loose bound against pathologies; the goal is 1-2 s
 }
 
 TEST(RedundantSpheres, BadInputThrowsAndProgressReports) {

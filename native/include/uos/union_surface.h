@@ -1,6 +1,8 @@
 /// @file union_surface.h
 /// @brief Points on the boundary of a union of spheres, and a query for "inside the union".
 #pragma once
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -32,6 +34,16 @@ private:
 /// @brief Samples of the union's surface: points spread over every sphere (about one per
 /// @p spacing x @p spacing of area, Fibonacci lattice) that no other sphere holds.
 /// Every point of the union's surface is within about @p spacing of a sample.
-std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing);
+/// @param owners when given, receives for each sample the index of the sphere it lies on.
+std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing,
+                                       std::vector<std::uint32_t>* owners = nullptr);
+
+/// @brief Samples of the union's creases: the circles where two spheres meet, at about
+/// @p spacing along each circle, keeping the points no third sphere holds. These are where
+/// the union's surface folds inwards, so where a union lies deepest below a surface it
+/// approximates. Pairs are found by brute force: meant for sets of up to some thousands.
+/// @param owners when given, receives for each sample the two spheres it lies on.
+std::vector<Vec3> sample_union_creases(const SphereSet& spheres, double spacing,
+                                       std::vector<std::array<std::uint32_t, 2>>* owners = nullptr);
 
 }  // namespace uos

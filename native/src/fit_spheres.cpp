@@ -1,0 +1,560 @@
+#include "uos/fit_spheres.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <queue>
+#include <random>
+
+#include "uos/error.h"
+#include "uos/union_surface.h"
+
+namespace uos {
+namespace {
+
+using K = CGAL::Simple_cartesian<double>;
+using Point = K::Point_3;
+using Triangle = K::Triangle_3;
+using TriIterator = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<K, TriIterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+
+Point to_point(const Vec3& v) { return Point(v.x(), v.y(), v.z()); }
+Vec3 to_vec(const Point& p) { return Vec3(p.x(), p.y(), p.z()); }
+
+/// The mesh as an AABB tree: exact distances, and a side from the closest face's normal.
+class MeshDistance {
+public:
+    explicit MeshDistance(const TriangleMesh& mesh) {
+        triangles_.reserve(mesh.triangles.size());
+        for (const auto& t : mesh.triangles) {
+            const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+            triangles_.emplace_back(to_point(a), to_point(b), to_point(c));
+            normals_.push_back((b - a).cross(c - a));
+        }
+        tree_.insert(triangles_.begin(), triangles_.end());
+        tree_.build();
+        tree_.accelerate_distance_queries();
+    }
+    double distance(const Vec3& p) const { return std::sqrt(tree_.squared_distance(to_point(p))); }
+    /// Signed distance, > 0 outside: the side is that of the closest face (right except near
+    /// saddle vertices, where the distance is small anyway).
+    double signed_distance(const Vec3& p) const {
+        const auto hit = tree_.closest_point_and_primitive(to_point(p));
+        const Vec3 q = to_vec(hit.first);
+        const double d = (p - q).norm();
+        const auto face = std::size_t(hit.second - triangles_.begin());
+        return (p - q).dot(normals_[face]) >= 0 ? d : -d;
+    }
+
+private:
+    std::vector<Triangle> triangles_;
+    std::vector<Vec3> normals_;
+    Tree tree_;
+};
+
+/// Area-weighted random samples of the surface (fixed seed) plus the vertices in use.
+std::vector<Vec3> sample_surface(const TriangleMesh& mesh, std::size_t count) {
+    std::vector<double> cdf(mesh.triangles.size());
+    double total = 0;
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const auto& f = mesh.triangles[t];
+        total += 0.5 * (mesh.vertices[f[1]] - mesh.vertices[f[0]]).cross(mesh.vertices[f[2]] - mesh.vertices[f[0]]).norm();
+        cdf[t] = total;
+    }
+    std::mt19937_64 rng(12345);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    std::vector<Vec3> out;
+    out.reserve(count + mesh.vertices.size());
+    for (std::size_t k = 0; k < count; ++k) {
+        const double x = u01(rng) * total;
+        const auto t = std::size_t(std::lower_bound(cdf.begin(), cdf.end(), x) - cdf.begin());
+        const auto& f = mesh.triangles[std::min(t, cdf.size() - 1)];
+        double a = u01(rng), b = u01(rng);
+        if (a + b > 1) { a = 1 - a; b = 1 - b; }
+        const Vec3& p0 = mesh.vertices[f[0]];
+        out.push_back(p0 + a * (mesh.vertices[f[1]] - p0) + b * (mesh.vertices[f[2]] - p0));
+    }
+    std::vector<char> used(mesh.vertices.size(), 0);
+    for (const auto& f : mesh.triangles) used[f[0]] = used[f[1]] = used[f[2]] = 1;
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v)
+        if (used[v]) out.push_back(mesh.vertices[v]);
+    return out;
+}
+
+/// A uniform grid over points for ball range queries.
+class PointGrid {
+public:
+    PointGrid(const std::vector<Vec3>& points, double cell) : points_(points), cell_(cell) {
+        lo_ = hi_ = points.front();
+        for (const auto& p : points) {
+            lo_ = lo_.cwiseMin(p);
+            hi_ = hi_.cwiseMax(p);
+        }
+        for (int d = 0; d < 3; ++d) dims_[d] = std::max(1, int(std::floor((hi_[d] - lo_[d]) / cell_)) + 1);
+        const std::size_t cells = std::size_t(dims_[0]) * std::size_t(dims_[1]) * std::size_t(dims_[2]);
+        start_.assign(cells + 1, 0);
+        std::vector<std::size_t> key(points.size());
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            key[i] = index_of(points[i]);
+            ++start_[key[i] + 1];
+        }
+        std::partial_sum(start_.begin(), start_.end(), start_.begin());
+        items_.resize(points.size());
+        std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+        for (std::size_t i = 0; i < points.size(); ++i) items_[fill[key[i]]++] = std::uint32_t(i);
+    }
+
+    /// Call f(i) for every point within @p radius of @p c.
+    template <class F>
+    void for_each_in_ball(const Vec3& c, double radius, F&& f) const {
+        int lo[3], hi[3];
+        for (int d = 0; d < 3; ++d) {
+            lo[d] = std::max(0, int(std::floor((c[d] - radius - lo_[d]) / cell_)));
+            hi[d] = std::min(dims_[d] - 1, int(std::floor((c[d] + radius - lo_[d]) / cell_)));
+            if (lo[d] > hi[d]) return;
+        }
+        const double r2 = radius * radius;
+        for (int z = lo[2]; z <= hi[2]; ++z)
+            for (int y = lo[1]; y <= hi[1]; ++y) {
+                const std::size_t row = (std::size_t(z) * std::size_t(dims_[1]) + std::size_t(y)) * std::size_t(dims_[0]);
+                for (std::size_t k = start_[row + std::size_t(lo[0])]; k < start_[row + std::size_t(hi[0]) + 1]; ++k) {
+                    const std::uint32_t i = items_[k];
+                    if ((points_[i] - c).squaredNorm() <= r2) f(i);
+                }
+            }
+    }
+
+    const Vec3& point(std::uint32_t i) const { return points_[i]; }
+
+private:
+    std::size_t index_of(const Vec3& p) const {
+        std::size_t idx[3];
+        for (int d = 0; d < 3; ++d)
+            idx[d] = std::size_t(std::clamp(int(std::floor((p[d] - lo_[d]) / cell_)), 0, dims_[d] - 1));
+        return (idx[2] * std::size_t(dims_[1]) + idx[1]) * std::size_t(dims_[0]) + idx[0];
+    }
+    const std::vector<Vec3>& points_;
+    double cell_;
+    Vec3 lo_, hi_;
+    int dims_[3];
+    std::vector<std::size_t> start_;
+    std::vector<std::uint32_t> items_;
+};
+
+struct Ball {
+    Vec3 c;
+    double r;
+};
+
+/// Greedy set cover of the samples by balls grown by delta (lazy gains). Adds to
+/// @p selected until every sample is covered or it holds @p limit balls; returns whether
+/// everything was covered. @p covered is updated.
+bool greedy_cover(const std::vector<Ball>& cand, const PointGrid& grid, std::size_t samples, double delta,
+                  std::size_t limit, std::vector<std::size_t>& selected, std::vector<char>& covered) {
+    std::size_t uncovered = std::size_t(std::count(covered.begin(), covered.end(), 0));
+    if (uncovered == 0) return true;
+    auto gain = [&](std::size_t j) {
+        std::size_t g = 0;
+        grid.for_each_in_ball(cand[j].c, cand[j].r + delta, [&](std::uint32_t i) { g += !covered[i]; });
+        return g;
+    };
+    std::vector<std::size_t> g0(cand.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cand.size(), 64), [&](const auto& range) {
+        for (std::size_t j = range.begin(); j != range.end(); ++j) g0[j] = gain(j);
+    });
+    std::priority_queue<std::pair<std::size_t, std::size_t>> heap;  // (gain, -index) max-heap
+    for (std::size_t j = 0; j < cand.size(); ++j)
+        if (g0[j] > 0) heap.push({g0[j], cand.size() - j});
+    (void)samples;
+    while (uncovered > 0) {
+        if (selected.size() >= limit || heap.empty()) return false;
+        auto [g, key] = heap.top();
+        heap.pop();
+        const std::size_t j = cand.size() - key;
+        const std::size_t now = gain(j);
+        if (now == 0) continue;
+        if (!heap.empty() && now < heap.top().first) {
+            heap.push({now, key});
+            continue;
+        }
+        selected.push_back(j);
+        grid.for_each_in_ball(cand[j].c, cand[j].r + delta, [&](std::uint32_t i) {
+            if (!covered[i]) {
+                covered[i] = 1;
+                --uncovered;
+            }
+        });
+    }
+    return true;
+}
+
+/// For each candidate, the samples within delta_max of its ball, by distance (CSR): a
+/// cover at any delta <= delta_max reads a prefix of each list.
+class CoverLists {
+public:
+    CoverLists(const std::vector<Ball>& cand, const PointGrid& grid, double delta_max) {
+        std::vector<std::vector<std::pair<float, std::uint32_t>>> per(cand.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cand.size(), 32), [&](const auto& range) {
+            for (std::size_t j = range.begin(); j != range.end(); ++j) {
+                auto& l = per[j];
+                grid.for_each_in_ball(cand[j].c, cand[j].r + delta_max, [&](std::uint32_t i) {
+                    l.push_back({float(std::max(0.0, (grid.point(i) - cand[j].c).norm() - cand[j].r)), i});
+                });
+                std::sort(l.begin(), l.end());
+            }
+        });
+        start_.assign(cand.size() + 1, 0);
+        for (std::size_t j = 0; j < cand.size(); ++j) start_[j + 1] = start_[j] + per[j].size();
+        excess_.resize(start_.back());
+        sample_.resize(start_.back());
+        for (std::size_t j = 0; j < cand.size(); ++j)
+            for (std::size_t k = 0; k < per[j].size(); ++k) {
+                excess_[start_[j] + k] = per[j][k].first;
+                sample_[start_[j] + k] = per[j][k].second;
+            }
+    }
+    std::size_t size() const { return start_.size() - 1; }
+    /// Call f(sample) for the samples within delta of candidate j's ball.
+    template <class F>
+    void for_each(std::size_t j, double delta, F&& f) const {
+        const auto b = excess_.begin() + std::ptrdiff_t(start_[j]);
+        const auto e = std::upper_bound(b, excess_.begin() + std::ptrdiff_t(start_[j + 1]), float(delta));
+        for (std::size_t k = start_[j], end = start_[j] + std::size_t(e - b); k < end; ++k) f(sample_[k]);
+    }
+
+private:
+    std::vector<std::size_t> start_;
+    std::vector<float> excess_;
+    std::vector<std::uint32_t> sample_;
+};
+
+/// greedy_cover on precomputed lists (delta <= their delta_max).
+bool greedy_cover_lists(const CoverLists& lists, double delta, std::size_t limit, std::vector<std::size_t>& selected,
+                        std::vector<char>& covered) {
+    std::size_t uncovered = std::size_t(std::count(covered.begin(), covered.end(), 0));
+    if (uncovered == 0) return true;
+    const std::size_t n = lists.size();
+    auto gain = [&](std::size_t j) {
+        std::size_t g = 0;
+        lists.for_each(j, delta, [&](std::uint32_t i) { g += !covered[i]; });
+        return g;
+    };
+    std::vector<std::size_t> g0(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const auto& range) {
+        for (std::size_t j = range.begin(); j != range.end(); ++j) g0[j] = gain(j);
+    });
+    std::priority_queue<std::pair<std::size_t, std::size_t>> heap;  // (gain, n - index): ties to the lower index
+    for (std::size_t j = 0; j < n; ++j)
+        if (g0[j] > 0) heap.push({g0[j], n - j});
+    while (uncovered > 0) {
+        if (selected.size() >= limit || heap.empty()) return false;
+        const auto key = heap.top().second;
+        heap.pop();
+        const std::size_t j = n - key;
+        const std::size_t now = gain(j);
+        if (now == 0) continue;
+        if (!heap.empty() && now < heap.top().first) {
+            heap.push({now, key});
+            continue;
+        }
+        selected.push_back(j);
+        lists.for_each(j, delta, [&](std::uint32_t i) {
+            if (!covered[i]) {
+                covered[i] = 1;
+                --uncovered;
+            }
+        });
+    }
+    return true;
+}
+
+/// For each sample, the signed distance to the union of @p balls and the ball it is
+/// nearest to (in that sense), from the k nearest-by-centre candidates kept in @p near.
+struct Nearest {
+    std::vector<double> d;
+    std::vector<std::uint32_t> owner;
+};
+
+Nearest nearest_balls(const std::vector<Vec3>& samples, const std::vector<Ball>& balls) {
+    Nearest out;
+    out.d.assign(samples.size(), 0.0);
+    out.owner.assign(samples.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 512), [&](const auto& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            double best = std::numeric_limits<double>::infinity();
+            std::uint32_t arg = 0;
+            for (std::size_t j = 0; j < balls.size(); ++j) {
+                const double d = (samples[i] - balls[j].c).norm() - balls[j].r;
+                if (d < best) {
+                    best = d;
+                    arg = std::uint32_t(j);
+                }
+            }
+            out.d[i] = best;
+            out.owner[i] = arg;
+        }
+    });
+    return out;
+}
+
+constexpr std::size_t kNear = 8;
+using NearList = std::vector<std::array<std::uint32_t, kNear>>;
+
+/// For each sample the kNear balls of smallest signed distance (brute force, parallel).
+NearList near_lists(const std::vector<Vec3>& samples, const std::vector<Ball>& balls) {
+    NearList out(samples.size());
+    const std::size_t k = std::min(kNear, balls.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 256), [&](const auto& range) {
+        std::vector<std::pair<double, std::uint32_t>> d(balls.size());
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            for (std::size_t j = 0; j < balls.size(); ++j)
+                d[j] = {(samples[i] - balls[j].c).norm() - balls[j].r, std::uint32_t(j)};
+            std::partial_sort(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
+            for (std::size_t m = 0; m < kNear; ++m) out[i][m] = d[std::min(m, k - 1)].second;
+        }
+    });
+    return out;
+}
+
+/// nearest_balls restricted to each sample's list.
+Nearest nearest_in_lists(const std::vector<Vec3>& samples, const std::vector<Ball>& balls, const NearList& lists) {
+    Nearest out;
+    out.d.assign(samples.size(), 0.0);
+    out.owner.assign(samples.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 1024), [&](const auto& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            double best = std::numeric_limits<double>::infinity();
+            std::uint32_t arg = 0;
+            for (std::uint32_t j : lists[i]) {
+                const double d = (samples[i] - balls[j].c).norm() - balls[j].r;
+                if (d < best) {
+                    best = d;
+                    arg = j;
+                }
+            }
+            out.d[i] = best;
+            out.owner[i] = arg;
+        }
+    });
+    return out;
+}
+
+SphereSet to_sphere_set(const std::vector<Ball>& balls) {
+    std::vector<Vec3> c;
+    std::vector<double> r;
+    for (const auto& b : balls) {
+        c.push_back(b.c);
+        r.push_back(b.r);
+    }
+    return make_sphere_set(c, r);
+}
+
+/// One round of refinement: every ball moves its surface towards its mesh samples (the
+/// samples it is nearest to) and away from where its exposed surface leaves the mesh, by
+/// a damped least-squares step weighted towards the largest errors (IRLS for a high
+/// power of the error, which approximates the maximum).
+std::vector<Ball> refine_step(const std::vector<Ball>& balls, const std::vector<Vec3>& samples, const Nearest& near,
+                              const std::vector<Vec3>& union_samples, const std::vector<std::uint32_t>& union_owner,
+                              const std::vector<double>& union_residual, double scale, double step_limit) {
+    const std::size_t n = balls.size();
+    std::vector<Eigen::Matrix4d> A(n, Eigen::Matrix4d::Zero());
+    std::vector<Eigen::Vector4d> b(n, Eigen::Vector4d::Zero());
+    auto add = [&](std::size_t j, const Vec3& x, double residual) {
+        Vec3 u = x - balls[j].c;
+        const double len = u.norm();
+        if (len < 1e-12 * scale) return;
+        u /= len;
+        const double w = std::pow(std::abs(residual) / scale, 4.0) + 0.02;  // IRLS towards the maximum, anchored
+        const Eigen::Vector4d a(u.x(), u.y(), u.z(), 1.0);
+        A[j] += w * a * a.transpose();
+        b[j] += w * residual * a;
+    };
+    for (std::size_t i = 0; i < samples.size(); ++i) add(near.owner[i], samples[i], near.d[i]);
+    for (std::size_t q = 0; q < union_samples.size(); ++q) add(union_owner[q], union_samples[q], union_residual[q]);
+    std::vector<Ball> out = balls;
+    for (std::size_t j = 0; j < n; ++j) {
+        const double damp = 1e-3 * (A[j].trace() + 1e-12);
+        Eigen::Matrix4d M = A[j] + damp * Eigen::Matrix4d::Identity();
+        const Eigen::Vector4d x = M.ldlt().solve(b[j]);
+        // x moves the sphere surface at direction u by u.dc + dr, fitting the residuals.
+        Eigen::Vector4d step = x;
+        const double len = step.norm();
+        if (len > step_limit) step *= step_limit / len;
+        out[j].c += Vec3(step[0], step[1], step[2]);
+        out[j].r = std::max(out[j].r + step[3], 1e-6 * scale);
+    }
+    return out;
+}
+
+}  // namespace
+
+FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, const FitOptions& options,
+                      const Progress& progress) {
+    validate_mesh(mesh, "the fit's source mesh");
+    if (options.count == 0) throw Error("fit: the sphere count must be at least 1");
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const double diag = (hi - lo).norm();
+    if (!(diag > 0)) throw Error("fit: the source mesh is degenerate (zero extent)");
+    const MeshDistance dist(mesh);
+
+    // Candidates: inscribed balls at the given centres, thinned to a few thousand.
+    std::vector<Ball> cand;
+    {
+        const std::size_t limit = std::max<std::size_t>(6000, 4 * options.count);
+        const std::size_t stride = std::max<std::size_t>(1, (candidates.size() + limit - 1) / limit);
+        std::vector<Vec3> centers;
+        for (std::size_t i = 0; i < candidates.size(); i += stride)
+            centers.push_back(candidates.centers.row(Eigen::Index(i)).transpose());
+        std::vector<double> r(centers.size());
+        std::vector<char> inside(centers.size());
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, centers.size(), 64), [&](const auto& range) {
+            for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                const double s = dist.signed_distance(centers[i]);
+                inside[i] = s < 0;
+                r[i] = -s;
+            }
+        });
+        for (std::size_t i = 0; i < centers.size(); ++i)
+            if (inside[i] && r[i] > 1e-9 * diag) cand.push_back({centers[i], r[i]});
+    }
+    if (cand.empty()) throw Error("fit: no candidate sphere centre lies inside the source mesh");
+    if (cand.size() < options.count)
+        throw Error("fit: only " + std::to_string(cand.size()) + " candidate spheres for a count of " +
+                    std::to_string(options.count) + " (convert at a finer resolution)");
+
+    const std::size_t nsamples =
+        options.surface_samples ? options.surface_samples : std::clamp<std::size_t>(20000 + 60 * options.count, 20000, 120000);
+    const auto samples = sample_surface(mesh, nsamples);
+    const double area = mesh_area(mesh);
+    FitResult result;
+    result.sample_spacing = std::sqrt(area / double(nsamples));
+    const PointGrid grid(samples, std::max(diag / 64.0, 2.0 * result.sample_spacing));
+    progress.report("fit: select", 0.0);
+
+    // Bisect the cover distance: the smallest one whose greedy cover needs <= count balls.
+    std::vector<char> covered(samples.size(), 0);
+    std::vector<std::size_t> selected;
+    double d_hi = diag / 256.0, d_lo = 0.0;
+    for (;;) {
+        selected.clear();
+        std::fill(covered.begin(), covered.end(), 0);
+        if (greedy_cover(cand, grid, samples.size(), d_hi, options.count, selected, covered)) break;
+        d_lo = d_hi;
+        d_hi *= 2.0;
+        if (d_hi > 4 * diag) throw Error("fit: the candidates cannot cover the mesh surface");
+    }
+    const CoverLists lists(cand, grid, d_hi);
+    std::vector<std::size_t> best = selected;
+    for (int it = 0; it < 16; ++it) {
+        const double mid = 0.5 * (d_lo + d_hi);
+        selected.clear();
+        std::fill(covered.begin(), covered.end(), 0);
+        if (greedy_cover_lists(lists, mid, options.count, selected, covered)) {
+            d_hi = mid;
+            best = selected;
+        } else {
+            d_lo = mid;
+        }
+        progress.report("fit: select", 0.1 + 0.6 * double(it + 1) / 16.0);
+    }
+    // Spend the rest of the budget on what is not covered at smaller distances.
+    selected = best;
+    for (double d = d_lo; selected.size() < options.count && d > 1e-6 * diag; d *= 0.5) {
+        std::fill(covered.begin(), covered.end(), 0);
+        for (std::size_t j : selected) lists.for_each(j, d, [&](std::uint32_t i) { covered[i] = 1; });
+        greedy_cover_lists(lists, d, options.count, selected, covered);
+    }
+    result.cover_distance = d_hi;
+    std::vector<Ball> balls;
+    for (std::size_t j : selected) balls.push_back(cand[j]);
+    progress.report("fit: select", 1.0);
+
+    // Grow: half the largest sample distance (balanced), or all of it plus the spacing.
+    Nearest near = nearest_balls(samples, balls);
+    const double worst = *std::max_element(near.d.begin(), near.d.end());
+    result.offset = options.conservative ? std::max(0.0, worst) + result.sample_spacing : 0.5 * std::max(0.0, worst);
+    for (auto& b : balls) b.r += result.offset;
+
+    const int iterations = options.refine_iterations;
+    if (!options.conservative && iterations > 0) {
+        // Refine, keeping the best state by the largest two-sided sample error. Each mesh
+        // sample looks at its kNear nearest balls (refreshed every few rounds); the union
+        // samples come with the sphere they lie on.
+        const double union_spacing = 1.5 * result.sample_spacing;
+        NearList lists = near_lists(samples, balls);
+        auto evaluate = [&](const std::vector<Ball>& bs, Nearest& nr, std::vector<Vec3>& us,
+                            std::vector<std::uint32_t>& uo, std::vector<double>& ur) {
+            nr = nearest_in_lists(samples, bs, lists);
+            const SphereSet set = to_sphere_set(bs);
+            us = sample_union_surface(set, union_spacing, &uo);
+            std::vector<std::array<std::uint32_t, 2>> pairs;
+            const auto creases = sample_union_creases(set, 0.5 * union_spacing, &pairs);
+            for (std::size_t k = 0; k < creases.size(); ++k) {
+                us.push_back(creases[k]);
+                uo.push_back(pairs[k][0]);
+                us.push_back(creases[k]);
+                uo.push_back(pairs[k][1]);
+            }
+            ur.assign(us.size(), 0.0);
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, us.size(), 256), [&](const auto& range) {
+                for (std::size_t q = range.begin(); q != range.end(); ++q) ur[q] = -dist.signed_distance(us[q]);
+            });
+            // The largest sample error plus twice the mean: the maximum leads, the mean
+            // keeps the rest of the surface (and the volume) from drifting.
+            double worst_err = 0, sum = 0;
+            for (double d : nr.d) { worst_err = std::max(worst_err, std::abs(d)); sum += std::abs(d); }
+            for (double d : ur) { worst_err = std::max(worst_err, std::abs(d)); sum += std::abs(d); }
+            return worst_err + 2.0 * sum / double(nr.d.size() + ur.size());
+        };
+        std::vector<Vec3> us;
+        std::vector<std::uint32_t> uo;
+        std::vector<double> ur;
+        double err = evaluate(balls, near, us, uo, ur);
+        std::vector<Ball> best_balls = balls;
+        double best_err = err;
+        double step = 0.5 * std::max(result.offset, result.sample_spacing);
+        for (int it = 0; it < iterations; ++it) {
+            if (it > 0 && it % 8 == 0) lists = near_lists(samples, balls);
+            auto trial = refine_step(balls, samples, near, us, uo, ur, std::max(err, 1e-12 * diag), step);
+            Nearest tn;
+            std::vector<Vec3> tus;
+            std::vector<std::uint32_t> tuo;
+            std::vector<double> tur;
+            const double terr = evaluate(trial, tn, tus, tuo, tur);
+            if (terr < best_err) {
+                best_err = terr;
+                best_balls = trial;
+            }
+            if (terr <= err * 1.02) {
+                balls = std::move(trial);
+                near = std::move(tn);
+                us = std::move(tus);
+                uo = std::move(tuo);
+                ur = std::move(tur);
+                err = terr;
+            } else {
+                step *= 0.5;
+                if (step < 0.02 * result.sample_spacing) break;  // converged
+            }
+            progress.report("fit: refine", double(it + 1) / double(iterations));
+        }
+        balls = std::move(best_balls);
+    }
+    result.spheres = to_sphere_set(balls);
+    progress.report("fit: refine", 1.0);
+    return result;
+}
+
+}  // namespace uos
