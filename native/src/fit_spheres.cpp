@@ -484,8 +484,24 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
     // Grow: half the largest sample distance (balanced), or all of it plus the spacing.
     Nearest near = nearest_balls(samples, balls);
     const double worst = *std::max_element(near.d.begin(), near.d.end());
-    result.offset = options.conservative ? std::max(0.0, worst) + result.sample_spacing : 0.5 * std::max(0.0, worst);
-    for (auto& b : balls) b.r += result.offset;
+    if (options.conservative) {
+        // Each sample goes to the ball that reaches it with the least growth; each ball
+        // grows just enough to hold its samples, plus the sample spacing for the surface
+        // between samples.
+        std::vector<double> need(balls.size(), 0.0);
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            auto& b = balls[near.owner[i]];
+            need[near.owner[i]] = std::max(need[near.owner[i]], (samples[i] - b.c).norm() - b.r);
+        }
+        result.offset = 0.0;
+        for (std::size_t j = 0; j < balls.size(); ++j) {
+            balls[j].r += need[j] + result.sample_spacing;
+            result.offset = std::max(result.offset, need[j] + result.sample_spacing);
+        }
+    } else {
+        result.offset = 0.5 * std::max(0.0, worst);
+        for (auto& b : balls) b.r += result.offset;
+    }
 
     const int iterations = options.refine_iterations;
     if (!options.conservative && iterations > 0) {
