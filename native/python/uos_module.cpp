@@ -8,16 +8,24 @@
 
 #include <openvdb/tools/MeshToVolume.h>
 
+#include <cmath>
+#include <limits>
 #include <thread>
 
 #include "uos/convert.h"
+#include "uos/fit_spheres.h"
 #include "uos/error.h"
 #include "uos/mesh_io.h"
 #include "uos/mesh_to_level_set.h"
 #include "uos/mesh_topology.h"
 #include "uos/radius_histogram.h"
+#include "uos/redundant_spheres.h"
+#include "uos/simplify.h"
 #include "uos/simplify_sphericity.h"
 #include "uos/sphere_io.h"
+#include "uos/surface_distance.h"
+#include "uos/union_measures.h"
+#include "uos/volume_overlap.h"
 #include "uos/volume_grid.h"
 
 namespace py = pybind11;
@@ -95,6 +103,21 @@ py::array_t<double> points_array(const std::vector<Vec3>& pts) {
         for (int k = 0; k < 3; ++k) w(py::ssize_t(i), k) = pts[i][k];
     return a;
 }
+
+SphereSet to_spheres(const DoubleArray& centers, const DoubleArray& radii) {
+    const auto c = to_points(centers, "centers");
+    if (radii.ndim() != 1 || radii.shape(0) != static_cast<py::ssize_t>(c.size()))
+        throw Error("radii must be a (N,) array matching centers");
+    return make_sphere_set(c, std::vector<double>(radii.data(), radii.data() + radii.shape(0)));
+}
+
+/// SimplifyResult of the .pyi: a simplification or a fit.
+struct PySimplified {
+    SphereSet spheres;
+    std::vector<std::int64_t> cluster;
+    double sigma = 0, error_bound = 0, hausdorff = std::nan(""), mean_distance = std::nan("");
+    std::size_t redundant_removed = 0;
+};
 
 ConvertOptions options_for(double min_radius, bool keep) {
     ConvertOptions o;
@@ -230,12 +253,72 @@ PYBIND11_MODULE(uos, m) {
           py::arg("keep_boundary_points") = false, py::arg("progress") = py::none(),
           "Points with view directions (outward normals), classified by the four-dot-product test.");
 
+    py::class_<PySimplified>(m, "SimplifyResult", "A simplified sphere set and what it guarantees.")
+        .def_property_readonly("centers", [](const PySimplified& p) { return p.spheres.centers; })
+        .def_property_readonly("radii", [](const PySimplified& p) { return p.spheres.radii; })
+        .def_property_readonly("cluster", [](const PySimplified& p) {
+            return py::array_t<std::int64_t>(py::ssize_t(p.cluster.size()), p.cluster.data());
+        })
+        .def_readonly("sigma", &PySimplified::sigma)
+        .def_readonly("error_bound", &PySimplified::error_bound)
+        .def_readonly("redundant_removed", &PySimplified::redundant_removed)
+        .def_readonly("hausdorff", &PySimplified::hausdorff)
+        .def_readonly("mean_distance", &PySimplified::mean_distance)
+        .def("__len__", [](const PySimplified& p) { return p.spheres.size(); });
+
+    m.def("simplify",
+          [](const DoubleArray& centers, const DoubleArray& radii, const py::object& sphericity,
+             const py::object& tolerance, const py::object& count, bool remove_redundant, const py::object& progress) {
+              const int given = int(!sphericity.is_none()) + int(!tolerance.is_none()) + int(!count.is_none());
+              if (given != 1) throw Error("simplify: give exactly one of sphericity, tolerance or count");
+              SimplifyOptions o;
+              o.remove_redundant = remove_redundant;
+              if (!sphericity.is_none()) { o.mode = SimplifyMode::Sphericity; o.value = sphericity.cast<double>(); }
+              if (!tolerance.is_none()) { o.mode = SimplifyMode::Tolerance; o.value = tolerance.cast<double>(); }
+              if (!count.is_none()) { o.mode = SimplifyMode::Count; o.value = count.cast<double>(); }
+              const SphereSet s = to_spheres(centers, radii);
+              const Progress p = to_progress(progress);
+              SimplifyResult r = without_gil([&] { return simplify_spheres(s, o, p); });
+              PySimplified out;
+              out.spheres = std::move(r.spheres);
+              out.cluster.assign(r.cluster.begin(), r.cluster.end());
+              out.sigma = r.sigma;
+              out.error_bound = r.error_bound;
+              out.redundant_removed = r.redundant_removed;
+              return out;
+          },
+          py::arg("centers"), py::arg("radii"), py::kw_only(), py::arg("sphericity") = py::none(),
+          py::arg("tolerance") = py::none(), py::arg("count") = py::none(), py::arg("remove_redundant") = true,
+          py::arg("progress") = py::none(),
+          "Sphericity clustering (thesis 4.2.2) by a sphericity, an absolute tolerance or a target count, then "
+          "removal of redundant spheres (4.2.3). The result's union contains the input's.");
+
+    m.def("fit_spheres",
+          [](const DoubleArray& centers, const DoubleArray& radii, const DoubleArray& vertices,
+             const IndexArray& triangles, std::int64_t count, bool conservative, const py::object& progress) {
+              if (count < 1) throw Error("fit: the sphere count must be at least 1, got " + std::to_string(count));
+              const SphereSet s = to_spheres(centers, radii);
+              const TriangleMesh mesh = to_mesh(vertices, triangles);
+              FitOptions o;
+              o.count = std::size_t(count);
+              o.conservative = conservative;
+              const Progress p = to_progress(progress);
+              FitResult r = without_gil([&] { return fit_spheres(mesh, s, o, p); });
+              PySimplified out;
+              out.spheres = std::move(r.spheres);
+              out.error_bound = std::numeric_limits<double>::infinity();
+              out.hausdorff = r.distance.hausdorff;
+              out.mean_distance = r.distance.mean;
+              return out;
+          },
+          py::arg("centers"), py::arg("radii"), py::arg("vertices"), py::arg("triangles"), py::arg("count"),
+          py::kw_only(), py::arg("conservative") = false, py::arg("progress") = py::none(),
+          "Budget fit: choose and refine `count` spheres close to the mesh surface (two-sided Hausdorff and "
+          "mean distance); conservative=True keeps the mesh's solid inside the union.");
+
     m.def("cluster_by_sphericity",
           [](const DoubleArray& centers, const DoubleArray& radii, double sphericity, const py::object& progress) {
-              const auto c = to_points(centers, "centers");
-              if (radii.ndim() != 1 || radii.shape(0) != static_cast<py::ssize_t>(c.size()))
-                  throw Error("radii must be a (N,) array matching centers");
-              SphereSet s = make_sphere_set(c, std::vector<double>(radii.data(), radii.data() + radii.shape(0)));
+              const SphereSet s = to_spheres(centers, radii);
               const Progress p = to_progress(progress);
               ClusterResult r = without_gil([&] { return cluster_by_sphericity(s, sphericity, p); });
               py::array_t<std::uint32_t> cluster(py::ssize_t(r.cluster.size()), r.cluster.data());
@@ -244,6 +327,78 @@ PYBIND11_MODULE(uos, m) {
           py::arg("centers"), py::arg("radii"), py::kw_only(), py::arg("sphericity"),
           py::arg("progress") = py::none(),
           "Sphericity clustering (thesis 4.2.2): (centers, radii, cluster of each input, added error bound).");
+
+    m.def("redundant_spheres",
+          [](const DoubleArray& centers, const DoubleArray& radii) {
+              const SphereSet s = to_spheres(centers, radii);
+              const auto r = without_gil([&] { return find_redundant_spheres(s); });
+              std::vector<std::int64_t> idx(r.begin(), r.end());
+              return py::array_t<std::int64_t>(py::ssize_t(idx.size()), idx.data());
+          },
+          py::arg("centers"), py::arg("radii"), "Indices (ascending) of the spheres that add no volume (thesis 4.2.3).");
+
+    py::class_<UnionMeasures>(m, "UnionMeasures", "Volume, area and moments of a union of spheres.")
+        .def_readonly("volume", &UnionMeasures::volume)
+        .def_readonly("area", &UnionMeasures::area)
+        .def_property_readonly("centroid", [](const UnionMeasures& u) { return Eigen::Vector3d(u.centroid); })
+        .def_property_readonly("inertia", [](const UnionMeasures& u) { return Eigen::Matrix3d(u.inertia); })
+        .def_readonly("relative_accuracy", &UnionMeasures::relative_accuracy);
+
+    m.def("measure_union",
+          [](const DoubleArray& centers, const DoubleArray& radii, double relative_accuracy, const py::object& progress) {
+              const SphereSet s = to_spheres(centers, radii);
+              const Progress p = to_progress(progress);
+              return without_gil([&] { return measure_union(s, relative_accuracy, p); });
+          },
+          py::arg("centers"), py::arg("radii"), py::kw_only(), py::arg("relative_accuracy") = 1e-4,
+          py::arg("progress") = py::none(), "Volume, area, centre of mass and inertia tensor of the union.");
+
+    py::class_<SurfaceDistance>(m, "SurfaceDistance", "Distances between a union's surface and a mesh surface.")
+        .def_readonly("hausdorff", &SurfaceDistance::hausdorff)
+        .def_readonly("mean", &SurfaceDistance::mean)
+        .def_readonly("union_to_mesh", &SurfaceDistance::union_to_mesh)
+        .def_readonly("mesh_to_union", &SurfaceDistance::mesh_to_union)
+        .def_readonly("accuracy", &SurfaceDistance::accuracy);
+
+    m.def("surface_distance",
+          [](const DoubleArray& centers, const DoubleArray& radii, const DoubleArray& vertices,
+             const IndexArray& triangles, double spacing) {
+              const SphereSet s = to_spheres(centers, radii);
+              const TriangleMesh mesh = to_mesh(vertices, triangles);
+              return without_gil([&] {
+                  double h = spacing;
+                  if (h == 0.0) {
+                      validate_mesh(mesh, "mesh");
+                      Vec3 lo, hi;
+                      mesh_bounds(mesh, lo, hi);
+                      h = (hi - lo).norm() / 500.0;
+                  }
+                  if (!(h > 0)) throw Error("surface distance: spacing must be positive");
+                  return union_mesh_distance(s, mesh, h);
+              });
+          },
+          py::arg("centers"), py::arg("radii"), py::arg("vertices"), py::arg("triangles"), py::kw_only(),
+          py::arg("spacing") = 0.0,
+          "Two-sided Hausdorff and mean distance between the union's surface and a mesh (sampled at `spacing`; "
+          "0 = 1/500 of the mesh's bounding-box diagonal).");
+
+    py::class_<VolumeOverlap>(m, "VolumeOverlap", "Volumes of a mesh's solid, a union and their intersection.")
+        .def_readonly("mesh_volume", &VolumeOverlap::mesh_volume)
+        .def_readonly("union_volume", &VolumeOverlap::union_volume)
+        .def_readonly("intersection", &VolumeOverlap::intersection)
+        .def_readonly("iou", &VolumeOverlap::iou)
+        .def_readonly("accuracy", &VolumeOverlap::accuracy);
+
+    m.def("volume_overlap",
+          [](const DoubleArray& centers, const DoubleArray& radii, const DoubleArray& vertices,
+             const IndexArray& triangles, double cell_size) {
+              const SphereSet s = to_spheres(centers, radii);
+              const TriangleMesh mesh = to_mesh(vertices, triangles);
+              return without_gil([&] { return union_mesh_overlap(s, mesh, cell_size); });
+          },
+          py::arg("centers"), py::arg("radii"), py::arg("vertices"), py::arg("triangles"), py::kw_only(),
+          py::arg("cell_size") = 0.0,
+          "Volume IoU of the union and the closed mesh's solid, on a grid (0 = 1/256 of the bounds).");
 
     m.def("read_mesh",
           [](const std::string& path) {

@@ -1,6 +1,8 @@
 #include "uos/simplify.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <string>
 
@@ -28,7 +30,45 @@ SimplifyResult finish(const SphereSet& input, ClusterResult clusters, bool remov
     return r;
 }
 
-/// Count mode: bisect log(1 - sigma); the count grows with sigma.
+/// Merge the closest-fitting pairs of spheres until @p r holds @p n (brute force over pairs).
+void merge_to_count(SimplifyResult& r, std::size_t n) {
+    std::vector<Vec3> c;
+    std::vector<double> rad;
+    for (std::size_t i = 0; i < r.spheres.size(); ++i) {
+        c.push_back(r.spheres.centers.row(Eigen::Index(i)).transpose());
+        rad.push_back(r.spheres.radii[Eigen::Index(i)]);
+    }
+    auto enclose = [](const Vec3& ca, double ra, const Vec3& cb, double rb, Vec3& cm, double& rm) {
+        const double d = (cb - ca).norm();
+        if (d + rb <= ra) { cm = ca; rm = ra; return; }
+        if (d + ra <= rb) { cm = cb; rm = rb; return; }
+        rm = 0.5 * (d + ra + rb);
+        cm = ca + (rm - ra) / d * (cb - ca);
+    };
+    double extra = 0.0;
+    while (c.size() > n) {
+        double best_growth = std::numeric_limits<double>::infinity();
+        std::size_t bi = 0, bj = 1;
+        for (std::size_t i = 0; i < c.size(); ++i)
+            for (std::size_t j = i + 1; j < c.size(); ++j) {
+                const double d = (c[j] - c[i]).norm();
+                const double growth = std::max(0.0, 0.5 * (d + rad[i] + rad[j]) - std::max(rad[i], rad[j]));
+                if (growth < best_growth) { best_growth = growth; bi = i; bj = j; }
+            }
+        Vec3 cm;
+        double rm;
+        enclose(c[bi], rad[bi], c[bj], rad[bj], cm, rm);
+        extra = std::max(extra, 2.0 * (rm - std::max(rad[bi], rad[bj])));
+        c[bi] = cm;
+        rad[bi] = rm;
+        c.erase(c.begin() + std::ptrdiff_t(bj));
+        rad.erase(rad.begin() + std::ptrdiff_t(bj));
+    }
+    r.spheres = make_sphere_set(c, rad);
+    r.error_bound += extra;
+}
+
+/// Count mode: search log(1 - sigma); the count grows with sigma.
 SimplifyResult simplify_to_count(const SphereSet& spheres, double target, bool remove_redundant,
                                  const Progress& progress) {
     if (!(target >= 1.0) || target != std::floor(target) || target > 1e12)
@@ -46,20 +86,35 @@ SimplifyResult simplify_to_count(const SphereSet& spheres, double target, bool r
     auto gap = [n](const SimplifyResult& r) {
         return std::abs(double(r.spheres.size()) - double(n));
     };
-    // u = log(1 - sigma): u_hi (sigma ~ 1) gives many spheres, u_lo (sigma = 0.001) few.
-    double u_hi = std::log(1e-9), u_lo = std::log(0.999);
+    // Search u = log(1 - sigma) (the count falls as u grows) by regula falsi on log(count),
+    // kept inside the bracket; stop at a count within 1% of the target (exact when 1% is
+    // under one sphere).
+    double u_many = std::log(1e-9), c_many = double(most.spheres.size());
+    double u_few = std::log(0.999), c_few = 1.0;
     SimplifyResult best = std::move(most);
-    for (int it = 0; it < 48; ++it) {
-        const double u = 0.5 * (u_lo + u_hi);
+    const double tol = std::floor(0.01 * double(n));
+    double u = std::log(0.05);  // sigma 0.95, the thesis's usual value
+    for (int it = 0; it < 40; ++it) {
         SimplifyResult r = trial(1.0 - std::exp(u));
-        progress.report("cluster", double(it + 1) / 48.0);
+        progress.report("cluster", std::min(1.0, double(it + 1) / 12.0));
+        const double c = double(r.spheres.size());
         if (gap(r) < gap(best) || (gap(r) == gap(best) && r.spheres.size() < best.spheres.size()))
             best = std::move(r);
-        if (gap(best) == 0) break;
-        if (r.spheres.size() > n) u_hi = u;
-        else u_lo = u;
-        if (std::abs(u_hi - u_lo) < 1e-12) break;
+        if (gap(best) <= tol) break;
+        // A few spheres over the target: merging pairs (below) finishes it.
+        if (best.spheres.size() > n && best.spheres.size() - n <= std::max<std::size_t>(16, n / 50)) break;
+        if (c > double(n)) { u_many = u; c_many = c; }
+        else { u_few = u; c_few = std::max(c, 1.0); }
+        if (u_few - u_many < 1e-12) break;
+        const double t = (std::log(double(n)) - std::log(c_many)) / (std::log(c_few) - std::log(c_many));
+        u = u_many + std::clamp(t, 0.1, 0.9) * (u_few - u_many);
     }
+    // No sphericity may give the count exactly (two clusters can merge at once): merge the
+    // pair of spheres whose enclosing sphere grows least until it is reached. The merged
+    // sphere contains both, so the union still contains the input's; it reaches at most
+    // 2 x its growth beyond the larger one, which adds to the error bound.
+    if (best.spheres.size() > n && best.spheres.size() <= 4000)
+        merge_to_count(best, n);
     if (gap(best) > 0.01 * double(n))
         throw Error("no sphericity gives " + std::to_string(n) + " spheres within 1%; the nearest gives " +
                     std::to_string(best.spheres.size()));

@@ -6,6 +6,7 @@
 
 #include "uos/progress.h"
 #include "uos/sphere_set.h"
+#include "uos/surface_distance.h"
 #include "uos/triangle_mesh.h"
 
 namespace uos {
@@ -24,6 +25,9 @@ struct FitResult {
     double cover_distance = 0.0;  ///< every surface sample lies within this of an inscribed ball chosen
     double offset = 0.0;          ///< the amount the inscribed balls were grown by before refinement
     double sample_spacing = 0.0;  ///< about the distance between neighbouring surface samples
+    /// The result measured against the mesh (union_mesh_distance at 1/500 of the mesh's
+    /// bounding-box diagonal).
+    SurfaceDistance distance;
 };
 
 /// @brief Fit @p options.count spheres to the closed @p mesh.

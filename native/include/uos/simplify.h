@@ -38,7 +38,9 @@ struct SimplifyResult {
 
 /// @brief Simplify @p spheres as @p options asks. Count mode searches the sphericity
 /// (the count is monotone in it, thesis 4.2.4) until the count after redundant removal is
-/// the target, or within 1% of it when no sphericity gives it exactly.
+/// within 1% of the target; when that still leaves more spheres than asked for (up to 4000
+/// spheres), the pairs whose enclosing sphere grows least are merged until the count is
+/// exact. Merging keeps the containment and adds twice the largest growth to error_bound.
 /// @param progress reports "cluster" (count mode: once per trial) and "redundant".
 /// @throws uos::Error for a value out of range (sigma outside (0, 1], negative tolerance,
 /// count < 1 or above what the input reduces to at sigma = 1), or bad spheres.
