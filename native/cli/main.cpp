@@ -12,7 +12,12 @@
 #include "uos/convert.h"
 #include "uos/error.h"
 #include "uos/mesh_io.h"
-#include "uos/simplify_sphericity.h"
+#include "uos/fit_spheres.h"
+#include "uos/radius_histogram.h"
+#include "uos/simplify.h"
+#include "uos/surface_distance.h"
+#include "uos/union_measures.h"
+#include "uos/volume_overlap.h"
 #include "uos/sphere_io.h"
 #include "uos/volume_grid.h"
 
@@ -114,18 +119,75 @@ int run_convert(const ConvertArgs& a) {
 }
 
 struct SimplifyArgs {
-    std::string input, output;
-    double sphericity = 0.95;
+    std::string input, output, mesh;
+    std::optional<double> sphericity, tolerance;
+    std::optional<long long> count;
+    std::optional<std::string> fit;  ///< "" (balanced) or "conservative"
+    bool keep_redundant = false;
     bool ascii = false;
     bool quiet = false;
 };
 
+uos::TriangleMesh read_source_mesh(const std::string& path) {
+    try {
+        return uos::read_mesh(path);
+    } catch (const uos::Error& e) {
+        const std::string what = e.what();
+        throw uos::Error(what.find(path) == std::string::npos ? path + ": " + what : what);
+    }
+}
+
 int run_simplify(const SimplifyArgs& a) {
     const auto spheres = uos::read_spheres(a.input);
     if (spheres.empty()) throw uos::Error(a.input + ": holds no spheres");
-    uos::ClusterResult r;
+    const auto progress = stderr_progress(a.quiet);
+    if (a.fit) {
+        if (*a.fit != "" && *a.fit != "conservative")
+            throw uos::Error("--fit takes no value or 'conservative', got '" + *a.fit + "'");
+        if (!a.count) throw uos::Error("--fit needs --count N");
+        if (a.mesh.empty()) throw uos::Error("--fit needs --mesh SOURCE (the mesh the spheres were made from)");
+        if (*a.count < 1) throw uos::Error("--count must be at least 1");
+        const auto mesh = read_source_mesh(a.mesh);
+        uos::FitOptions o;
+        o.count = std::size_t(*a.count);
+        o.conservative = *a.fit == "conservative";
+        uos::FitResult r;
+        try {
+            r = uos::fit_spheres(mesh, spheres, o, progress);
+        } catch (const uos::Cancelled&) {
+            throw;
+        } catch (const uos::Error& e) {
+            throw uos::Error(a.input + " fitted to " + a.mesh + ": " + e.what());
+        }
+        uos::write_spheres(a.output, r.spheres, a.ascii);
+        if (!a.quiet) {
+            uos::Vec3 lo, hi;
+            uos::mesh_bounds(mesh, lo, hi);
+            const double diag = (hi - lo).norm();
+            std::fprintf(stderr,
+                         "%zu spheres -> %zu fitted%s: Hausdorff %g (%.2f%% of the diagonal), mean %g (%.3f%%)\n"
+                         "wrote %s\n",
+                         spheres.size(), r.spheres.size(), o.conservative ? " (conservative)" : "",
+                         r.distance.hausdorff, 100 * r.distance.hausdorff / diag, r.distance.mean,
+                         100 * r.distance.mean / diag, a.output.c_str());
+        }
+        return 0;
+    }
+    uos::SimplifyOptions o;
+    o.remove_redundant = !a.keep_redundant;
+    if (a.tolerance) {
+        o.mode = uos::SimplifyMode::Tolerance;
+        o.value = *a.tolerance;
+    } else if (a.count) {
+        o.mode = uos::SimplifyMode::Count;
+        o.value = double(*a.count);
+    } else {
+        o.mode = uos::SimplifyMode::Sphericity;
+        o.value = a.sphericity.value_or(0.95);
+    }
+    uos::SimplifyResult r;
     try {
-        r = uos::cluster_by_sphericity(spheres, a.sphericity, stderr_progress(a.quiet));
+        r = uos::simplify_spheres(spheres, o, progress);
     } catch (const uos::Cancelled&) {
         throw;
     } catch (const uos::Error& e) {
@@ -133,8 +195,54 @@ int run_simplify(const SimplifyArgs& a) {
     }
     uos::write_spheres(a.output, r.spheres, a.ascii);
     if (!a.quiet)
-        std::fprintf(stderr, "%zu spheres -> %zu at sphericity %g (added error at most %g)\nwrote %s\n",
-                     spheres.size(), r.spheres.size(), a.sphericity, r.added_error_bound, a.output.c_str());
+        std::fprintf(stderr,
+                     "%zu spheres -> %zu (%zu clusters, %zu redundant removed) at sphericity %g; "
+                     "added error at most %g\nwrote %s\n",
+                     spheres.size(), r.spheres.size(), r.cluster_count, r.redundant_removed, r.sigma, r.error_bound,
+                     a.output.c_str());
+    return 0;
+}
+
+struct StatsArgs {
+    std::string input, mesh;
+    int bins = 16;
+};
+
+int run_stats(const StatsArgs& a) {
+    const auto spheres = uos::read_spheres(a.input);
+    std::printf("file:     %s\nspheres:  %zu\n", a.input.c_str(), spheres.size());
+    if (spheres.empty()) return 0;
+    const auto h = uos::radius_histogram(spheres.radii, a.bins);
+    std::printf("radius:   %g .. %g\n", spheres.radii.minCoeff(), spheres.radii.maxCoeff());
+    std::uint64_t most = 1;
+    for (auto c : h.counts) most = std::max(most, c);
+    for (std::size_t b = 0; b < h.counts.size(); ++b)
+        std::printf("  [%10.4g, %10.4g) %8llu %s\n", h.edges[b], h.edges[b + 1], (unsigned long long)h.counts[b],
+                    std::string(std::size_t(40.0 * double(h.counts[b]) / double(most) + 0.5), '#').c_str());
+    const auto m = uos::measure_union(spheres);
+    std::printf("volume:   %.9g\narea:     %.9g\n(relative accuracy %g)\n", m.volume, m.area, m.relative_accuracy);
+    std::printf("centroid: %.9g %.9g %.9g\n", m.centroid.x(), m.centroid.y(), m.centroid.z());
+    std::printf("inertia:  %.6g %.6g %.6g\n          %.6g %.6g %.6g\n          %.6g %.6g %.6g\n", m.inertia(0, 0),
+                m.inertia(0, 1), m.inertia(0, 2), m.inertia(1, 0), m.inertia(1, 1), m.inertia(1, 2), m.inertia(2, 0),
+                m.inertia(2, 1), m.inertia(2, 2));
+    if (!a.mesh.empty()) {
+        const auto mesh = read_source_mesh(a.mesh);
+        uos::Vec3 lo, hi;
+        uos::mesh_bounds(mesh, lo, hi);
+        const double diag = (hi - lo).norm();
+        const auto d = uos::union_mesh_distance(spheres, mesh, diag / 500.0);
+        std::printf("against %s (bounding-box diagonal %g; distances sampled at %g):\n", a.mesh.c_str(), diag,
+                    d.accuracy);
+        std::printf("  Hausdorff %g (%.3f%%): union to mesh %g, mesh to union %g\n", d.hausdorff,
+                    100 * d.hausdorff / diag, d.union_to_mesh, d.mesh_to_union);
+        std::printf("  mean      %g (%.3f%%)\n", d.mean, 100 * d.mean / diag);
+        if (spheres.size() <= 20000) {
+            const auto o = uos::union_mesh_overlap(spheres, mesh);
+            std::printf("  volume IoU %.4f (worst-case error %.3f)\n", o.iou, o.accuracy);
+        } else {
+            std::printf("  volume IoU skipped (over 20000 spheres)\n");
+        }
+    }
     return 0;
 }
 
@@ -174,14 +282,34 @@ int main(int argc, char** argv) {
     SimplifyArgs sa;
     auto* simp = app.add_subcommand(
         "simplify",
-        "Simplify a sphere file by sphericity clustering (thesis 4.2.2): the result contains the input,\n"
-        "every cluster has sphericity >= S, and the added error is at most 2 r_max (1 - S) / S.");
+        "Simplify a sphere file. By default sphericity clustering (thesis 4.2.2) then removal of the\n"
+        "spheres that add no volume (4.2.3): the result contains the input and reaches at most the\n"
+        "printed bound beyond it. Ask by --sphericity S, --tolerance E (absolute, model units) or\n"
+        "--count N. With --fit (needs --count and --mesh) the spheres are instead chosen and refined to\n"
+        "lie close to the mesh surface (two-sided Hausdorff); --fit conservative keeps the mesh inside.");
     simp->add_option("INPUT", sa.input, "sphere file (.ply with x y z radius)")->required();
     simp->add_option("-o,--output", sa.output, "sphere file to write (.ply)")->required();
-    simp->add_option("--sphericity", sa.sphericity, "sphericity S in (0, 1] (default 0.95)")
+    auto* o_s = simp->add_option("--sphericity", sa.sphericity, "sphericity S in (0, 1] (default 0.95)")
         ->check(CLI::Range(0.0, 1.0));
+    auto* o_t = simp->add_option("--tolerance", sa.tolerance, "absolute error tolerance E >= 0, model units")
+        ->check(CLI::NonNegativeNumber)->excludes(o_s);
+    simp->add_option("--count", sa.count, "target sphere count N")->excludes(o_s)->excludes(o_t);
+    auto* o_fit = simp->add_option("--fit", sa.fit, "fit --count spheres to --mesh; 'conservative': contain the mesh")
+        ->expected(0, 1)->excludes(o_s)->excludes(o_t);
+    simp->add_option("--mesh", sa.mesh, "the source mesh, for --fit");
+    simp->add_flag("--keep-redundant", sa.keep_redundant, "keep the spheres that add no volume")->excludes(o_fit);
     simp->add_flag("--ascii", sa.ascii, "write an ascii PLY instead of binary little-endian");
     simp->add_flag("-q,--quiet", sa.quiet, "no progress on stderr");
+
+    StatsArgs st;
+    auto* stats = app.add_subcommand(
+        "stats",
+        "Print a sphere file's count, radius histogram, union volume, area, centre of mass and inertia\n"
+        "(exact, from the power diagram), and with --mesh the two-sided Hausdorff and mean distance to\n"
+        "the mesh surface (sampled at 1/500 of its diagonal) and the volume IoU.");
+    stats->add_option("INPUT", st.input, "sphere file (.ply with x y z radius)")->required();
+    stats->add_option("--mesh", st.mesh, "a mesh to measure the error against");
+    stats->add_option("--bins", st.bins, "histogram bins (default 16)")->check(CLI::Range(1, 1000));
 
     try {
         app.parse(argc, argv);
@@ -191,6 +319,7 @@ int main(int argc, char** argv) {
     try {
         if (conv->parsed()) return run_convert(c);
         if (simp->parsed()) return run_simplify(sa);
+        if (stats->parsed()) return run_stats(st);
     } catch (const uos::Cancelled&) {
         std::fprintf(stderr, "uos: cancelled\n");
         return 130;
