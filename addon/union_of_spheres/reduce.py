@@ -49,7 +49,7 @@ class Reduction:
     radii: object  # (M,) float64
     input_count: int
     sigma: float  # 0 for a fit
-    error_bound: float  # world units; inf for a non-conservative fit
+    error_bound: float  # world units; inf when uos states none (fits)
     redundant_removed: int
     hausdorff: float  # world units; nan unless a fit
     mean_distance: float  # world units; nan unless a fit

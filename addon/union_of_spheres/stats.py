@@ -15,7 +15,7 @@ keeps the shown values right. The custom properties:
   ``uos_histogram_counts`` (:data:`HISTOGRAM_BINS` ints) of the radii;
 * after a simplification or fit: ``uos_reduction`` (the mode),
   ``uos_reduction_value``, ``uos_reduced_from`` (the count before),
-  ``uos_sigma``, ``uos_error_bound`` (inf when there is none),
+  ``uos_sigma``, ``uos_error_bound`` (inf when ``uos`` states none, as for fits),
   ``uos_error_bound_total`` (summed over repeated simplifications, Observation 3
   bounds add up), ``uos_redundant_removed``, and for fits ``uos_hausdorff`` and
   ``uos_mean_distance``.

@@ -73,8 +73,12 @@ def _draw_reduction(layout, obj, scale):
         if removed:
             column.label(text=f"Redundant removed: {removed}")
     bound = float(obj.get("uos_error_bound", math.inf))
-    column.label(text=f"Error bound: {_length(bound, scale)}" if math.isfinite(bound)
-                 else "Error bound: none (the union need not contain the solid)")
+    if math.isfinite(bound):
+        column.label(text=f"Error bound: {_length(bound, scale)}")
+    elif mode in {'FIT', 'FIT_CONSERVATIVE'}:
+        column.label(text="Error bound: none for a fit (see the distances)")
+    else:
+        column.label(text="Error bound: none")
     total = float(obj.get("uos_error_bound_total", bound))
     if math.isfinite(total) and total != bound:
         column.label(text=f"Error bound, all simplifications: {_length(total, scale)}")

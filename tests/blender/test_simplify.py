@@ -170,8 +170,7 @@ def test_world_space_and_tolerance_in_world_units(factory_scene, uos):
 
 def test_count_mode_hits_target(factory_scene, uos):
     obj = convert_cube()
-    count = len(obj.data.vertices)
-    target = max(count // 5, 50)
+    target = 300  # the cube's 5000-odd spheres keep ~750 at sphericity 1 (duplicates, redundant)
     new = simplify(obj, mode='COUNT', count=target)
     assert abs(len(new.data.vertices) - target) <= max(1, math.ceil(0.01 * target))
     assert new["uos_reduction"] == 'COUNT' and new["uos_reduction_value"] == target
