@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
             uos::FitOptions fo;
             fo.count = n;
             fo.conservative = conservative;
+            fo.measure = false;  // measured below, outside the timing
             const auto t1 = std::chrono::steady_clock::now();
             const auto fit = uos::fit_spheres(mesh, dense, fo);
             const double t_fit = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();

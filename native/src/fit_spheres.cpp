@@ -570,7 +570,7 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
     }
     result.spheres = to_sphere_set(balls);
     progress.report("fit: refine", 1.0);
-    result.distance = union_mesh_distance(result.spheres, mesh, diag / 500.0);
+    if (options.measure) result.distance = union_mesh_distance(result.spheres, mesh, diag / 500.0);
     return result;
 }
 

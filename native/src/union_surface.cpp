@@ -1,5 +1,7 @@
 #include "uos/union_surface.h"
 
+#include <optional>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -91,13 +93,48 @@ bool UnionIndex::inside(const Vec3& p, double eps, std::size_t skip) const {
     return found;
 }
 
+namespace {
+
+/// For small sets, the spheres meeting each sphere (brute force over pairs): testing a
+/// point of sphere s against them is cheaper than the index. Empty for large sets.
+std::vector<std::vector<std::uint32_t>> small_set_neighbours(const SphereSet& spheres) {
+    const std::size_t n = spheres.size();
+    std::vector<std::vector<std::uint32_t>> out;
+    if (n > 5000) return out;
+    out.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = i + 1; j < n; ++j) {
+            const double rr = spheres.radii[Eigen::Index(i)] + spheres.radii[Eigen::Index(j)];
+            if ((spheres.centers.row(Eigen::Index(i)) - spheres.centers.row(Eigen::Index(j))).squaredNorm() < rr * rr) {
+                out[i].push_back(std::uint32_t(j));
+                out[j].push_back(std::uint32_t(i));
+            }
+        }
+    return out;
+}
+
+/// Whether q lies deeper than eps inside one of @p candidates, skipping @p skip.
+bool inside_some(const SphereSet& spheres, const std::vector<std::uint32_t>& candidates, const Vec3& q, double eps,
+                 std::size_t skip) {
+    for (std::uint32_t j : candidates) {
+        if (j == skip) continue;
+        const double r = spheres.radii[Eigen::Index(j)] - eps;
+        if (r > 0 && (q - spheres.centers.row(Eigen::Index(j)).transpose()).squaredNorm() < r * r) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
 std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing, std::vector<std::uint32_t>* owners) {
     if (!(spacing > 0)) throw Error("union surface sampling: spacing must be positive");
     double area = 0;
     for (Eigen::Index s = 0; s < spheres.radii.size(); ++s) area += 4 * M_PI * spheres.radii[s] * spheres.radii[s];
     if (area / (spacing * spacing) > 2e9)
         throw Error("union surface sampling: spacing " + std::to_string(spacing) + " would need over 2e9 samples");
-    const UnionIndex index(spheres);
+    const auto neighbours = small_set_neighbours(spheres);
+    std::optional<UnionIndex> index;
+    if (neighbours.empty()) index.emplace(spheres);
     const std::size_t n = spheres.size();
     std::vector<std::vector<Vec3>> per_sphere(n);
     const double golden = M_PI * (3.0 - std::sqrt(5.0));
@@ -113,7 +150,8 @@ std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing,
                 const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
                 const double phi = golden * double(i);
                 const Vec3 q = c + r * Vec3(rho * std::cos(phi), rho * std::sin(phi), z);
-                if (!index.inside(q, eps, s)) per_sphere[s].push_back(q);
+                const bool covered = index ? index->inside(q, eps, s) : inside_some(spheres, neighbours[s], q, eps, s);
+                if (!covered) per_sphere[s].push_back(q);
             }
         }
     });
@@ -129,7 +167,9 @@ std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing,
 std::vector<Vec3> sample_union_creases(const SphereSet& spheres, double spacing,
                                        std::vector<std::array<std::uint32_t, 2>>* owners) {
     if (!(spacing > 0)) throw Error("union crease sampling: spacing must be positive");
-    const UnionIndex index(spheres);
+    const auto neighbours = small_set_neighbours(spheres);
+    std::optional<UnionIndex> index;
+    if (neighbours.empty()) index.emplace(spheres);
     const std::size_t n = spheres.size();
     std::vector<std::vector<Vec3>> points(n);
     std::vector<std::vector<std::uint32_t>> partner(n);
@@ -154,7 +194,9 @@ std::vector<Vec3> sample_union_creases(const SphereSet& spheres, double spacing,
                 for (std::size_t k = 0; k < m; ++k) {
                     const double t = 2 * M_PI * (double(k) + 0.5) / double(m);
                     const Vec3 q = centre + rc * (std::cos(t) * a + std::sin(t) * b);
-                    if (!index.inside(q, eps)) {
+                    const bool covered = index ? index->inside(q, eps)
+                                                            : inside_some(spheres, neighbours[i], q, eps, std::size_t(-1));
+                    if (!covered) {
                         points[i].push_back(q);
                         partner[i].push_back(std::uint32_t(j));
                     }

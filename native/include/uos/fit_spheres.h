@@ -17,6 +17,7 @@ struct FitOptions {
     bool conservative = false;   ///< the union must contain the mesh's solid (see fit_spheres)
     std::size_t surface_samples = 0;  ///< samples of the mesh surface; 0 = from the count
     int refine_iterations = 40;  ///< rounds of local refinement of centres and radii
+    bool measure = true;         ///< fill FitResult::distance (costs about as much as the refinement)
 };
 
 /// @brief The fitted spheres and the numbers behind them.
@@ -26,7 +27,7 @@ struct FitResult {
     double offset = 0.0;          ///< the amount the inscribed balls were grown by before refinement
     double sample_spacing = 0.0;  ///< about the distance between neighbouring surface samples
     /// The result measured against the mesh (union_mesh_distance at 1/500 of the mesh's
-    /// bounding-box diagonal).
+    /// bounding-box diagonal), when FitOptions::measure.
     SurfaceDistance distance;
 };
 
