@@ -189,3 +189,16 @@ def test_cli_stats(uos, cli, hand_ply, cgal_meshes, tmp_path):
     assert volume == pytest.approx(uos.measure_union(c, r).volume, rel=1e-6)
     assert f"spheres:  {len(r)}" in proc.stdout
     assert "Hausdorff" in proc.stdout and "IoU" in proc.stdout
+
+
+def test_example_simplify_hand_runs(tmp_path):
+    """examples/simplify_hand.py runs and writes its four sphere sets."""
+    import os
+    import sys
+    from conftest import PYTHON_DIR, REPO
+    env = dict(os.environ, PYTHONPATH=str(PYTHON_DIR))
+    proc = subprocess.run([sys.executable, str(REPO / "examples" / "simplify_hand.py"), "--count", "16",
+                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=300, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert "fit 16 conservative" in proc.stdout
+    assert len(list(tmp_path.glob("*.ply"))) == 4
