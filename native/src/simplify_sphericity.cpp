@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -235,6 +236,14 @@ private:
             if (any) {
                 const Point center(e.center.x(), e.center.y(), e.center.z());
                 for (std::size_t k = 0; k < m; ++k) {
+                    if ((k & 7) == 0 && k + 8 <= m) {  // skip 8 unflagged members at a time
+                        std::uint64_t word;
+                        std::memcpy(&word, fl + k, 8);
+                        if (word == 0) {
+                            k += 7;
+                            continue;
+                        }
+                    }
                     if (!fl[k]) continue;
                     const std::size_t i = members_[k];
                     if (i == skip) continue;
