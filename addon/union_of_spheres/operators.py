@@ -23,6 +23,9 @@ from . import display_nodes, mesh_data, native, reduce, stats
 CONVERTIBLE_TYPES = {'MESH', 'VOLUME'}
 
 
+AUTO_MEASURE_LIMIT = 20000  # spheres measured during Convert without being asked
+
+
 class ConversionError(Exception):
     """A problem with one source object, reported to the user as is."""
 
@@ -202,8 +205,9 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     )
     measure: BoolProperty(
         name="Measure",
-        description="Measure the union volume and radius histogram for the sidebar panel "
-                    "(can be slow for very many spheres; the panel's Measure button does it later)",
+        description="Measure the union volume and radius histogram for the sidebar panel when "
+                    "the result has at most 20,000 spheres (larger sets take seconds: the panel's "
+                    "Measure button does it on request)",
         default=True,
     )
 
@@ -309,7 +313,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
             if len(radii) == 0:
                 raise ConversionError("the simplification left no spheres")
         measurements = None
-        if self.measure:
+        if self.measure and len(radii) <= AUTO_MEASURE_LIMIT:
             try:  # the new object has the identity matrix: world space is its object space
                 measurements = stats.measure(uos, centers, radii, progress)
             except uos.Cancelled:

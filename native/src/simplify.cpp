@@ -30,6 +30,8 @@ SimplifyResult finish(const SphereSet& input, ClusterResult clusters, bool remov
     return r;
 }
 
+constexpr std::size_t kMergeLimit = 4000;  ///< merge_to_count is quadratic per merge
+
 /// Merge the closest-fitting pairs of spheres until @p r holds @p n (brute force over pairs).
 void merge_to_count(SimplifyResult& r, std::size_t n) {
     std::vector<Vec3> c;
@@ -102,7 +104,9 @@ SimplifyResult simplify_to_count(const SphereSet& spheres, double target, bool r
             best = std::move(r);
         if (gap(best) <= tol) break;
         // A few spheres over the target: merging pairs (below) finishes it.
-        if (best.spheres.size() > n && best.spheres.size() - n <= std::max<std::size_t>(16, n / 50)) break;
+        if (best.spheres.size() > n && best.spheres.size() <= kMergeLimit &&
+            best.spheres.size() - n <= std::max<std::size_t>(16, n / 50))
+            break;
         if (c > double(n)) { u_many = u; c_many = c; }
         else { u_few = u; c_few = std::max(c, 1.0); }
         if (u_few - u_many < 1e-12) break;
@@ -113,13 +117,35 @@ SimplifyResult simplify_to_count(const SphereSet& spheres, double target, bool r
     // pair of spheres whose enclosing sphere grows least until it is reached. The merged
     // sphere contains both, so the union still contains the input's; it reaches at most
     // 2 x its growth beyond the larger one, which adds to the error bound.
-    if (best.spheres.size() > n && best.spheres.size() <= 4000)
+    if (best.spheres.size() > n && best.spheres.size() <= kMergeLimit)
         merge_to_count(best, n);
     if (gap(best) > 0.01 * double(n))
         throw Error("no sphericity gives " + std::to_string(n) + " spheres within 1%; the nearest gives " +
                     std::to_string(best.spheres.size()));
     progress.report("cluster", 1.0);
     return best;
+}
+
+/// Count mode. Large inputs are first clustered at sphericity kPreSigma (without removing
+/// redundant spheres, so the clusters keep their indices), and the count is searched on
+/// those clusters: each trial is then fast. Containment carries over (a cluster sphere holds
+/// its members) and the two error bounds add up.
+constexpr double kPreSigma = 0.98;
+constexpr std::size_t kPreClusterAbove = 20000;
+
+SimplifyResult count_mode(const SphereSet& spheres, double target, bool remove_redundant, const Progress& progress) {
+    if (spheres.size() > kPreClusterAbove && target >= 1.0 && target < 1e12) {
+        ClusterResult pre = cluster_by_sphericity(spheres, kPreSigma);
+        if (target <= 0.5 * double(pre.spheres.size())) {
+            SimplifyResult r = simplify_to_count(pre.spheres, target, remove_redundant, progress);
+            std::vector<std::uint32_t> cluster(spheres.size());
+            for (std::size_t i = 0; i < spheres.size(); ++i) cluster[i] = r.cluster[pre.cluster[i]];
+            r.cluster = std::move(cluster);
+            r.error_bound += pre.added_error_bound;
+            return r;
+        }
+    }
+    return simplify_to_count(spheres, target, remove_redundant, progress);
 }
 
 }  // namespace
@@ -133,7 +159,7 @@ SimplifyResult simplify_spheres(const SphereSet& spheres, const SimplifyOptions&
             return finish(spheres, cluster_by_tolerance(spheres, options.value, progress), options.remove_redundant,
                           progress);
         case SimplifyMode::Count:
-            return simplify_to_count(spheres, options.value, options.remove_redundant, progress);
+            return count_mode(spheres, options.value, options.remove_redundant, progress);
     }
     throw Error("unknown simplification mode");
 }

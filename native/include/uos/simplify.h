@@ -41,6 +41,9 @@ struct SimplifyResult {
 /// within 1% of the target; when that still leaves more spheres than asked for (up to 4000
 /// spheres), the pairs whose enclosing sphere grows least are merged until the count is
 /// exact. Merging keeps the containment and adds twice the largest growth to error_bound.
+/// Inputs of over 20,000 spheres are first clustered at sphericity 0.98 and the count is
+/// searched on those clusters (fast; the error bounds of both stages add up, and sigma is
+/// the second stage's, relative to the first stage's clusters).
 /// @param progress reports "cluster" (count mode: once per trial) and "redundant".
 /// @throws uos::Error for a value out of range (sigma outside (0, 1], negative tolerance,
 /// count < 1 or above what the input reduces to at sigma = 1), or bad spheres.
