@@ -17,6 +17,7 @@
 #include <random>
 
 #include "uos/error.h"
+#include "uos/mesh_topology.h"
 #include "uos/union_surface.h"
 
 namespace uos {
@@ -403,6 +404,12 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
                       const Progress& progress) {
     validate_mesh(mesh, "the fit's source mesh");
     if (options.count == 0) throw Error("fit: the sphere count must be at least 1");
+    // Inside and outside (the candidates' radii, the conservative growth) come from the
+    // closest face's side, which means nothing for a mesh with a border.
+    const MeshTopology topo = mesh_topology(mesh);
+    if (!topo.closed)
+        throw Error("fit: the source mesh is not closed (" + std::to_string(topo.border_edges) +
+                    " border edges), so it bounds no definite solid");
     Vec3 lo, hi;
     mesh_bounds(mesh, lo, hi);
     const double diag = (hi - lo).norm();

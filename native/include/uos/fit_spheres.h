@@ -48,7 +48,7 @@ struct FitResult {
 /// narrower than the sample spacing.
 /// @param candidates centres inside the mesh (e.g. convert_mesh's spheres; their radii are not used).
 /// @param progress reports "fit: select" and "fit: refine".
-/// @throws uos::Error for an invalid mesh, count 0, no candidate inside the mesh, or fewer
+/// @throws uos::Error for an invalid or open mesh, count 0, no candidate inside the mesh, or fewer
 /// candidates than count.
 FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, const FitOptions& options,
                       const Progress& progress = {});
