@@ -230,7 +230,7 @@ int run_stats(const StatsArgs& a) {
         uos::Vec3 lo, hi;
         uos::mesh_bounds(mesh, lo, hi);
         const double diag = (hi - lo).norm();
-        const auto d = uos::union_mesh_distance(spheres, mesh, diag / 500.0);
+        const auto d = uos::union_mesh_distance(spheres, mesh, uos::default_distance_spacing(spheres, mesh));
         std::printf("against %s (bounding-box diagonal %g; distances sampled at %g):\n", a.mesh.c_str(), diag,
                     d.accuracy);
         std::printf("  Hausdorff %g (%.3f%%): union to mesh %g, mesh to union %g\n", d.hausdorff,
@@ -306,7 +306,8 @@ int main(int argc, char** argv) {
         "stats",
         "Print a sphere file's count, radius histogram, union volume, area, centre of mass and inertia\n"
         "(exact, from the power diagram), and with --mesh the two-sided Hausdorff and mean distance to\n"
-        "the mesh surface (sampled at 1/500 of its diagonal) and the volume IoU.");
+        "the mesh surface (sampled at 1/500 of its diagonal, coarser for dense sets; the spacing used\n"
+        "is printed) and the volume IoU.");
     stats->add_option("INPUT", st.input, "sphere file (.ply with x y z radius)")->required();
     stats->add_option("--mesh", st.mesh, "a mesh to measure the error against");
     stats->add_option("--bins", st.bins, "histogram bins (default 16)")->check(CLI::Range(1, 1000));

@@ -134,7 +134,7 @@ class UnionMeasures:
     area: float
     centroid: npt.NDArray[np.float64]           # (3,)
     inertia: npt.NDArray[np.float64]            # (3, 3) about the centroid, unit density
-    relative_accuracy: float                    # stated bound on the relative error of volume and area
+    relative_accuracy: float                    # stated bound on the relative error (exact method: 1e-9)
 
 def measure_union(centers: npt.ArrayLike, radii: npt.ArrayLike, *, relative_accuracy: float = 1e-4,
                   progress: Optional[ProgressFn] = None) -> UnionMeasures:
@@ -150,7 +150,8 @@ class SurfaceDistance:
 def surface_distance(centers: npt.ArrayLike, radii: npt.ArrayLike, vertices: npt.ArrayLike,
                      triangles: npt.ArrayLike, *, spacing: float = 0.0) -> SurfaceDistance:
     """Two-sided Hausdorff and mean distance between the union's surface and a mesh, by
-    sampling both at `spacing` (0: 1/500 of the mesh's bounding-box diagonal)."""
+    sampling both at `spacing` (0: 1/500 of the mesh's bounding-box diagonal, coarser when the
+    spheres' total area would need over ~4 million samples; `.accuracy` is the spacing used)."""
 
 class VolumeOverlap:
     mesh_volume: float

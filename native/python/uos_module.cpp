@@ -366,13 +366,7 @@ PYBIND11_MODULE(uos, m) {
               const SphereSet s = to_spheres(centers, radii);
               const TriangleMesh mesh = to_mesh(vertices, triangles);
               return without_gil([&] {
-                  double h = spacing;
-                  if (h == 0.0) {
-                      validate_mesh(mesh, "mesh");
-                      Vec3 lo, hi;
-                      mesh_bounds(mesh, lo, hi);
-                      h = (hi - lo).norm() / 500.0;
-                  }
+                  const double h = spacing == 0.0 ? default_distance_spacing(s, mesh) : spacing;
                   if (!(h > 0)) throw Error("surface distance: spacing must be positive");
                   return union_mesh_distance(s, mesh, h);
               });
@@ -380,7 +374,7 @@ PYBIND11_MODULE(uos, m) {
           py::arg("centers"), py::arg("radii"), py::arg("vertices"), py::arg("triangles"), py::kw_only(),
           py::arg("spacing") = 0.0,
           "Two-sided Hausdorff and mean distance between the union's surface and a mesh (sampled at `spacing`; "
-          "0 = 1/500 of the mesh's bounding-box diagonal).");
+          "0 = 1/500 of the mesh's bounding-box diagonal, coarser for dense sets: see .accuracy).");
 
     py::class_<VolumeOverlap>(m, "VolumeOverlap", "Volumes of a mesh's solid, a union and their intersection.")
         .def_readonly("mesh_volume", &VolumeOverlap::mesh_volume)

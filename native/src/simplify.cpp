@@ -47,7 +47,10 @@ void merge_to_count(SimplifyResult& r, std::size_t n) {
         rm = 0.5 * (d + ra + rb);
         cm = ca + (rm - ra) / d * (cb - ca);
     };
-    double extra = 0.0;
+    // reach[i]: how far sphere i may reach beyond its members' union, over what the
+    // clustering's bound already states. A merged sphere lies within 2 x growth of the
+    // larger of the two, so its reach is that one's plus 2 x growth.
+    std::vector<double> reach(c.size(), 0.0);
     while (c.size() > n) {
         double best_growth = std::numeric_limits<double>::infinity();
         std::size_t bi = 0, bj = 1;
@@ -60,14 +63,16 @@ void merge_to_count(SimplifyResult& r, std::size_t n) {
         Vec3 cm;
         double rm;
         enclose(c[bi], rad[bi], c[bj], rad[bj], cm, rm);
-        extra = std::max(extra, 2.0 * (rm - std::max(rad[bi], rad[bj])));
+        const std::size_t big = rad[bi] >= rad[bj] ? bi : bj;
+        reach[bi] = reach[big] + 2.0 * (rm - rad[big]);
         c[bi] = cm;
         rad[bi] = rm;
         c.erase(c.begin() + std::ptrdiff_t(bj));
         rad.erase(rad.begin() + std::ptrdiff_t(bj));
+        reach.erase(reach.begin() + std::ptrdiff_t(bj));
     }
     r.spheres = make_sphere_set(c, rad);
-    r.error_bound += extra;
+    r.error_bound += *std::max_element(reach.begin(), reach.end());
 }
 
 /// Count mode: search log(1 - sigma); the count grows with sigma.

@@ -10,6 +10,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <cmath>
 #include <iterator>
 
 #include "uos/error.h"
@@ -85,6 +86,14 @@ SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh
     d.hausdorff = std::max(d.union_to_mesh, d.mesh_to_union);
     d.mean = sum / double(du.size() + dm.size());
     return d;
+}
+
+double default_distance_spacing(const SphereSet& spheres, const TriangleMesh& mesh) {
+    validate_mesh(mesh, "mesh");
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const double area = 4.0 * M_PI * spheres.radii.squaredNorm();
+    return std::max((hi - lo).norm() / 500.0, std::sqrt(area / 4e6));
 }
 
 }  // namespace uos

@@ -29,8 +29,9 @@ struct SimplifyOptions {
 /// reaches at most error_bound beyond it.
 struct SimplifyResult {
     SphereSet spheres;
-    std::vector<std::uint32_t> cluster;  ///< for each input sphere, its cluster (before redundant removal)
-    std::size_t cluster_count = 0;       ///< clusters before redundant spheres were removed
+    std::vector<std::uint32_t> cluster;  ///< for each input sphere, its cluster of the clustering step
+                                         ///< (before redundant removal and count mode's pair merges)
+    std::size_t cluster_count = 0;       ///< clusters of the clustering step
     double sigma = 1.0;                  ///< the sphericity reached by every cluster
     double error_bound = 0.0;            ///< Observation 3: added error <= this
     std::size_t redundant_removed = 0;

@@ -21,4 +21,9 @@ struct SurfaceDistance {
 /// with CGAL's kd-tree.
 SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing);
 
+/// @brief A sampling spacing for union_mesh_distance: 1/500 of the mesh's bounding-box
+/// diagonal, coarser when the spheres' total area would need more than about 4 million
+/// samples (dense sets overlap heavily, and every sphere is sampled).
+double default_distance_spacing(const SphereSet& spheres, const TriangleMesh& mesh);
+
 }  // namespace uos
