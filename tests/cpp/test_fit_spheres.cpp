@@ -25,25 +25,10 @@
 namespace uos {
 namespace {
 
-const TriangleMesh& hand_mesh() {
-    static const TriangleMesh m = read_mesh(test::cgal_mesh("hand.off"));
-    return m;
-}
+using test::dense_hand;
+using test::hand_diagonal;
+using test::hand_mesh;
 
-const SphereSet& dense_hand() {
-    static const SphereSet s = [] {
-        ConvertOptions o;
-        o.resolution = 48;
-        return convert_mesh(hand_mesh(), o).spheres;
-    }();
-    return s;
-}
-
-double hand_diagonal() {
-    Vec3 lo, hi;
-    mesh_bounds(hand_mesh(), lo, hi);
-    return (hi - lo).norm();
-}
 
 /// The fits are shared between tests (each is computed once).
 const FitResult& hand_fit(std::size_t count, bool conservative, std::size_t surface_samples = 0) {

@@ -21,25 +21,10 @@
 namespace uos {
 namespace {
 
-const TriangleMesh& hand_mesh() {
-    static const TriangleMesh m = read_mesh(test::cgal_mesh("hand.off"));
-    return m;
-}
+using test::dense_hand;
+using test::hand_diagonal;
+using test::hand_mesh;
 
-const SphereSet& dense_hand() {
-    static const SphereSet s = [] {
-        ConvertOptions o;
-        o.resolution = 48;
-        return convert_mesh(hand_mesh(), o).spheres;
-    }();
-    return s;
-}
-
-double hand_diagonal() {
-    Vec3 lo, hi;
-    mesh_bounds(hand_mesh(), lo, hi);
-    return (hi - lo).norm();
-}
 
 /// @p s with every radius grown by @p t: "inside grown(s, t)" = "within t of the union of s".
 SphereSet grown(const SphereSet& s, double t) {

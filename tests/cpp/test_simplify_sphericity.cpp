@@ -18,14 +18,8 @@
 namespace uos {
 namespace {
 
-const SphereSet& dense_hand() {
-    static const SphereSet s = [] {
-        ConvertOptions o;
-        o.resolution = 48;
-        return convert_mesh(read_mesh(test::cgal_mesh("hand.off")), o).spheres;
-    }();
-    return s;
-}
+using test::dense_hand;
+
 
 TEST(SphericityClustering, ContainsTheInputAndReachesSigma) {
     const auto& dense = dense_hand();

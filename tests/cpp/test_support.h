@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "uos/convert.h"
 #include "uos/mesh_io.h"
 #include "uos/volume_grid.h"
 
@@ -31,6 +32,29 @@ inline std::string cgal_mesh(const std::string& name) {
         EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     }
     return file.string();
+}
+
+/// CGAL's hand, read once.
+inline const TriangleMesh& hand_mesh() {
+    static const TriangleMesh m = read_mesh(cgal_mesh("hand.off"));
+    return m;
+}
+
+/// The hand's dense spheres at resolution 48 (28k spheres), converted once.
+inline const SphereSet& dense_hand() {
+    static const SphereSet s = [] {
+        ConvertOptions o;
+        o.resolution = 48;
+        return convert_mesh(hand_mesh(), o).spheres;
+    }();
+    return s;
+}
+
+/// The hand's bounding-box diagonal.
+inline double hand_diagonal() {
+    Vec3 lo, hi;
+    mesh_bounds(hand_mesh(), lo, hi);
+    return (hi - lo).norm();
 }
 
 /// A signed distance function sampled on a dense grid around it, as a level set.
