@@ -9,7 +9,6 @@ created only when every one succeeded, so a failure leaves the scene as it was.
 """
 
 import os
-import threading
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -18,7 +17,7 @@ from typing import List, Optional
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import display_nodes, mesh_data, native, reduce, stats
+from . import display_nodes, jobs, mesh_data, native, reduce, stats
 
 CONVERTIBLE_TYPES = {'MESH', 'VOLUME'}
 
@@ -44,47 +43,6 @@ class Conversion:
     warnings: List[str] = field(default_factory=list)
     reduction: Optional[reduce.Reduction] = None  # when simplified or fitted in the same step
     measurements: Optional[stats.Measurements] = None
-
-
-class _Progress:
-    """Feeds the ``uos`` progress callback into the window manager's progress bar.
-
-    ``uos`` reports each stage from 0 to 1 in turn; object ``index`` of ``count``
-    occupies [index / count, (index + 1) / count] of the bar, split evenly over
-    the ``stages`` expected for it (:meth:`start`). The bar never moves back.
-    Calls from threads other than the one that created it only record the
-    stage (bpy must not be touched from other threads).
-    """
-
-    def __init__(self, window_manager, count):
-        self.window_manager = window_manager
-        self.count = max(count, 1)
-        self.index = 0
-        self.stages = 1
-        self.seen = []
-        self.stage = ""
-        self.value = 0.0
-        self.thread = threading.get_ident()
-
-    def start(self, index, stages):
-        """Begin object ``index``, whose conversion reports ``stages`` stages."""
-        self.index = index
-        self.stages = max(stages, 1)
-        self.seen = []
-
-    def __call__(self, stage, fraction):
-        try:
-            self.stage = stage
-            if stage not in self.seen:
-                self.seen.append(stage)
-            done = len(self.seen) - 1 + min(max(float(fraction), 0.0), 1.0)
-            within = min(done / max(self.stages, len(self.seen)), 1.0)
-            self.value = max(self.value, (self.index + within) / self.count)
-            if threading.get_ident() == self.thread:
-                self.window_manager.progress_update(self.value)
-        except Exception:  # never let the bar break a conversion
-            pass
-        return True
 
 
 # Stages uos reports, per route (only used to spread the progress bar).
@@ -349,17 +307,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         return obj
 
     def _create_all(self, context, conversions):
-        created = []
-        try:
-            for conversion in conversions:
-                created.append(self._make_object(context, conversion))
-        except Exception:
-            for obj in created:  # leave the scene as it was
-                mesh = obj.data
-                bpy.data.objects.remove(obj)
-                bpy.data.meshes.remove(mesh)
-            raise
-        return created
+        return jobs.create_all(lambda conversion: self._make_object(context, conversion), conversions)
 
     @staticmethod
     def _select(context, sources, created):
@@ -408,29 +356,18 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
             return {'CANCELLED'}
 
         depsgraph = context.evaluated_depsgraph_get()
-        window_manager = context.window_manager
-        progress = _Progress(window_manager, len(sources))
-        conversions = []
-        window_manager.progress_begin(0.0, 1.0)
-        try:
-            for index, obj in enumerate(sources):
-                stages = _STAGES['VDB'] if obj.type == 'VOLUME' else _STAGES[self.source]
-                stages += reduce.STAGES.get(self.simplify, 0) + (1 if self.measure else 0)
-                progress.start(index, stages)
-                try:
-                    conversions.append(self._convert(uos, obj, depsgraph, progress))
-                except uos.Cancelled:
-                    self.report({'ERROR'}, f"Conversion of '{obj.name}' was cancelled; nothing was created")
-                    return {'CANCELLED'}
-                except (uos.UosError, ConversionError) as ex:
-                    self.report({'ERROR'}, f"Cannot convert '{obj.name}': {ex}")
-                    return {'CANCELLED'}
-                except Exception as ex:
-                    traceback.print_exc()
-                    self.report({'ERROR'}, f"Cannot convert '{obj.name}': {type(ex).__name__}: {ex}")
-                    return {'CANCELLED'}
-        finally:
-            window_manager.progress_end()
+
+        def stages(obj):
+            n = _STAGES['VDB'] if obj.type == 'VOLUME' else _STAGES[self.source]
+            return n + reduce.STAGES.get(self.simplify, 0) + (1 if self.measure else 0)
+
+        conversions = jobs.compute_all(
+            self, context.window_manager, uos, sources, stages,
+            lambda obj, progress: self._convert(uos, obj, depsgraph, progress),
+            cancelled="Conversion of '{}' was cancelled; nothing was created",
+            failed="Cannot convert '{}'", errors=(ConversionError,))
+        if conversions is None:
+            return {'CANCELLED'}
 
         created = self._create_all(context, conversions)
         self._select(context, sources, created)

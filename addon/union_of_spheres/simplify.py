@@ -17,8 +17,8 @@ from typing import List, Optional
 import bpy
 from bpy.props import BoolProperty, EnumProperty, StringProperty
 
-from . import display_nodes, mesh_data, native, reduce, stats
-from .operators import _Progress, _target_collection, is_sphere_set
+from . import display_nodes, jobs, mesh_data, native, reduce, stats
+from .operators import _target_collection, is_sphere_set
 
 # Custom properties a new simplified object takes over from its original.
 _COPIED_KEYS = ("uos_source", "uos_boundary_points", "uos_voxel_size", "uos_method")
@@ -251,20 +251,11 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
             raise
         return obj
 
-    def _write_all(self, context, jobs):
+    def _write_all(self, context, computed):
         if self.in_place:
-            return [self._replace_spheres(job) for job in jobs]
-        created = []
-        try:
-            for job in jobs:
-                created.append(self._new_object(context, job))
-        except Exception:
-            for obj in created:  # leave the scene as it was
-                mesh = obj.data
-                bpy.data.objects.remove(obj)
-                bpy.data.meshes.remove(mesh)
-            raise
-        for job in jobs:
+            return [self._replace_spheres(job) for job in computed]
+        created = jobs.create_all(lambda job: self._new_object(context, job), computed)
+        for job in computed:
             try:
                 job.obj.select_set(False)
             except RuntimeError:
@@ -305,33 +296,20 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
                 self.report({'ERROR'}, f"Cannot simplify '{obj.name}': {ex}")
                 return {'CANCELLED'}
 
-        window_manager = context.window_manager
-        progress = _Progress(window_manager, len(targets))
-        jobs = []
-        window_manager.progress_begin(0.0, 1.0)
-        try:
-            for index, (obj, data) in enumerate(zip(targets, inputs)):
-                progress.start(index, reduce.STAGES[self.mode] + (1 if self.measure else 0))
-                try:
-                    jobs.append(self._compute(uos, obj, data, progress))
-                except uos.Cancelled:
-                    self.report({'ERROR'}, f"Simplifying '{obj.name}' was cancelled; nothing was changed")
-                    return {'CANCELLED'}
-                except (uos.UosError, SimplifyError) as ex:
-                    self.report({'ERROR'}, f"Cannot simplify '{obj.name}': {ex}")
-                    return {'CANCELLED'}
-                except Exception as ex:
-                    traceback.print_exc()
-                    self.report({'ERROR'}, f"Cannot simplify '{obj.name}': {type(ex).__name__}: {ex}")
-                    return {'CANCELLED'}
-        finally:
-            window_manager.progress_end()
+        computed = jobs.compute_all(
+            self, context.window_manager, uos, targets,
+            lambda obj: reduce.STAGES[self.mode] + (1 if self.measure else 0),
+            lambda obj, progress: self._compute(uos, obj, inputs[targets.index(obj)], progress),
+            cancelled="Simplifying '{}' was cancelled; nothing was changed",
+            failed="Cannot simplify '{}'", errors=(SimplifyError,))
+        if computed is None:
+            return {'CANCELLED'}
 
-        results = self._write_all(context, jobs)
-        for job in jobs:
+        results = self._write_all(context, computed)
+        for job in computed:
             for warning in job.warnings:
                 self.report({'WARNING'}, warning)
-        for job, obj in zip(jobs, results):
+        for job, obj in zip(computed, results):
             self.report({'INFO'}, f"'{obj.name}': {reduce.describe(job.reduction)}, {job.seconds:.2f} s")
         return {'FINISHED'}
 
@@ -361,33 +339,21 @@ class OBJECT_OT_uos_measure(bpy.types.Operator):
         except native.NativeMissing as ex:
             self.report({'ERROR'}, str(ex))
             return {'CANCELLED'}
-        window_manager = context.window_manager
-        progress = _Progress(window_manager, len(targets))
-        results = []
-        window_manager.progress_begin(0.0, 1.0)
-        try:
-            for index, obj in enumerate(targets):
-                progress.start(index, 1)
-                try:
-                    if obj.mode == 'EDIT':
-                        raise SimplifyError("it is in Edit Mode; leave Edit Mode first")
-                    radii = mesh_data.read_radii(obj.data)
-                    if radii is None or len(radii) == 0:
-                        raise SimplifyError("it has no spheres")
-                    centers = mesh_data.read_vertices(obj.data)
-                    results.append((obj, stats.measure(uos, centers, radii, progress)))
-                except uos.Cancelled:
-                    self.report({'ERROR'}, f"Measuring '{obj.name}' was cancelled; nothing was changed")
-                    return {'CANCELLED'}
-                except (uos.UosError, SimplifyError, stats.MeasureUnavailable) as ex:
-                    self.report({'ERROR'}, f"Cannot measure '{obj.name}': {ex}")
-                    return {'CANCELLED'}
-                except Exception as ex:
-                    traceback.print_exc()
-                    self.report({'ERROR'}, f"Cannot measure '{obj.name}': {type(ex).__name__}: {ex}")
-                    return {'CANCELLED'}
-        finally:
-            window_manager.progress_end()
+
+        def measure(obj, progress):
+            if obj.mode == 'EDIT':
+                raise SimplifyError("it is in Edit Mode; leave Edit Mode first")
+            radii = mesh_data.read_radii(obj.data)
+            if radii is None or len(radii) == 0:
+                raise SimplifyError("it has no spheres")
+            return obj, stats.measure(uos, mesh_data.read_vertices(obj.data), radii, progress)
+
+        results = jobs.compute_all(
+            self, context.window_manager, uos, targets, lambda obj: 1, measure,
+            cancelled="Measuring '{}' was cancelled; nothing was changed",
+            failed="Cannot measure '{}'", errors=(SimplifyError, stats.MeasureUnavailable))
+        if results is None:
+            return {'CANCELLED'}
         for obj, measurements in results:
             stats.store_measurements(obj, measurements)
         self.report({'INFO'}, f"Measured {len(results)} object(s)")

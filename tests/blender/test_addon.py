@@ -128,7 +128,7 @@ def test_progress_feeds_window_manager(addon):
     operators = sys.modules[ADDON + ".operators"]
 
     wm = FakeWindowManager()
-    progress = operators._Progress(wm, 2)
+    progress = sys.modules[ADDON + ".jobs"]._Progress(wm, 2)
     progress.start(1, 2)  # second of two objects, two stages
     assert progress("delaunay", 0.5) is True
     assert progress("delaunay", 1.0) is True
@@ -147,7 +147,7 @@ def test_progress_is_fed_by_uos(factory_scene, uos, addon):
     vertices, triangles = mesh_data.evaluated_world_triangles(cube, bpy.context.evaluated_depsgraph_get())
 
     wm = FakeWindowManager()
-    progress = operators._Progress(wm, 1)
+    progress = sys.modules[ADDON + ".jobs"]._Progress(wm, 1)
     progress.start(0, operators._STAGES['VOLUME'])
     uos.convert_mesh(vertices, triangles, resolution=16, progress=progress)
     assert len(wm.values) > 2

@@ -213,7 +213,7 @@ def test_operator_is_undoable(factory_scene, uos):
 
 def test_cancel_from_progress_callback(factory_scene, uos, addon, monkeypatch):
     operators = sys.modules[ADDON + ".operators"]
-    monkeypatch.setattr(operators._Progress, "__call__", lambda self, stage, fraction: False)
+    monkeypatch.setattr(sys.modules[ADDON + ".jobs"]._Progress, "__call__", lambda self, stage, fraction: False)
     select_only(bpy.data.objects["Cube"])
     before = set(bpy.data.objects.keys())
     with pytest.raises(RuntimeError, match="'Cube' was cancelled"):

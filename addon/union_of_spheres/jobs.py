@@ -1,0 +1,99 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Run the native work for every selected object under one progress bar, before any change.
+
+Operators compute everything first (:func:`compute_all`) and only then create or modify
+objects, so a failure or a cancel leaves the scene as it was.
+"""
+
+import threading
+import traceback
+
+import bpy
+
+
+class _Progress:
+    """Feeds the ``uos`` progress callback into the window manager's progress bar.
+
+    ``uos`` reports each stage from 0 to 1 in turn; object ``index`` of ``count``
+    occupies [index / count, (index + 1) / count] of the bar, split evenly over
+    the ``stages`` expected for it (:meth:`start`). The bar never moves back.
+    Calls from threads other than the one that created it only record the
+    stage (bpy must not be touched from other threads).
+    """
+
+    def __init__(self, window_manager, count):
+        self.window_manager = window_manager
+        self.count = max(count, 1)
+        self.index = 0
+        self.stages = 1
+        self.seen = []
+        self.stage = ""
+        self.value = 0.0
+        self.thread = threading.get_ident()
+
+    def start(self, index, stages):
+        """Begin object ``index``, whose conversion reports ``stages`` stages."""
+        self.index = index
+        self.stages = max(stages, 1)
+        self.seen = []
+
+    def __call__(self, stage, fraction):
+        try:
+            self.stage = stage
+            if stage not in self.seen:
+                self.seen.append(stage)
+            done = len(self.seen) - 1 + min(max(float(fraction), 0.0), 1.0)
+            within = min(done / max(self.stages, len(self.seen)), 1.0)
+            self.value = max(self.value, (self.index + within) / self.count)
+            if threading.get_ident() == self.thread:
+                self.window_manager.progress_update(self.value)
+        except Exception:  # never let the bar break a conversion
+            pass
+        return True
+
+
+def compute_all(operator, window_manager, uos, objects, stages, compute, *, cancelled, failed, errors=()):
+    """``[compute(obj, progress) for obj in objects]`` under one progress bar.
+
+    ``stages(obj)`` is how many stages ``uos`` reports for ``obj`` (it spreads the bar).
+    On the first failure, reports one error naming the object and returns ``None``:
+    ``cancelled.format(name)`` for ``uos.Cancelled``, ``failed.format(name) + ": " + message``
+    for ``uos.UosError`` and the given ``errors``, with the exception type for anything else.
+    """
+    progress = _Progress(window_manager, len(objects))
+    results = []
+    window_manager.progress_begin(0.0, 1.0)
+    try:
+        for index, obj in enumerate(objects):
+            progress.start(index, stages(obj))
+            try:
+                results.append(compute(obj, progress))
+            except uos.Cancelled:
+                operator.report({'ERROR'}, cancelled.format(obj.name))
+                return None
+            except (uos.UosError, *errors) as ex:
+                operator.report({'ERROR'}, f"{failed.format(obj.name)}: {ex}")
+                return None
+            except Exception as ex:
+                traceback.print_exc()
+                operator.report({'ERROR'}, f"{failed.format(obj.name)}: {type(ex).__name__}: {ex}")
+                return None
+    finally:
+        window_manager.progress_end()
+    return results
+
+
+def create_all(make, items):
+    """``[make(item) for item in items]``, all or nothing: when one fails, the objects made so
+    far are removed with their meshes and the error is raised again."""
+    created = []
+    try:
+        for item in items:
+            created.append(make(item))
+    except Exception:
+        for obj in created:  # leave the scene as it was
+            mesh = obj.data
+            bpy.data.objects.remove(obj)
+            bpy.data.meshes.remove(mesh)
+        raise
+    return created
