@@ -351,6 +351,40 @@ Nearest nearest_in_lists(const std::vector<Vec3>& samples, const std::vector<Bal
     return out;
 }
 
+/// Conservative fit: shrink each ball (largest first, twice over) to the farthest sample
+/// only it holds with the margin, never below its inscribed radius: every sample stays
+/// inside some ball by the margin, and the union keeps the inscribed balls.
+void shrink_keeping_cover(std::vector<Ball>& balls, const std::vector<double>& inscribed,
+                          const std::vector<Vec3>& samples, double margin) {
+    const std::size_t n = balls.size();
+    std::vector<std::vector<std::uint32_t>> holds(n);  // samples ball j holds with the margin
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4), [&](const auto& range) {
+        for (std::size_t j = range.begin(); j != range.end(); ++j)
+            for (std::size_t i = 0; i < samples.size(); ++i)
+                if ((samples[i] - balls[j].c).norm() + margin <= balls[j].r) holds[j].push_back(std::uint32_t(i));
+    });
+    std::vector<std::uint32_t> count(samples.size(), 0);
+    for (const auto& h : holds)
+        for (std::uint32_t i : h) ++count[i];
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return balls[a].r > balls[b].r; });
+    for (int pass = 0; pass < 2; ++pass)
+        for (std::size_t j : order) {
+            double need = inscribed[j];
+            for (std::uint32_t i : holds[j])
+                if (count[i] == 1) need = std::max(need, (samples[i] - balls[j].c).norm() + margin);
+            if (need >= balls[j].r) continue;
+            balls[j].r = need;
+            std::vector<std::uint32_t> kept;
+            for (std::uint32_t i : holds[j]) {
+                if ((samples[i] - balls[j].c).norm() + margin <= need) kept.push_back(i);
+                else --count[i];
+            }
+            holds[j] = std::move(kept);
+        }
+}
+
 SphereSet to_sphere_set(const std::vector<Ball>& balls) {
     std::vector<Vec3> c;
     std::vector<double> r;
@@ -491,27 +525,13 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
     // Grow: half the largest sample distance (balanced), or all of it plus the spacing.
     Nearest near = nearest_balls(samples, balls);
     const double worst = *std::max_element(near.d.begin(), near.d.end());
-    if (options.conservative) {
-        // Each sample goes to the ball that reaches it with the least growth; each ball
-        // grows just enough to hold its samples, plus the sample spacing for the surface
-        // between samples.
-        std::vector<double> need(balls.size(), 0.0);
-        for (std::size_t i = 0; i < samples.size(); ++i) {
-            auto& b = balls[near.owner[i]];
-            need[near.owner[i]] = std::max(need[near.owner[i]], (samples[i] - b.c).norm() - b.r);
-        }
-        result.offset = 0.0;
-        for (std::size_t j = 0; j < balls.size(); ++j) {
-            balls[j].r += need[j] + result.sample_spacing;
-            result.offset = std::max(result.offset, need[j] + result.sample_spacing);
-        }
-    } else {
+    {
         result.offset = 0.5 * std::max(0.0, worst);
         for (auto& b : balls) b.r += result.offset;
     }
 
     const int iterations = options.refine_iterations;
-    if (!options.conservative && iterations > 0) {
+    if (iterations > 0) {
         // Refine, keeping the best state by the largest two-sided sample error. Each mesh
         // sample looks at its kNear nearest balls (refreshed every few rounds); the union
         // samples come with the sphere they lie on.
@@ -574,6 +594,24 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
             progress.report("fit: refine", double(it + 1) / double(iterations));
         }
         balls = std::move(best_balls);
+    }
+    if (options.conservative) {
+        // From the refined balls: each sample goes to the ball that reaches it with the least
+        // growth; each ball grows just enough to hold its samples, plus the sample spacing
+        // for the surface between samples; then each shrinks back as far as the samples
+        // only it holds allow.
+        near = nearest_balls(samples, balls);
+        std::vector<double> need(balls.size(), 0.0);
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            auto& b = balls[near.owner[i]];
+            need[near.owner[i]] = std::max(need[near.owner[i]], (samples[i] - b.c).norm() - b.r);
+        }
+        std::vector<double> before(balls.size());
+        for (std::size_t j = 0; j < balls.size(); ++j) {
+            before[j] = balls[j].r;
+            balls[j].r += need[j] + result.sample_spacing;
+        }
+        shrink_keeping_cover(balls, before, samples, result.sample_spacing);
     }
     result.spheres = to_sphere_set(balls);
     progress.report("fit: refine", 1.0);

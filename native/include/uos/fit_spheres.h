@@ -43,10 +43,11 @@ struct FitResult {
 /// 3. The balls are grown by half the largest sample distance, which balances the outward
 ///    and inward error; then centres and radii are refined to lower the largest two-sided
 ///    distance at the samples (mesh samples to the union, union surface samples to the mesh).
-/// Conservative: no refinement; each sample goes to the ball that reaches it with the least
-/// growth and each ball grows just enough to hold its samples, plus the sample spacing: the
-/// union contains the surface samples with that margin and, through them, the mesh's solid
-/// up to gaps narrower than the sample spacing (tested with independent dense samples).
+/// Conservative: after the refinement each sample goes to the ball that reaches it with the
+/// least growth, each ball grows just enough to hold its samples plus the sample spacing,
+/// then shrinks back as far as the samples only it holds allow: the union contains every
+/// surface sample with that margin and, through them, the mesh's solid up to gaps narrower
+/// than the sample spacing (tested with independent dense samples and interior points).
 /// @param candidates centres inside the mesh (e.g. convert_mesh's spheres; their radii are not used).
 /// @param progress reports "fit: select" and "fit: refine".
 /// @throws uos::Error for an invalid or open mesh, count 0, no candidate inside the mesh, or fewer
