@@ -51,6 +51,9 @@ struct Enclosing {
     std::vector<std::size_t> support;  ///< input indices
 };
 
+/// Trials start from at most this many recent outside members (nearest the boundary).
+constexpr std::size_t kFrontier = 32;
+
 /// The clustering of one input; the working arrays are reused across clusters.
 class Clusterer {
 public:
@@ -140,6 +143,17 @@ public:
                 frontier_.erase(std::remove(frontier_.begin(), frontier_.end(), drop), frontier_.end());
                 std::sort(frontier_.begin(), frontier_.end());
                 frontier_.erase(std::unique(frontier_.begin(), frontier_.end()), frontier_.end());
+                if (frontier_.size() > kFrontier) {
+                    // Keep the members nearest the boundary of the new enclosing sphere.
+                    const Point cn(best.center.x(), best.center.y(), best.center.z());
+                    std::vector<std::pair<double, std::size_t>> slack;
+                    for (std::size_t i : frontier_)
+                        slack.push_back({best.radius - std::sqrt(CGAL::squared_distance(cn, points_[i])) - radii_[i], i});
+                    std::nth_element(slack.begin(), slack.begin() + std::ptrdiff_t(kFrontier), slack.end());
+                    frontier_.clear();
+                    for (std::size_t k = 0; k < kFrontier; ++k) frontier_.push_back(slack[k].second);
+                    std::sort(frontier_.begin(), frontier_.end());
+                }
                 next_hot.erase(std::remove(next_hot.begin(), next_hot.end(), drop), next_hot.end());
                 hot = std::move(next_hot);
                 c = std::move(best);
