@@ -12,6 +12,7 @@
 #include "uos/convert.h"
 #include "uos/error.h"
 #include "uos/mesh_io.h"
+#include "uos/mesh_topology.h"
 #include "uos/fit_spheres.h"
 #include "uos/radius_histogram.h"
 #include "uos/simplify.h"
@@ -173,6 +174,7 @@ int run_simplify(const SimplifyArgs& a) {
         }
         return 0;
     }
+    if (!a.mesh.empty()) throw uos::Error("--mesh is only used with --fit");
     uos::SimplifyOptions o;
     o.remove_redundant = !a.keep_redundant;
     if (a.tolerance) {
@@ -210,6 +212,12 @@ struct StatsArgs {
 
 int run_stats(const StatsArgs& a) {
     const auto spheres = uos::read_spheres(a.input);
+    uos::UnionMeasures m;
+    try {
+        m = uos::measure_union(spheres);  // validates the spheres before anything is printed
+    } catch (const uos::Error& e) {
+        throw uos::Error(a.input + ": " + e.what());
+    }
     std::printf("file:     %s\nspheres:  %zu\n", a.input.c_str(), spheres.size());
     if (spheres.empty()) return 0;
     const auto h = uos::radius_histogram(spheres.radii, a.bins);
@@ -219,7 +227,6 @@ int run_stats(const StatsArgs& a) {
     for (std::size_t b = 0; b < h.counts.size(); ++b)
         std::printf("  [%10.4g, %10.4g) %8llu %s\n", h.edges[b], h.edges[b + 1], (unsigned long long)h.counts[b],
                     std::string(std::size_t(40.0 * double(h.counts[b]) / double(most) + 0.5), '#').c_str());
-    const auto m = uos::measure_union(spheres);
     std::printf("volume:   %.9g\narea:     %.9g\n(relative accuracy %g)\n", m.volume, m.area, m.relative_accuracy);
     std::printf("centroid: %.9g %.9g %.9g\n", m.centroid.x(), m.centroid.y(), m.centroid.z());
     std::printf("inertia:  %.6g %.6g %.6g\n          %.6g %.6g %.6g\n          %.6g %.6g %.6g\n", m.inertia(0, 0),
@@ -230,17 +237,20 @@ int run_stats(const StatsArgs& a) {
         uos::Vec3 lo, hi;
         uos::mesh_bounds(mesh, lo, hi);
         const double diag = (hi - lo).norm();
-        const auto d = uos::union_mesh_distance(spheres, mesh, uos::default_distance_spacing(spheres, mesh));
+        const auto d =
+            uos::union_mesh_distance(spheres, mesh, uos::default_distance_spacing(spheres, mesh), diag / 500.0);
         std::printf("against %s (bounding-box diagonal %g; distances sampled at %g):\n", a.mesh.c_str(), diag,
                     d.accuracy);
         std::printf("  Hausdorff %g (%.3f%%): union to mesh %g, mesh to union %g\n", d.hausdorff,
                     100 * d.hausdorff / diag, d.union_to_mesh, d.mesh_to_union);
         std::printf("  mean      %g (%.3f%%)\n", d.mean, 100 * d.mean / diag);
-        if (spheres.size() <= 20000) {
+        if (spheres.size() > 20000) {
+            std::printf("  volume IoU skipped (over 20000 spheres)\n");
+        } else if (!uos::mesh_topology(mesh).closed) {
+            std::printf("  volume IoU skipped (%s is not closed)\n", a.mesh.c_str());
+        } else {
             const auto o = uos::union_mesh_overlap(spheres, mesh);
             std::printf("  volume IoU %.4f (worst-case error %.3f)\n", o.iou, o.accuracy);
-        } else {
-            std::printf("  volume IoU skipped (over 20000 spheres)\n");
         }
     }
     return 0;

@@ -366,7 +366,12 @@ PYBIND11_MODULE(uos, m) {
               const SphereSet s = to_spheres(centers, radii);
               const TriangleMesh mesh = to_mesh(vertices, triangles);
               return without_gil([&] {
-                  const double h = spacing == 0.0 ? default_distance_spacing(s, mesh) : spacing;
+                  if (spacing == 0.0) {
+                      Vec3 lo, hi;
+                      mesh_bounds(mesh, lo, hi);
+                      return union_mesh_distance(s, mesh, default_distance_spacing(s, mesh), (hi - lo).norm() / 500.0);
+                  }
+                  const double h = spacing;
                   if (!(h > 0)) throw Error("surface distance: spacing must be positive");
                   return union_mesh_distance(s, mesh, h);
               });

@@ -352,16 +352,18 @@ Nearest nearest_in_lists(const std::vector<Vec3>& samples, const std::vector<Bal
 }
 
 /// Conservative fit: shrink each ball (largest first, twice over) to the farthest sample
-/// only it holds with the margin, never below its inscribed radius: every sample stays
-/// inside some ball by the margin, and the union keeps the inscribed balls.
-void shrink_keeping_cover(std::vector<Ball>& balls, const std::vector<double>& inscribed,
+/// only it holds with the margin, never below @p floor (its radius before growing): every
+/// sample stays inside some ball by the margin. "Holds" allows a relative 1e-12 of rounding,
+/// so the sample a ball was grown to reach counts as held.
+void shrink_keeping_cover(std::vector<Ball>& balls, const std::vector<double>& floor,
                           const std::vector<Vec3>& samples, double margin) {
     const std::size_t n = balls.size();
     std::vector<std::vector<std::uint32_t>> holds(n);  // samples ball j holds with the margin
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4), [&](const auto& range) {
         for (std::size_t j = range.begin(); j != range.end(); ++j)
             for (std::size_t i = 0; i < samples.size(); ++i)
-                if ((samples[i] - balls[j].c).norm() + margin <= balls[j].r) holds[j].push_back(std::uint32_t(i));
+                if ((samples[i] - balls[j].c).norm() + margin <= balls[j].r * (1 + 1e-12))
+                    holds[j].push_back(std::uint32_t(i));
     });
     std::vector<std::uint32_t> count(samples.size(), 0);
     for (const auto& h : holds)
@@ -371,14 +373,14 @@ void shrink_keeping_cover(std::vector<Ball>& balls, const std::vector<double>& i
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return balls[a].r > balls[b].r; });
     for (int pass = 0; pass < 2; ++pass)
         for (std::size_t j : order) {
-            double need = inscribed[j];
+            double need = floor[j];
             for (std::uint32_t i : holds[j])
                 if (count[i] == 1) need = std::max(need, (samples[i] - balls[j].c).norm() + margin);
             if (need >= balls[j].r) continue;
             balls[j].r = need;
             std::vector<std::uint32_t> kept;
             for (std::uint32_t i : holds[j]) {
-                if ((samples[i] - balls[j].c).norm() + margin <= need) kept.push_back(i);
+                if ((samples[i] - balls[j].c).norm() + margin <= need * (1 + 1e-12)) kept.push_back(i);
                 else --count[i];
             }
             holds[j] = std::move(kept);
@@ -469,6 +471,12 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
         });
         for (std::size_t i = 0; i < centers.size(); ++i)
             if (inside[i] && r[i] > 1e-9 * diag) cand.push_back({centers[i], r[i]});
+        // One candidate per centre: duplicates would count towards the budget twice.
+        std::sort(cand.begin(), cand.end(), [](const Ball& a, const Ball& b) {
+            return std::lexicographical_compare(a.c.data(), a.c.data() + 3, b.c.data(), b.c.data() + 3);
+        });
+        cand.erase(std::unique(cand.begin(), cand.end(), [](const Ball& a, const Ball& b) { return a.c == b.c; }),
+                   cand.end());
     }
     if (cand.empty()) throw Error("fit: no candidate sphere centre lies inside the source mesh");
     if (cand.size() < options.count)
@@ -488,13 +496,35 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
     std::vector<char> covered(samples.size(), 0);
     std::vector<std::size_t> selected;
     double d_hi = diag / 256.0, d_lo = 0.0;
-    for (;;) {
-        selected.clear();
-        std::fill(covered.begin(), covered.end(), 0);
-        if (greedy_cover(cand, grid, samples.size(), d_hi, options.count, selected, covered)) break;
-        d_lo = d_hi;
-        d_hi *= 2.0;
-        if (d_hi > 4 * diag) throw Error("fit: the candidates cannot cover the mesh surface");
+    auto bracket = [&] {
+        for (;;) {
+            selected.clear();
+            std::fill(covered.begin(), covered.end(), 0);
+            if (greedy_cover(cand, grid, samples.size(), d_hi, options.count, selected, covered)) return;
+            d_lo = d_hi;
+            d_hi *= 2.0;
+            if (d_hi > 4 * diag) throw Error("fit: the candidates cannot cover the mesh surface");
+        }
+    };
+    bracket();
+    // Small counts need a large cover distance, where every candidate holds most samples:
+    // thin the candidates so that the cover lists stay within about 30 million entries.
+    {
+        const std::size_t probe = std::min<std::size_t>(cand.size(), 128);
+        double held = 0;
+        for (std::size_t k = 0; k < probe; ++k) {
+            const Ball& b = cand[k * cand.size() / probe];
+            grid.for_each_in_ball(b.c, b.r + d_hi, [&](std::uint32_t) { held += 1; });
+        }
+        const double estimate = held / double(probe) * double(cand.size());
+        const auto keep = std::max<std::size_t>(4 * options.count, std::size_t(double(cand.size()) * 3e7 / estimate));
+        if (estimate > 3e7 && keep < cand.size()) {
+            std::vector<Ball> thinned;
+            for (std::size_t k = 0; k < keep; ++k) thinned.push_back(cand[k * cand.size() / keep]);
+            cand = std::move(thinned);
+            d_lo = 0.0;
+            bracket();
+        }
     }
     const CoverLists lists(cand, grid, d_hi);
     std::vector<std::size_t> best = selected;
@@ -516,6 +546,25 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
         std::fill(covered.begin(), covered.end(), 0);
         for (std::size_t j : selected) lists.for_each(j, d, [&](std::uint32_t i) { covered[i] = 1; });
         greedy_cover_lists(lists, d, options.count, selected, covered);
+    }
+    // Rarely (candidates with nothing left to cover) the budget is still not spent: add the
+    // candidates farthest from the chosen centres.
+    if (selected.size() < options.count) {
+        std::vector<double> gap(cand.size(), std::numeric_limits<double>::infinity());
+        std::vector<char> chosen(cand.size(), 0);
+        auto take = [&](std::size_t j) {
+            chosen[j] = 1;
+            for (std::size_t k = 0; k < cand.size(); ++k) gap[k] = std::min(gap[k], (cand[k].c - cand[j].c).norm());
+        };
+        for (std::size_t j : selected) take(j);
+        while (selected.size() < options.count) {
+            std::size_t far = 0;
+            double most = -1;
+            for (std::size_t k = 0; k < cand.size(); ++k)
+                if (!chosen[k] && gap[k] > most) { most = gap[k]; far = k; }
+            selected.push_back(far);
+            take(far);
+        }
     }
     result.cover_distance = d_hi;
     std::vector<Ball> balls;

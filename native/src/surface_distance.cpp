@@ -30,11 +30,13 @@ using Search = CGAL::Orthogonal_k_neighbor_search<KdTraits>;
 
 }  // namespace
 
-SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing) {
+SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing,
+                                    double mesh_spacing) {
     validate_mesh(mesh, "mesh");
     if (spheres.empty()) throw Error("surface distance: the sphere set is empty");
     SurfaceDistance d;
-    d.accuracy = spacing;
+    if (!(mesh_spacing > 0)) mesh_spacing = spacing;
+    d.accuracy = std::max(spacing, mesh_spacing);
 
     std::vector<Triangle> triangles;
     triangles.reserve(mesh.triangles.size());
@@ -62,7 +64,7 @@ SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh
     std::vector<Point> mesh_samples;
     CGAL::Polygon_mesh_processing::sample_triangle_soup(
         mesh_points, faces, std::back_inserter(mesh_samples),
-        CGAL::parameters::use_grid_sampling(true).grid_spacing(spacing));
+        CGAL::parameters::use_grid_sampling(true).grid_spacing(mesh_spacing));
     std::vector<char> used(mesh_points.size(), 0);
     for (const auto& t : mesh.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
     for (std::size_t i = 0; i < mesh_points.size(); ++i)

@@ -264,8 +264,16 @@ bool exposed_moments(const SphereSet& s, std::size_t i, const Neighbours& nb, co
         const double rj = s.radii[Eigen::Index(j)];
         const Vec3 v = s.centers.row(Eigen::Index(j)).transpose() - ci;
         const double d = v.norm();
-        if (d + rj <= ri) continue;  // j inside i: does not reach S_i
-        if (d + ri <= rj) return false;  // (buried, but guard against rounding)
+        // Within a relative 1e-12 two spheres are the same, or one holds the other: the
+        // caps of so nearly coincident spheres would be ill-conditioned.
+        const double eps = 1e-12 * std::max(ri, rj);
+        const bool j_in_i = d + rj <= ri + eps, i_in_j = d + ri <= rj + eps;
+        if (j_in_i && i_in_j) {  // the same sphere up to rounding: the lower index counts
+            if (j < i) return false;
+            continue;
+        }
+        if (j_in_i) continue;      // j inside i: does not reach S_i
+        if (i_in_j) return false;  // (buried, but guard against rounding)
         const double ca = ((ri - rj) * (ri + rj) + d * d) / (2 * ri * d);
         if (ca >= 1) continue;
         if (ca <= -1) return false;

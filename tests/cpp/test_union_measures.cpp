@@ -158,6 +158,12 @@ TEST(UnionMeasures, DuplicatesCountOnce) {
         dup.radii[k] = s.spheres.radii[k % 3];
     }
     expect_measures(measure_union(dup), s.expected);
+    // Centres one rounding step apart: still one sphere (not counted twice).
+    for (double r : {1.0, 1e6}) {
+        const auto near = measure_union(make_sphere_set({Vec3(1, 0, 0), Vec3(1 + 2e-16, 0, 0), Vec3(1, 1e-16, 0)}, {r, r, r}));
+        EXPECT_NEAR(near.volume / ball(r), 1.0, 1e-9) << r;
+        EXPECT_NEAR(near.area / (4 * M_PI * r * r), 1.0, 1e-9) << r;
+    }
     const auto one = measure_union(make_sphere_set({Vec3(1, 2, 3), Vec3(1, 2, 3)}, {0.4, 0.4}));
     EXPECT_NEAR(one.volume, ball(0.4), 1e-12);
     EXPECT_NEAR(one.area, 4 * M_PI * 0.16, 1e-12);

@@ -103,8 +103,9 @@ def test_fit_hits_the_count_and_measures_itself(uos, hand):
     f = uos.fit_spheres(c, r, v, t, 48)
     assert len(f) == 48
     diag = np.linalg.norm(v.max(axis=0) - v.min(axis=0))
-    d = uos.surface_distance(f.centers, f.radii, v, t)
-    assert f.hausdorff == pytest.approx(d.hausdorff) and f.mean_distance == pytest.approx(d.mean)
+    d = uos.surface_distance(f.centers, f.radii, v, t, spacing=diag / 350)  # another sampling
+    assert abs(f.hausdorff - d.hausdorff) <= diag / 500 + d.accuracy
+    assert abs(f.mean_distance - d.mean) <= diag / 500 + d.accuracy
     assert f.hausdorff < 0.035 * diag  # the target for the hand at 48 spheres
     assert uos.volume_overlap(f.centers, f.radii, v, t).iou >= 0.90
 
@@ -113,8 +114,19 @@ def test_conservative_fit_contains_the_mesh(uos, hand):
     v, t, c, r = hand
     f = uos.fit_spheres(c, r, v, t, 48, conservative=True)
     assert len(f) == 48
-    assert inside_any(v, f.centers, f.radii).all()          # every mesh vertex
+    # independent of the fit's own samples: random points on the triangles (own seed)
+    rng = np.random.default_rng(2024)
+    tri = v[t]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    pick = rng.choice(len(t), size=60000, p=area / area.sum())
+    a, b = rng.random((2, 60000, 1))
+    flip = (a + b) > 1
+    a, b = np.where(flip, 1 - a, a), np.where(flip, 1 - b, b)
+    points = tri[pick, 0] + a * (tri[pick, 1] - tri[pick, 0]) + b * (tri[pick, 2] - tri[pick, 0])
+    assert inside_any(points, f.centers, f.radii).all()     # the surface
     assert inside_any(c, f.centers, f.radii).all()          # every dense centre (interior points)
+    plain = uos.fit_spheres(c, r, v, t, 48)                 # the check can fail: the plain fit does not contain
+    assert not inside_any(points, plain.centers, plain.radii).all()
 
 
 def test_fit_bad_input(uos, hand):
@@ -188,7 +200,7 @@ def test_cli_stats(uos, cli, hand_ply, cgal_meshes, tmp_path):
     volume = float(next(l for l in proc.stdout.splitlines() if l.startswith("volume:")).split()[1])
     assert volume == pytest.approx(uos.measure_union(c, r).volume, rel=1e-6)
     assert f"spheres:  {len(r)}" in proc.stdout
-    assert "Hausdorff" in proc.stdout and "IoU" in proc.stdout
+    assert "Hausdorff" in proc.stdout and "volume IoU 0." in proc.stdout
 
 
 def test_example_simplify_hand_runs(tmp_path):

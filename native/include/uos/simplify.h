@@ -32,7 +32,8 @@ struct SimplifyResult {
     std::vector<std::uint32_t> cluster;  ///< for each input sphere, its cluster of the clustering step
                                          ///< (before redundant removal and count mode's pair merges)
     std::size_t cluster_count = 0;       ///< clusters of the clustering step
-    double sigma = 1.0;                  ///< the sphericity reached by every cluster
+    double sigma = 1.0;                  ///< the sphericity every cluster of the clustering step reaches
+                                         ///< (count mode's pair merges may go below it; error_bound covers them)
     double error_bound = 0.0;            ///< Observation 3: added error <= this
     std::size_t redundant_removed = 0;
 };

@@ -19,11 +19,15 @@ struct SurfaceDistance {
 /// @brief Sample both surfaces at @p spacing; union samples are measured to the mesh with
 /// CGAL's AABB tree, mesh samples (CGAL's sample_triangle_soup grid, plus the vertices) to the nearest union sample
 /// with CGAL's kd-tree.
-SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing);
+/// @param mesh_spacing the mesh's sampling spacing when it differs (0: @p spacing); the
+/// stated accuracy is the larger of the two.
+SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing,
+                                    double mesh_spacing = 0.0);
 
-/// @brief A sampling spacing for union_mesh_distance: 1/500 of the mesh's bounding-box
+/// @brief A union sampling spacing for union_mesh_distance: 1/500 of the mesh's bounding-box
 /// diagonal, coarser when the spheres' total area would need more than about 4 million
-/// samples (dense sets overlap heavily, and every sphere is sampled).
+/// samples (dense sets overlap heavily, and every sphere is sampled). The mesh itself can
+/// still be sampled at 1/500 of the diagonal (mesh_spacing).
 double default_distance_spacing(const SphereSet& spheres, const TriangleMesh& mesh);
 
 }  // namespace uos
