@@ -134,7 +134,7 @@ class UnionMeasures:
     area: float
     centroid: npt.NDArray[np.float64]           # (3,)
     inertia: npt.NDArray[np.float64]            # (3, 3) about the centroid, unit density
-    relative_accuracy: float                    # stated bound on the relative error (exact method: 1e-9)
+    relative_accuracy: float                    # stated bound on the relative error (exact method with a 1e-9 jitter: 1e-8)
 
 def measure_union(centers: npt.ArrayLike, radii: npt.ArrayLike, *, relative_accuracy: float = 1e-4,
                   progress: Optional[ProgressFn] = None) -> UnionMeasures:

@@ -50,7 +50,7 @@ constexpr int kMono = 35;   // monomials x^a y^b z^c with a + b + c <= 4
 constexpr int kMono3 = 20;  // those of degree <= 3 (listed first)
 constexpr int kNodes = 9;   // samples per circle: exact for trigonometric degree <= 4
 /// Exact method: the bound covers rounding (measured errors are near 1e-13, see the tests).
-constexpr double kStatedRelativeAccuracy = 1e-9;
+constexpr double kStatedRelativeAccuracy = 1e-8;
 
 /// Monomials in u up to degree 4, and for each one the gradient of its spherical Poisson
 /// solution g_a (Lap_S g_a = u^a - mean(u^a)) in the basis of monomials of degree <= 3.
@@ -486,8 +486,29 @@ void check_spheres(const SphereSet& s) {
 
 }  // namespace
 
-UnionMeasures measure_union(const SphereSet& spheres, double relative_accuracy, const Progress& progress) {
-    check_spheres(spheres);
+/// @p s with every centre moved by up to 1e-9 of its radius (a fixed pseudo-random
+/// direction per index). Sets made by Delaunay of lattice points have many spheres through
+/// one circle, or through circles a rounding error apart, where the exposed arcs are
+/// ill-defined; the jitter puts them in general position and moves the boundary by at most
+/// 2e-9 of a radius (covered by the stated accuracy).
+SphereSet jittered(const SphereSet& s) {
+    SphereSet out = s;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        std::uint64_t h = 0x9E3779B97F4A7C15ull * (i + 1);
+        for (int d = 0; d < 3; ++d) {
+            h ^= h >> 31;
+            h *= 0xBF58476D1CE4E5B9ull;
+            h ^= h >> 29;
+            const double u = double(h >> 11) * 0x1.0p-53 * 2.0 - 1.0;  // in [-1, 1)
+            out.centers(Eigen::Index(i), d) += 1e-9 * s.radii[Eigen::Index(i)] * u;
+        }
+    }
+    return out;
+}
+
+UnionMeasures measure_union(const SphereSet& input, double relative_accuracy, const Progress& progress) {
+    check_spheres(input);
+    const SphereSet spheres = jittered(input);
     if (!(relative_accuracy > 0))
         throw Error("measure union: relative accuracy must be positive, got " + std::to_string(relative_accuracy));
     UnionMeasures out;

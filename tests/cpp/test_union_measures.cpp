@@ -8,7 +8,9 @@
 #include <cmath>
 #include <random>
 
+#include "uos/convert.h"
 #include "uos/union_measures.h"
+#include "uos/volume_overlap.h"
 
 namespace uos {
 namespace {
@@ -114,12 +116,14 @@ TEST(UnionMeasures, TwoOverlappingSpheresFormLens) {
         const double lens = M_PI * h1 * h1 * (3 * r1 - h1) / 3 + M_PI * h2 * h2 * (3 * r2 - h2) / 3;
         const auto s = collinear({0.0, d}, {r1, r2}, Vec3(0.3, -0.2, 5), Vec3(1, 2, -0.5));
         const auto m = measure_union(s.spheres);
-        EXPECT_NEAR(m.volume, ball(r1) + ball(r2) - lens, 1e-12 * m.volume);
-        EXPECT_NEAR(m.area, 4 * M_PI * (r1 * r1 + r2 * r2) - 2 * M_PI * (r1 * h1 + r2 * h2), 1e-12 * m.area);
+        // within the stated accuracy (the centres are jittered by 1e-9 of a radius)
+        EXPECT_NEAR(m.volume, ball(r1) + ball(r2) - lens, m.relative_accuracy * m.volume);
+        EXPECT_NEAR(m.area, 4 * M_PI * (r1 * r1 + r2 * r2) - 2 * M_PI * (r1 * h1 + r2 * h2),
+                    m.relative_accuracy * m.area);
         expect_measures(m, s.expected);
         if (r1 == r2) {  // symmetric: centroid at the midpoint
             const Vec3 mid = 0.5 * (s.spheres.centers.row(0) + s.spheres.centers.row(1)).transpose();
-            EXPECT_LE((m.centroid - mid).norm(), 1e-12);
+            EXPECT_LE((m.centroid - mid).norm(), m.relative_accuracy * r1);
         }
     }
 }
@@ -135,7 +139,7 @@ TEST(UnionMeasures, ChainOfThreeIsInclusionExclusion) {
     const auto s = collinear(z, r, Vec3(-1, 0, 2), Vec3(0.2, 0.3, 1));
     const auto m = measure_union(s.spheres);
     EXPECT_NEAR(m.volume, ball(0.9) + ball(0.8) + ball(0.7) - lens(0.9, 0.8, 1.5) - lens(0.8, 0.7, 1.4),
-                1e-12 * m.volume);
+                m.relative_accuracy * m.volume);
     expect_measures(m, s.expected);
 }
 
@@ -161,12 +165,12 @@ TEST(UnionMeasures, DuplicatesCountOnce) {
     // Centres one rounding step apart: still one sphere (not counted twice).
     for (double r : {1.0, 1e6}) {
         const auto near = measure_union(make_sphere_set({Vec3(1, 0, 0), Vec3(1 + 2e-16, 0, 0), Vec3(1, 1e-16, 0)}, {r, r, r}));
-        EXPECT_NEAR(near.volume / ball(r), 1.0, 1e-9) << r;
-        EXPECT_NEAR(near.area / (4 * M_PI * r * r), 1.0, 1e-9) << r;
+        EXPECT_NEAR(near.volume / ball(r), 1.0, near.relative_accuracy) << r;
+        EXPECT_NEAR(near.area / (4 * M_PI * r * r), 1.0, near.relative_accuracy) << r;
     }
     const auto one = measure_union(make_sphere_set({Vec3(1, 2, 3), Vec3(1, 2, 3)}, {0.4, 0.4}));
-    EXPECT_NEAR(one.volume, ball(0.4), 1e-12);
-    EXPECT_NEAR(one.area, 4 * M_PI * 0.16, 1e-12);
+    EXPECT_NEAR(one.volume, ball(0.4), one.relative_accuracy * ball(0.4));
+    EXPECT_NEAR(one.area, 4 * M_PI * 0.16, one.relative_accuracy * 4 * M_PI * 0.16);
 }
 
 TEST(UnionMeasures, CoincidentCapCirclesCountOnce) {
@@ -304,6 +308,27 @@ TEST(UnionMeasures, ReportsProgressAndCancels) {
     EXPECT_EQ(seen.back(), 1.0);
     EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
     EXPECT_THROW(measure_union(s, 1e-4, Progress([](const std::string&, double) { return false; })), Cancelled);
+}
+
+}  // namespace
+}  // namespace uos
+
+namespace uos {
+namespace {
+
+// Delaunay spheres of a cube's voxel boundary points: many spheres through one circle (lattice
+// points are cospherical). The exact method must still agree with a grid estimate of the union.
+TEST(UnionMeasures, DegenerateLatticeSetAgreesWithAGrid) {
+    TriangleMesh cube;
+    for (int k = 0; k < 8; ++k) cube.vertices.emplace_back(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
+    cube.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                      {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+    ConvertOptions o;
+    o.resolution = 16;
+    const auto spheres = convert_mesh(cube, o).spheres;
+    const auto m = measure_union(spheres);
+    const auto grid = union_mesh_overlap(spheres, cube, 0.01);  // measured grid error here: ~1e-4
+    EXPECT_NEAR(m.volume, grid.union_volume, 0.002 * m.volume) << spheres.size() << " spheres";
 }
 
 }  // namespace

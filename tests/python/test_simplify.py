@@ -146,9 +146,9 @@ def test_measures_of_one_and_two_spheres(uos):
     c = np.array([[0, 0, 0], [1, 0, 0]], float)
     m = uos.measure_union(c, np.ones(2))
     lens = math.pi * (4 + 1) * (2 - 1) ** 2 / 12
-    assert m.volume == pytest.approx(2 * 4 / 3 * math.pi - lens, rel=1e-9)
-    assert np.allclose(m.centroid, [0.5, 0, 0])
-    assert m.area == pytest.approx(2 * 4 * math.pi - 2 * 2 * math.pi * 0.5, rel=1e-9)
+    assert m.volume == pytest.approx(2 * 4 / 3 * math.pi - lens, rel=1e-8)
+    assert np.allclose(m.centroid, [0.5, 0, 0], atol=1e-8)
+    assert m.area == pytest.approx(2 * 4 * math.pi - 2 * 2 * math.pi * 0.5, rel=1e-8)
 
 
 def run(cli, *args, timeout=120):

@@ -17,7 +17,8 @@ struct UnionMeasures {
     Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();      ///< about the centroid: integral of (|x|^2 I - x x^T) dV
     /// Stated bound on the relative error of volume and area (and of the centroid's offset
     /// and the inertia relative to the set's size): the method is exact up to rounding, so
-    /// this is 1e-9 whatever accuracy was asked for.
+    /// this is 1e-8 whatever accuracy was asked for (the centres are first
+    /// jittered by 1e-9 of their radius, which puts degenerate sets in general position).
     double relative_accuracy = 0.0;
 };
 
@@ -28,7 +29,7 @@ struct UnionMeasures {
 /// An empty set gives all zeros.
 /// @param spheres the spheres (radii > 0, finite).
 /// @param relative_accuracy the wanted relative accuracy of volume and area (e.g. 1e-4),
-///        > 0; the result states the bound it reached (1e-9, the method being exact).
+///        > 0; the result states the bound it reached (1e-8: exact up to a 1e-9 jitter of the centres).
 /// @param progress reports "measure".
 /// @throws uos::Error for a non-positive radius, a non-finite value or a non-positive accuracy.
 UnionMeasures measure_union(const SphereSet& spheres, double relative_accuracy = 1e-4,
