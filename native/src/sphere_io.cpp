@@ -7,7 +7,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
+#include <sstream>
+#include <string>
 
 #include "uos/error.h"
 
@@ -74,7 +77,30 @@ SphereSet read_spheres(const std::string& path) {
     } catch (const std::exception& e) {
         throw Error(path + ": not a readable PLY file: " + e.what());
     }
-    if (!ok) throw Error(path + ": not a readable PLY file");
+    if (!ok) {
+        // Say what is wrong when an ascii file holds words where numbers belong (nan, inf).
+        std::ifstream text(path);
+        std::string line;
+        bool body = false, ascii = false;
+        for (std::size_t n = 1; std::getline(text, line); ++n) {
+            if (!body) {
+                if (line.rfind("format ascii", 0) == 0) ascii = true;
+                if (line.rfind("end_header", 0) == 0) body = true;
+                if (body && !ascii) break;
+                continue;
+            }
+            std::istringstream words(line);
+            std::string w;
+            while (words >> w) {
+                char* end = nullptr;
+                std::strtod(w.c_str(), &end);
+                const bool finite_number = end && *end == '\0' && w.find_first_of("nNiI") == std::string::npos;
+                if (!finite_number)
+                    throw Error(path + ": line " + std::to_string(n) + ": '" + w + "' is not a finite number");
+            }
+        }
+        throw Error(path + ": not a readable PLY file");
+    }
 
     std::vector<double> radii(ps.size());
     if (auto rf = ps.property_map<float>("radius"); rf.second) {

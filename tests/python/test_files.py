@@ -122,7 +122,7 @@ def _binary_ply(path, rows):
         ("missing", ["no such file"]),
         ("no_radius", ["radius"]),
         ("negative", ["negative"]),
-        ("nan_ascii", []),
+        ("nan_ascii", ["line 10", "nan", "not a finite number"]),
         ("nan_binary", ["NaN"]),
         ("inf_binary", ["infinite"]),
         ("garbage", []),
