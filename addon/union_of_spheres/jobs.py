@@ -97,3 +97,20 @@ def create_all(make, items):
             bpy.data.meshes.remove(mesh)
         raise
     return created
+
+
+def select_results(context, previous, created):
+    """Deselect ``previous``, select ``created`` and make the last one active (objects in
+    collections excluded from the view layer are skipped)."""
+    for obj in previous:
+        try:
+            obj.select_set(False)
+        except RuntimeError:
+            pass
+    for obj in created:
+        try:
+            obj.select_set(True)
+        except RuntimeError:  # in a collection excluded from the view layer
+            pass
+    if created and created[-1].name in context.view_layer.objects:
+        context.view_layer.objects.active = created[-1]

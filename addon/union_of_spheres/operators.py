@@ -309,21 +309,6 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     def _create_all(self, context, conversions):
         return jobs.create_all(lambda conversion: self._make_object(context, conversion), conversions)
 
-    @staticmethod
-    def _select(context, sources, created):
-        for obj in sources:
-            try:
-                obj.select_set(False)
-            except RuntimeError:
-                pass
-        for obj in created:
-            try:
-                obj.select_set(True)
-            except RuntimeError:  # in a collection excluded from the view layer
-                pass
-        if created and created[-1].name in context.view_layer.objects:
-            context.view_layer.objects.active = created[-1]
-
     # -- execute -------------------------------------------------------------------
 
     def execute(self, context):
@@ -370,7 +355,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
             return {'CANCELLED'}
 
         created = self._create_all(context, conversions)
-        self._select(context, sources, created)
+        jobs.select_results(context, sources, created)
 
         for conversion in conversions:
             for warning in conversion.warnings:

@@ -255,18 +255,7 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
         if self.in_place:
             return [self._replace_spheres(job) for job in computed]
         created = jobs.create_all(lambda job: self._new_object(context, job), computed)
-        for job in computed:
-            try:
-                job.obj.select_set(False)
-            except RuntimeError:
-                pass
-        for obj in created:
-            try:
-                obj.select_set(True)
-            except RuntimeError:  # in a collection excluded from the view layer
-                pass
-        if created and created[-1].name in context.view_layer.objects:
-            context.view_layer.objects.active = created[-1]
+        jobs.select_results(context, [job.obj for job in computed], created)
         return created
 
     # -- execute -----------------------------------------------------------------------

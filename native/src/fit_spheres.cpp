@@ -158,47 +158,6 @@ struct Ball {
     double r;
 };
 
-/// Greedy set cover of the samples by balls grown by delta (lazy gains). Adds to
-/// @p selected until every sample is covered or it holds @p limit balls; returns whether
-/// everything was covered. @p covered is updated.
-bool greedy_cover(const std::vector<Ball>& cand, const PointGrid& grid, std::size_t samples, double delta,
-                  std::size_t limit, std::vector<std::size_t>& selected, std::vector<char>& covered) {
-    std::size_t uncovered = std::size_t(std::count(covered.begin(), covered.end(), 0));
-    if (uncovered == 0) return true;
-    auto gain = [&](std::size_t j) {
-        std::size_t g = 0;
-        grid.for_each_in_ball(cand[j].c, cand[j].r + delta, [&](std::uint32_t i) { g += !covered[i]; });
-        return g;
-    };
-    std::vector<std::size_t> g0(cand.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cand.size(), 64), [&](const auto& range) {
-        for (std::size_t j = range.begin(); j != range.end(); ++j) g0[j] = gain(j);
-    });
-    std::priority_queue<std::pair<std::size_t, std::size_t>> heap;  // (gain, -index) max-heap
-    for (std::size_t j = 0; j < cand.size(); ++j)
-        if (g0[j] > 0) heap.push({g0[j], cand.size() - j});
-    (void)samples;
-    while (uncovered > 0) {
-        if (selected.size() >= limit || heap.empty()) return false;
-        auto [g, key] = heap.top();
-        heap.pop();
-        const std::size_t j = cand.size() - key;
-        const std::size_t now = gain(j);
-        if (now == 0) continue;
-        if (!heap.empty() && now < heap.top().first) {
-            heap.push({now, key});
-            continue;
-        }
-        selected.push_back(j);
-        grid.for_each_in_ball(cand[j].c, cand[j].r + delta, [&](std::uint32_t i) {
-            if (!covered[i]) {
-                covered[i] = 1;
-                --uncovered;
-            }
-        });
-    }
-    return true;
-}
 
 /// For each candidate, the samples within delta_max of its ball, by distance (CSR): a
 /// cover at any delta <= delta_max reads a prefix of each list.
@@ -240,15 +199,18 @@ private:
     std::vector<std::uint32_t> sample_;
 };
 
-/// greedy_cover on precomputed lists (delta <= their delta_max).
-bool greedy_cover_lists(const CoverLists& lists, double delta, std::size_t limit, std::vector<std::size_t>& selected,
-                        std::vector<char>& covered) {
+/// Greedy set cover of the samples by @p n candidate balls grown by delta, with lazy gains.
+/// visit(j, f) calls f(sample) for every sample within delta of candidate j (a grid query or
+/// a prefix of the cover lists). Adds to @p selected until every sample is covered or it
+/// holds @p limit balls; returns whether everything was covered. @p covered is updated.
+template <class Visit>
+bool greedy_cover(std::size_t n, Visit&& visit, std::size_t limit, std::vector<std::size_t>& selected,
+                  std::vector<char>& covered) {
     std::size_t uncovered = std::size_t(std::count(covered.begin(), covered.end(), 0));
     if (uncovered == 0) return true;
-    const std::size_t n = lists.size();
     auto gain = [&](std::size_t j) {
         std::size_t g = 0;
-        lists.for_each(j, delta, [&](std::uint32_t i) { g += !covered[i]; });
+        visit(j, [&](std::uint32_t i) { g += !covered[i]; });
         return g;
     };
     std::vector<std::size_t> g0(n);
@@ -270,7 +232,7 @@ bool greedy_cover_lists(const CoverLists& lists, double delta, std::size_t limit
             continue;
         }
         selected.push_back(j);
-        lists.for_each(j, delta, [&](std::uint32_t i) {
+        visit(j, [&](std::uint32_t i) {
             if (!covered[i]) {
                 covered[i] = 1;
                 --uncovered;
@@ -442,10 +404,7 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
     if (options.count == 0) throw Error("fit: the sphere count must be at least 1");
     // Inside and outside (the candidates' radii, the conservative growth) come from the
     // closest face's side, which means nothing for a mesh with a border.
-    const MeshTopology topo = mesh_topology(mesh);
-    if (!topo.closed)
-        throw Error("fit: the source mesh is not closed (" + std::to_string(topo.border_edges) +
-                    " border edges), so it bounds no definite solid");
+    require_closed_mesh(mesh, "fit");
     Vec3 lo, hi;
     mesh_bounds(mesh, lo, hi);
     const double diag = (hi - lo).norm();
@@ -500,7 +459,8 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
         for (;;) {
             selected.clear();
             std::fill(covered.begin(), covered.end(), 0);
-            if (greedy_cover(cand, grid, samples.size(), d_hi, options.count, selected, covered)) return;
+            const auto in_grid = [&](std::size_t j, auto&& f) { grid.for_each_in_ball(cand[j].c, cand[j].r + d_hi, f); };
+            if (greedy_cover(cand.size(), in_grid, options.count, selected, covered)) return;
             d_lo = d_hi;
             d_hi *= 2.0;
             if (d_hi > 4 * diag) throw Error("fit: the candidates cannot cover the mesh surface");
@@ -532,7 +492,8 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
         const double mid = 0.5 * (d_lo + d_hi);
         selected.clear();
         std::fill(covered.begin(), covered.end(), 0);
-        if (greedy_cover_lists(lists, mid, options.count, selected, covered)) {
+        const auto in_lists = [&](std::size_t j, auto&& f) { lists.for_each(j, mid, f); };
+        if (greedy_cover(cand.size(), in_lists, options.count, selected, covered)) {
             d_hi = mid;
             best = selected;
         } else {
@@ -545,7 +506,8 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
     for (double d = d_lo; selected.size() < options.count && d > 1e-6 * diag; d *= 0.5) {
         std::fill(covered.begin(), covered.end(), 0);
         for (std::size_t j : selected) lists.for_each(j, d, [&](std::uint32_t i) { covered[i] = 1; });
-        greedy_cover_lists(lists, d, options.count, selected, covered);
+        greedy_cover(cand.size(), [&](std::size_t j, auto&& f) { lists.for_each(j, d, f); }, options.count, selected,
+                     covered);
     }
     // Rarely (candidates with nothing left to cover) the budget is still not spent: add the
     // candidates farthest from the chosen centres.

@@ -9,6 +9,8 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 
+#include "uos/error.h"
+
 namespace uos {
 namespace {
 
@@ -68,6 +70,13 @@ OrientedPoints outward_vertex_normals(const TriangleMesh& in) {
         out.directions.emplace_back(n.x(), n.y(), n.z());
     }
     return out;
+}
+
+void require_closed_mesh(const TriangleMesh& mesh, const std::string& what) {
+    const MeshTopology topo = mesh_topology(mesh);
+    if (!topo.closed)
+        throw Error(what + ": the mesh is not closed (" + std::to_string(topo.border_edges) +
+                    " border edges), so it bounds no definite solid");
 }
 
 }  // namespace uos

@@ -127,16 +127,9 @@ bool ball_meets_cell_slow(const std::vector<Plane>& planes, double r, std::vecto
 }
 
 void check_input(const SphereSet& spheres) {
-    if (spheres.centers.rows() != spheres.radii.size())
-        throw Error("redundant: " + std::to_string(spheres.centers.rows()) + " centres but " +
-                    std::to_string(spheres.radii.size()) + " radii");
+    validate_spheres(spheres, "redundant");
     if (spheres.size() >= std::numeric_limits<std::uint32_t>::max())
         throw Error("redundant: too many spheres (" + std::to_string(spheres.size()) + ")");
-    for (std::size_t i = 0; i < spheres.size(); ++i) {
-        const double r = spheres.radii[Eigen::Index(i)];
-        if (!std::isfinite(r) || !(r > 0) || !spheres.centers.row(Eigen::Index(i)).allFinite())
-            throw Error("sphere " + std::to_string(i) + " has a non-positive radius or a non-finite value");
-    }
 }
 
 /// A flag per input sphere, written from several threads.

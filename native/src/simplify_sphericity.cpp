@@ -300,19 +300,13 @@ private:
     Vec3 origin_ = Vec3::Zero();
 };
 
-void check_spheres(const SphereSet& spheres) {
-    for (std::size_t i = 0; i < spheres.size(); ++i)
-        if (!(spheres.radii[Eigen::Index(i)] > 0) || !std::isfinite(spheres.radii[Eigen::Index(i)]) ||
-            !spheres.centers.row(Eigen::Index(i)).allFinite())
-            throw Error("sphere " + std::to_string(i) + " has a non-positive radius or a non-finite value");
-}
 
 }  // namespace
 
 ClusterResult cluster_by_sphericity(const SphereSet& spheres, double sigma, const Progress& progress) {
     if (!(sigma > 0.0 && sigma <= 1.0))
         throw Error("sphericity must be in (0, 1], got " + std::to_string(sigma));
-    check_spheres(spheres);
+    validate_spheres(spheres, "clustering");
     if (spheres.empty()) {
         ClusterResult r;
         r.sigma = sigma;
@@ -328,7 +322,7 @@ ClusterResult cluster_by_sphericity(const SphereSet& spheres, double sigma, cons
 ClusterResult cluster_by_tolerance(const SphereSet& spheres, double tolerance, const Progress& progress) {
     if (!(tolerance >= 0.0 && std::isfinite(tolerance)))
         throw Error("tolerance must be a finite value >= 0, got " + std::to_string(tolerance));
-    check_spheres(spheres);
+    validate_spheres(spheres, "clustering");
     ClusterResult r;
     if (!spheres.empty()) {
         Clusterer clusterer(spheres);
@@ -344,7 +338,7 @@ std::vector<ClusterResult> cluster_by_sphericities(const SphereSet& spheres, con
     for (double sigma : sigmas)
         if (!(sigma > 0.0 && sigma <= 1.0))
             throw Error("sphericity must be in (0, 1], got " + std::to_string(sigma));
-    check_spheres(spheres);
+    validate_spheres(spheres, "clustering");
     std::vector<ClusterResult> out;
     if (spheres.empty()) {
         for (double s : sigmas) {

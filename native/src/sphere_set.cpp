@@ -2,9 +2,25 @@
 
 #include <algorithm>
 #include <numeric>
+#include <cmath>
 #include <tuple>
 
+#include "uos/error.h"
+
 namespace uos {
+
+void validate_spheres(const SphereSet& s, const std::string& what) {
+    if (s.centers.rows() != s.radii.size())
+        throw Error(what + ": " + std::to_string(s.centers.rows()) + " centres but " + std::to_string(s.radii.size()) +
+                    " radii");
+    for (Eigen::Index i = 0; i < s.radii.size(); ++i) {
+        if (!s.centers.row(i).allFinite())
+            throw Error(what + ": sphere " + std::to_string(i) + " has a NaN or infinite centre");
+        if (!(s.radii[i] > 0) || !std::isfinite(s.radii[i]))
+            throw Error(what + ": sphere " + std::to_string(i) + " has radius " + std::to_string(s.radii[i]) +
+                        "; radii must be positive and finite");
+    }
+}
 
 SphereSet make_sphere_set(const std::vector<Vec3>& centers, const std::vector<double>& radii) {
     SphereSet s;

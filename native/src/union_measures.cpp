@@ -471,18 +471,6 @@ double moment(const std::array<double, kMono>& M, const Powers& P, std::array<in
     return sum;
 }
 
-void check_spheres(const SphereSet& s) {
-    if (s.centers.rows() != s.radii.size())
-        throw Error("measure union: " + std::to_string(s.centers.rows()) + " centres but " +
-                    std::to_string(s.radii.size()) + " radii");
-    for (Eigen::Index i = 0; i < s.radii.size(); ++i) {
-        if (!s.centers.row(i).allFinite())
-            throw Error("measure union: sphere " + std::to_string(i) + " has a NaN or infinite centre");
-        if (!(s.radii[i] > 0) || !std::isfinite(s.radii[i]))
-            throw Error("measure union: sphere " + std::to_string(i) + " has radius " + std::to_string(s.radii[i]) +
-                        "; radii must be positive and finite");
-    }
-}
 
 }  // namespace
 
@@ -507,7 +495,7 @@ SphereSet jittered(const SphereSet& s) {
 }
 
 UnionMeasures measure_union(const SphereSet& input, double relative_accuracy, const Progress& progress) {
-    check_spheres(input);
+    validate_spheres(input, "measure union");
     const SphereSet spheres = jittered(input);
     if (!(relative_accuracy > 0))
         throw Error("measure union: relative accuracy must be positive, got " + std::to_string(relative_accuracy));

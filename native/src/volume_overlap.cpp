@@ -46,32 +46,17 @@ struct Counts {
     }
 };
 
-void check_spheres(const SphereSet& s) {
-    if (s.centers.rows() != s.radii.size())
-        throw Error("volume overlap: " + std::to_string(s.centers.rows()) + " centres but " +
-                    std::to_string(s.radii.size()) + " radii");
-    for (Eigen::Index i = 0; i < s.radii.size(); ++i) {
-        if (!s.centers.row(i).allFinite())
-            throw Error("volume overlap: sphere " + std::to_string(i) + " has a NaN or infinite centre");
-        if (!(s.radii[i] > 0) || !std::isfinite(s.radii[i]))
-            throw Error("volume overlap: sphere " + std::to_string(i) + " has radius " + std::to_string(s.radii[i]) +
-                        "; radii must be positive and finite");
-    }
-}
 
 }  // namespace
 
 VolumeOverlap union_mesh_overlap(const SphereSet& spheres, const TriangleMesh& mesh, double cell_size,
                                  const Progress& progress) {
     validate_mesh(mesh, "volume overlap mesh");
-    check_spheres(spheres);
+    validate_spheres(spheres, "volume overlap");
     if (!(cell_size >= 0) || !std::isfinite(cell_size))
         throw Error("volume overlap: cell size must be 0 (automatic) or positive, got " + std::to_string(cell_size));
     progress.report("overlap", 0.0);
-    const MeshTopology topo = mesh_topology(mesh);
-    if (!topo.closed)
-        throw Error("volume overlap: the mesh is not closed (" + std::to_string(topo.border_edges) +
-                    " border edges), so it bounds no definite solid");
+    require_closed_mesh(mesh, "volume overlap");
 
     Vec3 lo, hi;
     mesh_bounds(mesh, lo, hi);

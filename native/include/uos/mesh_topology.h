@@ -1,6 +1,7 @@
 /// @file mesh_topology.h
 /// @brief What kind of solid a triangle soup is: closed or not, parts, orientation.
 #pragma once
+#include <string>
 #include <vector>
 
 #include "uos/triangle_mesh.h"
@@ -29,5 +30,9 @@ struct OrientedPoints {
 /// mesh oriented with CGAL so that it bounds a volume when it is closed. Vertices that no
 /// triangle uses are dropped; CGAL may duplicate non-manifold vertices.
 OrientedPoints outward_vertex_normals(const TriangleMesh& mesh);
+
+/// @brief Throws uos::Error, naming @p what and the border edges, when @p mesh is not closed
+/// (it then bounds no definite solid).
+void require_closed_mesh(const TriangleMesh& mesh, const std::string& what);
 
 }  // namespace uos

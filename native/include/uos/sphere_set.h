@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
 #include <vector>
 
 namespace uos {
@@ -19,6 +20,11 @@ struct SphereSet {
     std::size_t size() const { return static_cast<std::size_t>(radii.size()); }
     bool empty() const { return radii.size() == 0; }
 };
+
+/// @brief Throws uos::Error when centres and radii differ in count, a centre is not finite
+/// or a radius is not positive and finite; @p what (a step or file name) starts the message,
+/// which names the sphere.
+void validate_spheres(const SphereSet& spheres, const std::string& what);
 
 /// @brief Build a SphereSet from parallel vectors.
 SphereSet make_sphere_set(const std::vector<Vec3>& centers, const std::vector<double>& radii);
