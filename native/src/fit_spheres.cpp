@@ -243,7 +243,7 @@ bool greedy_cover(std::size_t n, Visit&& visit, std::size_t limit, std::vector<s
 }
 
 /// For each sample, the signed distance to the union of @p balls and the ball it is
-/// nearest to (in that sense), from the k nearest-by-centre candidates kept in @p near.
+/// nearest to in that sense (the smallest |p - c| - r).
 struct Nearest {
     std::vector<double> d;
     std::vector<std::uint32_t> owner;

@@ -13,7 +13,7 @@
 namespace uos {
 namespace {
 
-SimplifyResult finish(const SphereSet& input, ClusterResult clusters, bool remove_redundant,
+SimplifyResult finish(ClusterResult clusters, bool remove_redundant,
                       const Progress& progress) {
     SimplifyResult r;
     r.cluster = std::move(clusters.cluster);
@@ -26,7 +26,6 @@ SimplifyResult finish(const SphereSet& input, ClusterResult clusters, bool remov
     } else {
         r.spheres = std::move(clusters.spheres);
     }
-    (void)input;
     return r;
 }
 
@@ -82,7 +81,7 @@ SimplifyResult simplify_to_count(const SphereSet& spheres, double target, bool r
         throw Error("the target count must be a whole number >= 1, got " + std::to_string(target));
     const auto n = static_cast<std::size_t>(target);
     auto trial = [&](double sigma) {
-        return finish(spheres, cluster_by_sphericity(spheres, sigma), remove_redundant, Progress{});
+        return finish(cluster_by_sphericity(spheres, sigma), remove_redundant, Progress{});
     };
     SimplifyResult most = trial(1.0);
     if (n >= most.spheres.size()) {
@@ -158,10 +157,10 @@ SimplifyResult count_mode(const SphereSet& spheres, double target, bool remove_r
 SimplifyResult simplify_spheres(const SphereSet& spheres, const SimplifyOptions& options, const Progress& progress) {
     switch (options.mode) {
         case SimplifyMode::Sphericity:
-            return finish(spheres, cluster_by_sphericity(spheres, options.value, progress), options.remove_redundant,
+            return finish(cluster_by_sphericity(spheres, options.value, progress), options.remove_redundant,
                           progress);
         case SimplifyMode::Tolerance:
-            return finish(spheres, cluster_by_tolerance(spheres, options.value, progress), options.remove_redundant,
+            return finish(cluster_by_tolerance(spheres, options.value, progress), options.remove_redundant,
                           progress);
         case SimplifyMode::Count:
             return count_mode(spheres, options.value, options.remove_redundant, progress);

@@ -333,28 +333,4 @@ ClusterResult cluster_by_tolerance(const SphereSet& spheres, double tolerance, c
     return r;
 }
 
-std::vector<ClusterResult> cluster_by_sphericities(const SphereSet& spheres, const std::vector<double>& sigmas,
-                                                   const Progress& progress) {
-    for (double sigma : sigmas)
-        if (!(sigma > 0.0 && sigma <= 1.0))
-            throw Error("sphericity must be in (0, 1], got " + std::to_string(sigma));
-    validate_spheres(spheres, "clustering");
-    std::vector<ClusterResult> out;
-    if (spheres.empty()) {
-        for (double s : sigmas) {
-            out.emplace_back();
-            out.back().sigma = s;
-        }
-        return out;
-    }
-    Clusterer clusterer(spheres);
-    const double rmax = spheres.radii.maxCoeff();
-    for (double sigma : sigmas) {
-        out.push_back(clusterer.run([sigma](double) { return sigma; }, progress));
-        out.back().sigma = sigma;
-        out.back().added_error_bound = 2.0 * rmax * (1.0 - sigma) / sigma;
-    }
-    return out;
-}
-
 }  // namespace uos

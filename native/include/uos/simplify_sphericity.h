@@ -38,8 +38,5 @@ ClusterResult cluster_by_sphericity(const SphereSet& spheres, double sigma, cons
 /// @throws uos::Error when the tolerance is negative or not finite.
 ClusterResult cluster_by_tolerance(const SphereSet& spheres, double tolerance, const Progress& progress = {});
 
-/// @brief cluster_by_sphericity for several sphericities, sharing the spatial index.
-std::vector<ClusterResult> cluster_by_sphericities(const SphereSet& spheres, const std::vector<double>& sigmas,
-                                                   const Progress& progress = {});
 
 }  // namespace uos
