@@ -190,3 +190,90 @@ def radius_histogram(radii: npt.ArrayLike, bins: int = 32) -> Tuple[npt.NDArray[
 
 def mesh_topology(vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> Dict[str, object]:
     """{'closed': bool, 'components': int, 'border_edges': int, 'is_polygon_mesh': bool}."""
+
+# ---- Matching (thesis ch. 6) -------------------------------------------------------------
+# Shared keyword arguments of the matching functions:
+#   weights=(wp, ws, wf): position, size and feature weights, each in [0, 1], not all 0;
+#     the sphere distance is wp*dp/4 + ws*ds/0.25 + wf*df/16 in the normalised frame.
+#   alignment: "moments" (centres of mass, principal axes, enclosing diameters) or "keep"
+#     (keep the objects' own orientation: centres of mass and diameters only).
+#   iterations: extra rounds of match + rigid registration in the normalised frame.
+#   segmentation: guide the matching by parts (segment_spheres) so spheres stay in matched parts.
+SphereModel = Tuple[npt.ArrayLike, npt.ArrayLike]   # (centers (N, 3), radii (N,))
+
+class SphereMatch:
+    """The correspondence between the spheres of A and B."""
+    pairs: npt.NDArray[np.int64]        # (P, 2): (index in A, index in B); P = max(len(A), len(B))
+    cost: npt.NDArray[np.float64]       # (P,) normalised distance of each pair, in [0, 3]
+    rotations: npt.NDArray[np.float64]  # (P, 4) each pair's local rotation A -> B, quaternion (w, x, y, z)
+    optimal_pairs: int                  # the first optimal_pairs rows are the optimal matching
+    optimal_cost: float                 # its total cost (the minimum over all matchings)
+    shape_distance: float               # mean cost over all pairs
+    alignment: npt.NDArray[np.float64]  # (4, 4) similarity taking A onto B used for matching
+    iterations: int
+
+def sphere_features(centers: npt.ArrayLike, radii: npt.ArrayLike) -> Tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """Per sphere: arms (N, 4, 3) (zero for missing), arm lengths (N, 4), present arm count (N,)."""
+
+def feature_distance(arms_a: npt.ArrayLike, lengths_a: npt.ArrayLike, present_a: int,
+                     arms_b: npt.ArrayLike, lengths_b: npt.ArrayLike, present_b: int
+                     ) -> Tuple[float, npt.NDArray[np.float64]]:
+    """Spring-energy distance between two features (arms (4, 3), lengths (4,)) and the
+    minimising rotation (3, 3)."""
+
+def segment_spheres(centers: npt.ArrayLike, radii: npt.ArrayLike, *,
+                    skinny_angle: float = 150.0, min_part_size: int = 3) -> npt.NDArray[np.int64]:
+    """Part label of every sphere (thesis 6.3.2)."""
+
+def match_spheres(a_centers: npt.ArrayLike, a_radii: npt.ArrayLike,
+                  b_centers: npt.ArrayLike, b_radii: npt.ArrayLike, *,
+                  weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
+                  alignment: str = "moments", iterations: int = 0,
+                  segmentation: bool = False) -> SphereMatch: ...
+
+class Registration:
+    """A transform taking A onto B."""
+    matrix: npt.NDArray[np.float64]     # (4, 4), column vectors: x_B = M @ (x_A, 1)
+    iterations: int
+    rms: float                          # weighted RMS of the matched centres after the fit
+    converged: bool
+    shape_distance: float               # of the last matching
+    match: SphereMatch
+
+def register_spheres(a_centers: npt.ArrayLike, a_radii: npt.ArrayLike,
+                     b_centers: npt.ArrayLike, b_radii: npt.ArrayLike, *,
+                     kind: str = "similarity",           # "rigid", "similarity" or "affine"
+                     weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
+                     alignment: str = "moments", max_iterations: int = 10,
+                     segmentation: bool = False) -> Registration: ...
+
+def shape_distance(a_centers: npt.ArrayLike, a_radii: npt.ArrayLike,
+                   b_centers: npt.ArrayLike, b_radii: npt.ArrayLike, *,
+                   weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
+                   alignment: str = "moments", iterations: int = 0,
+                   segmentation: bool = False) -> float: ...
+
+def distance_matrix(models: Sequence[SphereModel], *,
+                    weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
+                    alignment: str = "moments", iterations: int = 0, segmentation: bool = False,
+                    progress: Optional[ProgressFn] = None) -> npt.NDArray[np.float64]:
+    """(M, M) symmetric shape distances, zero diagonal."""
+
+class Morph:
+    """Tracks through K key models: track j is one sphere of every key."""
+    key_centers: npt.NDArray[np.float64]  # (K, T, 3)
+    key_radii: npt.NDArray[np.float64]    # (K, T)
+    path_center: npt.NDArray[np.float64]  # (K-1, T, 3) screw path of segment s:
+    path_axis: npt.NDArray[np.float64]    # (K-1, T, 3)   p(t) = center + Rot(axis, t*angle)(from - center)
+    path_angle: npt.NDArray[np.float64]   # (K-1, T)                 + t*pitch*axis
+    path_pitch: npt.NDArray[np.float64]   # (K-1, T)
+    shape_distance: npt.NDArray[np.float64]  # (K-1,)
+    def interpolate(self, factor: float) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """(centers (T, 3), radii (T,)) at factor in [0, 1] over the whole chain."""
+
+def build_morph(models: Sequence[SphereModel], *,
+                path: str = "straight",              # "straight" or "arc"
+                weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
+                alignment: str = "moments", iterations: int = 0, segmentation: bool = False,
+                progress: Optional[ProgressFn] = None) -> Morph: ...

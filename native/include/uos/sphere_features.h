@@ -1,0 +1,50 @@
+/// @file sphere_features.h
+/// @brief The feature of each sphere (thesis 6.3.3 (a)-(d)): the radius gradient towards its
+/// most significant power-diagram neighbours, and the spring-energy distance between features.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "uos/sphere_set.h"
+
+namespace uos {
+
+/// @brief At most this many arms per feature (the 4 largest neighbours, thesis 6.3.3 (c)).
+constexpr int kFeatureArms = 4;
+
+/// @brief The length given to an arm towards a missing neighbour: 1 + sin(arctan(-1)).
+double missing_arm_length();
+
+/// @brief A sphere's feature: one arm per neighbour, of length m = 1 + sin(arctan g) in
+/// (0, 2) with g = (r_nbr - r) / |c_nbr - c| the radius gradient, pointing at the neighbour.
+/// Arms [0, present) are real, sorted by decreasing neighbour radius; the remaining arms
+/// stand for missing neighbours (g = -1) and have a length but no direction: in the spring
+/// system they turn freely, so they add (|u| - |v|)^2 and never pull on the rotation.
+struct SphereFeature {
+    std::array<Eigen::Vector3d, kFeatureArms> arm{};  ///< m times the unit direction; zero when missing
+    std::array<double, kFeatureArms> length{};        ///< |arm| (missing_arm_length() when missing)
+    int present = 0;                                  ///< arms with a neighbour
+};
+
+/// @brief Features of every sphere from its power-diagram neighbours, keeping the 4 of
+/// largest radius (ties by index).
+/// @throws uos::Error for bad spheres.
+std::vector<SphereFeature> sphere_features(const SphereSet& spheres);
+
+/// @brief Lower bound of feature_distance(): the arm lengths paired in sorted order, i.e.
+/// the squared distance between the two sorted length vectors. Rotation-free and cheap.
+double feature_distance_bound(const SphereFeature& a, const SphereFeature& b);
+
+/// @brief The feature distance: the minimum, over rotations R and over pairings of arms,
+/// of the sum of squared distances between the tips of R(arm of a) and the paired arm of
+/// b (the springs' energy at rest; at most 16 for arms of length below 2 paired with
+/// lengths near 0).
+/// @param rotation when given, receives the minimising R (a towards b); among equal
+///        minima the smallest rotation, and the identity when no arm pulls.
+double feature_distance(const SphereFeature& a, const SphereFeature& b,
+                        Eigen::Matrix3d* rotation = nullptr);
+
+}  // namespace uos

@@ -1,0 +1,37 @@
+/// @file transform_fit.h
+/// @brief Least-squares transforms between matched points (thesis 6.4.1) and applying a
+/// transform to a sphere set.
+#pragma once
+#include <Eigen/Core>
+
+#include "uos/sphere_set.h"
+
+namespace uos {
+
+/// @brief The class of transform to fit.
+enum class TransformKind {
+    Rigid,       ///< rotation and translation
+    Similarity,  ///< rotation, uniform scale and translation
+    Affine,      ///< any 3x3 matrix and translation
+};
+
+/// @brief The transform T minimising sum_i w_i |T(src_i) - dst_i|^2 over the class
+/// @p kind, as a 4x4 matrix acting on column vectors (x' = L x + t). Rigid and similarity
+/// use the weighted Kabsch/Umeyama solution (never a reflection); with @p src_radii and
+/// @p dst_radii the similarity's scale also fits sum_i w_i (s r_src - r_dst)^2, since a
+/// similarity scales radii too. Affine solves the 12-unknown linear least squares.
+/// @throws uos::Error when the counts differ, a weight is negative, the weights sum to 0,
+///         or the points cannot fix the class (affine needs 4 points not in one plane).
+Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst,
+                              const Eigen::VectorXd& weights, TransformKind kind,
+                              const Eigen::VectorXd* src_radii = nullptr,
+                              const Eigen::VectorXd* dst_radii = nullptr);
+
+/// @brief The factor by which @p transform scales radii: |det L|^(1/3).
+double transform_scale(const Eigen::Matrix4d& transform);
+
+/// @brief Centres mapped by @p transform, radii scaled by transform_scale() (exact for
+/// similarities; the volume-preserving choice for affine maps, which turn balls into ellipsoids).
+SphereSet transform_spheres(const SphereSet& spheres, const Eigen::Matrix4d& transform);
+
+}  // namespace uos
