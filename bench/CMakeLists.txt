@@ -7,3 +7,6 @@ set_target_properties(uos_bench_cluster PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CM
 add_executable(uos_bench_fit bench_fit.cpp)
 target_link_libraries(uos_bench_fit PRIVATE uos_core)
 set_target_properties(uos_bench_fit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(uos_bench_match bench_match.cpp)
+target_link_libraries(uos_bench_match PRIVATE uos_core)
+set_target_properties(uos_bench_match PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -32,9 +32,12 @@ struct Assignment {
 /// @brief Assign every row to a distinct column at minimum total cost using only @p edges
 /// (successive shortest augmenting paths, Dijkstra with potentials; exact for the given
 /// costs). Duplicate edges keep the cheapest.
+/// @param warm a previous solution on a subset of these edges (same sizes): its duals and
+///        its still-optimal assignments are kept and only the rows they no longer serve
+///        are augmented again (falls back to a full solve when that cannot certify).
 /// @throws uos::Error when rows > cols, an index is out of range or a cost is negative or
 ///         not finite. An infeasible graph is not an error: see Assignment::stuck_rows.
 Assignment solve_assignment(std::uint32_t rows, std::uint32_t cols,
-                            const std::vector<AssignmentEdge>& edges);
+                            const std::vector<AssignmentEdge>& edges, const Assignment* warm = nullptr);
 
 }  // namespace uos

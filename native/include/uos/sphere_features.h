@@ -43,8 +43,14 @@ double feature_distance_bound(const SphereFeature& a, const SphereFeature& b);
 /// b (the springs' energy at rest; at most 16 for arms of length below 2 paired with
 /// lengths near 0).
 /// @param rotation when given, receives the minimising R (a towards b); among equal
-///        minima the smallest rotation, and the identity when no arm pulls.
+///        minima the one closest to @p prior (the identity when none is given), which is
+///        also what a feature with no arm pulling gets.
+/// @param prior the rotation to break ties towards (e.g. the models' global alignment).
 double feature_distance(const SphereFeature& a, const SphereFeature& b,
-                        Eigen::Matrix3d* rotation = nullptr);
+                        Eigen::Matrix3d* rotation = nullptr, const Eigen::Matrix3d* prior = nullptr);
+
+/// @brief feature_distance() when it is below @p give_up; otherwise some value >= give_up
+/// (a lower bound of it), found sooner. For tests against a threshold.
+double feature_distance_below(const SphereFeature& a, const SphereFeature& b, double give_up);
 
 }  // namespace uos

@@ -1,0 +1,72 @@
+// Registration from matched spheres (thesis 6.4.1): alternate matching and least squares.
+#include "uos/registration.h"
+
+#include <cmath>
+#include <string>
+
+#include "uos/error.h"
+
+namespace uos {
+namespace {
+
+/// Largest move of A's bounding-box corners between transforms @p x and @p y.
+double largest_move(const SphereSet& a, const Eigen::Matrix4d& x, const Eigen::Matrix4d& y) {
+    const Vec3 lo = a.centers.colwise().minCoeff().transpose(), hi = a.centers.colwise().maxCoeff().transpose();
+    double move = 0.0;
+    for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector4d p((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z(), 1.0);
+        move = std::max(move, (x * p - y * p).head<3>().norm());
+    }
+    return move;
+}
+
+}  // namespace
+
+Registration register_spheres(const SphereSet& a, const SphereSet& b, const RegistrationOptions& options,
+                              const Progress& progress) {
+    if (options.max_iterations < 0) throw Error("register: max_iterations must be >= 0");
+    if (!(options.tolerance >= 0)) throw Error("register: tolerance must be >= 0");
+    const MatchModel ma = prepare_match_model(a, options.match.segmentation);
+    const MatchModel mb = prepare_match_model(b, options.match.segmentation);
+    progress.report("register", 0.0);
+    Registration out;
+    out.match = match_models(ma, mb, options.match);
+    out.transform = out.match.alignment;
+    const int rounds = std::max(1, options.max_iterations);
+    for (int it = 0; it < rounds; ++it) {
+        if (it > 0) out.match = match_models_in_frame(ma, mb, out.transform, options.match);
+        const std::size_t n = out.match.optimal_pairs;
+        PointArray src(Eigen::Index(n), 3), dst(Eigen::Index(n), 3);
+        Eigen::VectorXd rs(static_cast<Eigen::Index>(n)), rd(static_cast<Eigen::Index>(n));
+        for (std::size_t k = 0; k < n; ++k) {
+            const auto [i, j] = out.match.pairs[k];
+            src.row(Eigen::Index(k)) = a.centers.row(i);
+            dst.row(Eigen::Index(k)) = b.centers.row(j);
+            rs[Eigen::Index(k)] = a.radii[i];
+            rd[Eigen::Index(k)] = b.radii[j];
+        }
+        const Eigen::VectorXd w = Eigen::VectorXd::Ones(Eigen::Index(n));
+        const bool sim = options.kind == TransformKind::Similarity;
+        const Eigen::Matrix4d next = fit_transform(src, dst, w, options.kind, sim ? &rs : nullptr, sim ? &rd : nullptr);
+        const double move = largest_move(a, next, out.transform);
+        out.transform = next;
+        out.iterations = it + 1;
+        // RMS of the fitted centres.
+        double s = 0.0;
+        for (std::size_t k = 0; k < n; ++k) {
+            const Eigen::Vector4d p(src(Eigen::Index(k), 0), src(Eigen::Index(k), 1), src(Eigen::Index(k), 2), 1.0);
+            s += ((next * p).head<3>() - dst.row(Eigen::Index(k)).transpose()).squaredNorm();
+        }
+        out.rms = std::sqrt(s / double(std::max<std::size_t>(1, n)));
+        progress.report("register", double(it + 1) / double(rounds));
+        if (move <= options.tolerance * mb.diameter) {
+            out.converged = true;
+            break;
+        }
+    }
+    // The matching that goes with the final transform.
+    out.match = match_models_in_frame(ma, mb, out.transform, options.match);
+    return out;
+}
+
+}  // namespace uos

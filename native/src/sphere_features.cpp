@@ -1,0 +1,195 @@
+// Sphere features (thesis 6.3.3 (a)-(d)) and the spring-energy feature distance.
+//
+// For a fixed pairing of arms, sum |R u_i - v_i|^2 over the pairs of real arms is
+// sum(|u|^2 + |v|^2) - 2 tr(R H) with H = sum u_i v_i^T, and max over rotations of tr(R H)
+// is s1 + s2 + sign(det H) s3 with s1 >= s2 >= s3 the singular values of H (Kabsch). The
+// maximum is the largest root of a quartic (Horn's quaternion method), found by Newton
+// from above in a few dozen flops; pairings are tried in order of their rotation-free
+// lower bound sum (|u_i| - |v_i|)^2 and stop once that bound reaches the best energy, and
+// a pairing stops early once its descending bound does.
+// A pair with a missing arm (no neighbour) turns freely and adds (|u| - |v|)^2.
+#include "uos/sphere_features.h"
+
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "uos/error.h"
+#include "uos/power_neighbours.h"
+
+namespace uos {
+namespace {
+
+/// The 24 permutations of 4 arms.
+struct Permutations {
+    std::array<std::array<int, kFeatureArms>, 24> p{};
+    Permutations() {
+        std::array<int, kFeatureArms> a{0, 1, 2, 3};
+        int k = 0;
+        do p[std::size_t(k++)] = a;
+        while (std::next_permutation(a.begin(), a.end()));
+    }
+};
+const Permutations kPermutations;
+
+/// max over rotations R of tr(R H), found from above: it is the largest root of
+///   f(p) = (p^2 - T)^2 - 8 det(H) p - 4 S,  T = |H|_F^2, S = second invariant of H^T H
+/// (its roots are the sums +-s1 +-s2 +-s3 of the singular values with an even number of
+/// minus signs flipped by sign(det H); Horn's quaternion eigenvalues). Newton's method
+/// started above the largest root of a polynomial with only real roots descends
+/// monotonically onto it, so every iterate is an upper bound: the loop stops as soon as
+/// the energy it implies reaches @p give_up (the caller's best so far) or it converges.
+/// @param upper an upper bound of the root (e.g. sum |u||v|).
+double max_trace(const Eigen::Matrix3d& h, double upper, double fixed, double give_up) {
+    const Eigen::Matrix3d m = h.transpose() * h;
+    const double t = m.trace();
+    const double s = 0.5 * (t * t - m.squaredNorm());
+    const double det = h.determinant();
+    double p = std::min(upper, std::sqrt(3.0 * std::max(t, 0.0)));
+    for (int it = 0; it < 60; ++it) {
+        if (fixed - 2.0 * p >= give_up) return p;  // cannot beat the best: stop early
+        const double q = p * p - t;
+        const double f = q * q - 8.0 * det * p - 4.0 * s;
+        const double df = 4.0 * p * q - 8.0 * det;
+        if (!(f > 0.0) || !(df > 0.0)) break;
+        const double next = p - f / df;
+        if (!(next < p)) break;
+        const bool done = p - next <= 1e-13 * (1.0 + upper);
+        p = next;
+        if (done) break;
+    }
+    return std::max(p, 0.0);
+}
+
+/// The rotation maximising tr(R H); near-ties broken towards @p prior.
+Eigen::Matrix3d best_rotation(const Eigen::Matrix3d& h, const Eigen::Matrix3d& prior) {
+    // tr(R (H + eps P^T)) = tr(R H) + eps tr(R P^T): among (near-)maximisers of tr(R H)
+    // this picks the one closest to P, and P itself when H = 0.
+    const Eigen::Matrix3d hr = h + 1e-9 * (1.0 + h.norm()) * prior.transpose();
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(hr, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    // tr(R U S V^T) is maximal for R = V D U^T, D = diag(1, 1, det(V U^T)).
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) d(2, 2) = -1.0;
+    return svd.matrixV() * d * svd.matrixU().transpose();
+}
+
+}  // namespace
+
+double missing_arm_length() { return 1.0 + std::sin(std::atan(-1.0)); }
+
+std::vector<SphereFeature> sphere_features(const SphereSet& spheres) {
+    validate_spheres(spheres, "features");
+    const auto neighbours = power_neighbours(spheres);
+    const std::size_t n = spheres.size();
+    std::vector<SphereFeature> out(n);
+    const double missing = missing_arm_length();
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 c = spheres.centers.row(Eigen::Index(i)).transpose();
+        const double r = spheres.radii[Eigen::Index(i)];
+        std::vector<std::uint32_t> list = neighbours[i];
+        // Of coincident centres there is no direction: skip them.
+        list.erase(std::remove_if(list.begin(), list.end(), [&](std::uint32_t j) {
+                       return (spheres.centers.row(Eigen::Index(j)).transpose() - c).squaredNorm() == 0.0;
+                   }),
+                   list.end());
+        std::sort(list.begin(), list.end(), [&](std::uint32_t a, std::uint32_t b) {
+            const double ra = spheres.radii[Eigen::Index(a)], rb = spheres.radii[Eigen::Index(b)];
+            return ra != rb ? ra > rb : a < b;
+        });
+        SphereFeature& f = out[i];
+        f.present = int(std::min<std::size_t>(list.size(), kFeatureArms));
+        for (int k = 0; k < kFeatureArms; ++k) {
+            if (k < f.present) {
+                const std::uint32_t j = list[std::size_t(k)];
+                const Vec3 d = spheres.centers.row(Eigen::Index(j)).transpose() - c;
+                const double dist = d.norm();
+                const double g = (spheres.radii[Eigen::Index(j)] - r) / dist;
+                const double m = 1.0 + g / std::sqrt(1.0 + g * g);  // 1 + sin(arctan g)
+                f.arm[std::size_t(k)] = (m / dist) * d;
+                f.length[std::size_t(k)] = m;
+            } else {
+                f.arm[std::size_t(k)] = Eigen::Vector3d::Zero();
+                f.length[std::size_t(k)] = missing;
+            }
+        }
+    }
+    return out;
+}
+
+double feature_distance_bound(const SphereFeature& a, const SphereFeature& b) {
+    std::array<double, kFeatureArms> la = a.length, lb = b.length;
+    std::sort(la.begin(), la.end());
+    std::sort(lb.begin(), lb.end());
+    double s = 0.0;
+    for (int k = 0; k < kFeatureArms; ++k) s += (la[std::size_t(k)] - lb[std::size_t(k)]) * (la[std::size_t(k)] - lb[std::size_t(k)]);
+    return s;
+}
+
+namespace {
+
+/// Minimum energy over pairings when below @p give_up (and the H of the best pairing),
+/// else a value >= give_up.
+double min_energy(const SphereFeature& a, const SphereFeature& b, double give_up, Eigen::Matrix3d* best_h) {
+    // Per pairing its rotation-free lower bound; pairings are evaluated lowest bound first
+    // (picked by a linear scan: usually only a few are ever evaluated).
+    std::array<double, 24> bound{};
+    for (int t = 0; t < 24; ++t) {
+        const auto& p = kPermutations.p[std::size_t(t)];
+        double s = 0.0;
+        for (int k = 0; k < kFeatureArms; ++k) {
+            const double d = a.length[std::size_t(k)] - b.length[std::size_t(p[std::size_t(k)])];
+            s += d * d;
+        }
+        bound[std::size_t(t)] = s;
+    }
+    double best = give_up;
+    if (best_h) best_h->setZero();
+    std::uint32_t used = 0;
+    for (int round = 0; round < 24; ++round) {
+        int pick = -1;
+        for (int t = 0; t < 24; ++t)
+            if (!(used & (1u << t)) && (pick < 0 || bound[std::size_t(t)] < bound[std::size_t(pick)])) pick = t;
+        if (bound[std::size_t(pick)] >= best) break;
+        used |= 1u << pick;
+        const auto& p = kPermutations.p[std::size_t(pick)];
+        Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+        double fixed = 0.0;  // sum |u|^2 + |v|^2 over real pairs, (|u| - |v|)^2 over free ones
+        double upper = 0.0;  // sum |u||v| over real pairs >= max tr(R H)
+        for (int k = 0; k < kFeatureArms; ++k) {
+            const int l = p[std::size_t(k)];
+            const double lu = a.length[std::size_t(k)], lv = b.length[std::size_t(l)];
+            if (k < a.present && l < b.present) {
+                h.noalias() += a.arm[std::size_t(k)] * b.arm[std::size_t(l)].transpose();
+                fixed += lu * lu + lv * lv;
+                upper += lu * lv;
+            } else {
+                fixed += (lu - lv) * (lu - lv);
+            }
+        }
+        const double energy = std::max(fixed - 2.0 * max_trace(h, upper, fixed, best), bound[std::size_t(pick)]);
+        if (energy < best) {
+            best = energy;
+            if (best_h) *best_h = h;
+        }
+    }
+    return best;
+}
+
+}  // namespace
+
+double feature_distance(const SphereFeature& a, const SphereFeature& b, Eigen::Matrix3d* rotation,
+                        const Eigen::Matrix3d* prior) {
+    Eigen::Matrix3d h;
+    const double d = min_energy(a, b, std::numeric_limits<double>::infinity(), &h);
+    if (rotation) *rotation = best_rotation(h, prior ? *prior : Eigen::Matrix3d::Identity());
+    return d;
+}
+
+double feature_distance_below(const SphereFeature& a, const SphereFeature& b, double give_up) {
+    return min_energy(a, b, give_up, nullptr);
+}
+
+}  // namespace uos

@@ -1,0 +1,83 @@
+// Least-squares transforms between matched points (weighted Kabsch / Umeyama; affine by
+// linear least squares).
+#include "uos/transform_fit.h"
+
+#include <Eigen/Dense>
+#include <Eigen/SVD>
+
+#include <cmath>
+#include <string>
+
+#include "uos/error.h"
+
+namespace uos {
+
+Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst, const Eigen::VectorXd& weights,
+                              TransformKind kind, const Eigen::VectorXd* src_radii, const Eigen::VectorXd* dst_radii) {
+    const Eigen::Index n = src.rows();
+    if (dst.rows() != n || weights.size() != n)
+        throw Error("fit transform: " + std::to_string(n) + " source points, " + std::to_string(dst.rows()) +
+                    " targets and " + std::to_string(weights.size()) + " weights (must be equal)");
+    if ((src_radii == nullptr) != (dst_radii == nullptr) ||
+        (src_radii && (src_radii->size() != n || dst_radii->size() != n)))
+        throw Error("fit transform: give both radius arrays, one per point");
+    if (!src.allFinite() || !dst.allFinite() || !weights.allFinite())
+        throw Error("fit transform: points and weights must be finite");
+    if ((weights.array() < 0).any()) throw Error("fit transform: weights must be >= 0");
+    const double total = weights.sum();
+    if (!(total > 0)) throw Error("fit transform: the weights sum to 0 (no matched points)");
+
+    const Vec3 ms = (src.transpose() * weights) / total, md = (dst.transpose() * weights) / total;
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero(), ss = Eigen::Matrix3d::Zero();
+    double var_s = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const Vec3 a = src.row(i).transpose() - ms, b = dst.row(i).transpose() - md;
+        cov.noalias() += weights[i] * b * a.transpose();
+        ss.noalias() += weights[i] * a * a.transpose();
+        var_s += weights[i] * a.squaredNorm();
+    }
+    Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+    if (kind == TransformKind::Affine) {
+        // dst - md = L (src - ms): L = cov ss^-1, well posed when the points span 3D.
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(ss);
+        if (!(eig.eigenvalues()(0) > 1e-12 * std::max(eig.eigenvalues()(2), 1e-300)))
+            throw Error("fit transform: an affine fit needs at least 4 matched points not in one plane");
+        const Eigen::Matrix3d l = cov * ss.inverse();
+        t.topLeftCorner<3, 3>() = l;
+        t.topRightCorner<3, 1>() = md - l * ms;
+        return t;
+    }
+    if (n < 2 || !(var_s > 0)) throw Error("fit transform: needs at least 2 distinct matched points");
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1.0;
+    const Eigen::Matrix3d r = svd.matrixU() * d * svd.matrixV().transpose();
+    double scale = 1.0;
+    if (kind == TransformKind::Similarity) {
+        double num = (svd.singularValues().asDiagonal() * d).trace(), den = var_s;
+        if (src_radii) {
+            num += (weights.array() * src_radii->array() * dst_radii->array()).sum();
+            den += (weights.array() * src_radii->array().square()).sum();
+        }
+        scale = num / den;
+        if (!(scale > 0)) throw Error("fit transform: the matched points give no positive scale");
+    }
+    t.topLeftCorner<3, 3>() = scale * r;
+    t.topRightCorner<3, 1>() = md - scale * r * ms;
+    return t;
+}
+
+double transform_scale(const Eigen::Matrix4d& transform) {
+    return std::cbrt(std::abs(transform.topLeftCorner<3, 3>().determinant()));
+}
+
+SphereSet transform_spheres(const SphereSet& spheres, const Eigen::Matrix4d& transform) {
+    SphereSet out;
+    const Eigen::Matrix3d l = transform.topLeftCorner<3, 3>();
+    const Vec3 t = transform.topRightCorner<3, 1>();
+    out.centers = (spheres.centers * l.transpose()).rowwise() + t.transpose();
+    out.radii = spheres.radii * transform_scale(transform);
+    return out;
+}
+
+}  // namespace uos
