@@ -12,6 +12,7 @@
 #include <limits>
 #include <thread>
 
+#include "binding_support.h"
 #include "uos/convert.h"
 #include "uos/fit_spheres.h"
 #include "uos/error.h"
@@ -30,21 +31,11 @@
 
 namespace py = pybind11;
 using namespace uos;
+using namespace uos::bindings;
 
 namespace {
 
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using IndexArray = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
-using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
-std::vector<Vec3> to_points(const DoubleArray& a, const char* what) {
-    if (a.ndim() != 2 || a.shape(1) != 3)
-        throw Error(std::string(what) + " must be an (N, 3) array");
-    std::vector<Vec3> out(static_cast<std::size_t>(a.shape(0)));
-    auto r = a.unchecked<2>();
-    for (py::ssize_t i = 0; i < a.shape(0); ++i) out[std::size_t(i)] = Vec3(r(i, 0), r(i, 1), r(i, 2));
-    return out;
-}
 
 TriangleMesh to_mesh(const DoubleArray& vertices, const IndexArray& triangles) {
     TriangleMesh m;
@@ -63,21 +54,6 @@ TriangleMesh to_mesh(const DoubleArray& vertices, const IndexArray& triangles) {
     return m;
 }
 
-/// Progress from Python: called only on the thread that entered the module, with the GIL.
-Progress to_progress(const py::object& callback) {
-    if (callback.is_none()) return {};
-    const auto owner = std::this_thread::get_id();
-    auto fn = std::make_shared<py::object>(callback);
-    return Progress([fn, owner](const std::string& stage, double fraction) {
-        if (std::this_thread::get_id() != owner) return true;
-        py::gil_scoped_acquire gil;
-        py::object r = (*fn)(stage, fraction);
-        if (r.is_none()) return true;
-        const int truth = PyObject_IsTrue(r.ptr());
-        if (truth < 0) throw py::error_already_set();
-        return truth == 1;
-    });
-}
 
 InsideRule to_rule(const std::string& s) {
     if (s == "below") return InsideRule::Below;
@@ -85,12 +61,6 @@ InsideRule to_rule(const std::string& s) {
     throw Error("inside must be 'below' or 'above', got '" + s + "'");
 }
 
-/// Runs @p f without the GIL; Python errors raised inside a callback come back out.
-template <typename F>
-auto without_gil(F&& f) {
-    py::gil_scoped_release release;
-    return f();
-}
 
 struct PyResult {
     ConvertResult r;
@@ -104,12 +74,6 @@ py::array_t<double> points_array(const std::vector<Vec3>& pts) {
     return a;
 }
 
-SphereSet to_spheres(const DoubleArray& centers, const DoubleArray& radii) {
-    const auto c = to_points(centers, "centers");
-    if (radii.ndim() != 1 || radii.shape(0) != static_cast<py::ssize_t>(c.size()))
-        throw Error("radii must be a (N,) array matching centers");
-    return make_sphere_set(c, std::vector<double>(radii.data(), radii.data() + radii.shape(0)));
-}
 
 /// SimplifyResult of the .pyi: a simplification or a fit.
 struct PySimplified {
@@ -484,4 +448,6 @@ PYBIND11_MODULE(uos, m) {
           },
           py::arg("vertices"), py::arg("triangles"),
           "{'closed', 'components', 'border_edges', 'is_polygon_mesh'} of a triangle soup.");
+
+    bind_matching(m);
 }

@@ -1,0 +1,67 @@
+// Helpers shared by the binding files of the `uos` module: numpy arrays to library types,
+// Python progress callbacks, and running library code without the GIL.
+#pragma once
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "uos/error.h"
+#include "uos/progress.h"
+#include "uos/sphere_set.h"
+
+namespace uos::bindings {
+
+namespace py = pybind11;
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IndexArray = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+inline std::vector<Vec3> to_points(const DoubleArray& a, const char* what) {
+    if (a.ndim() != 2 || a.shape(1) != 3)
+        throw Error(std::string(what) + " must be an (N, 3) array");
+    std::vector<Vec3> out(static_cast<std::size_t>(a.shape(0)));
+    auto r = a.unchecked<2>();
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) out[std::size_t(i)] = Vec3(r(i, 0), r(i, 1), r(i, 2));
+    return out;
+}
+
+/// (N, 3) centres and (N,) radii as a SphereSet (validated by the library later).
+inline SphereSet to_spheres(const DoubleArray& centers, const DoubleArray& radii) {
+    const auto c = to_points(centers, "centers");
+    if (radii.ndim() != 1 || radii.shape(0) != static_cast<py::ssize_t>(c.size()))
+        throw Error("radii must be a (N,) array matching centers");
+    return make_sphere_set(c, std::vector<double>(radii.data(), radii.data() + radii.shape(0)));
+}
+
+/// Progress from Python: called only on the thread that entered the module, with the GIL.
+inline Progress to_progress(const py::object& callback) {
+    if (callback.is_none()) return {};
+    const auto owner = std::this_thread::get_id();
+    auto fn = std::make_shared<py::object>(callback);
+    return Progress([fn, owner](const std::string& stage, double fraction) {
+        if (std::this_thread::get_id() != owner) return true;
+        py::gil_scoped_acquire gil;
+        py::object r = (*fn)(stage, fraction);
+        if (r.is_none()) return true;
+        const int truth = PyObject_IsTrue(r.ptr());
+        if (truth < 0) throw py::error_already_set();
+        return truth == 1;
+    });
+}
+
+/// Runs @p f without the GIL; Python errors raised inside a callback come back out.
+template <typename F>
+auto without_gil(F&& f) {
+    py::gil_scoped_release release;
+    return f();
+}
+
+/// Register the matching functions (match_bindings.cpp).
+void bind_matching(py::module_& m);
+
+}  // namespace uos::bindings
