@@ -209,7 +209,7 @@ void bind_matching(py::module_& m) {
     m.def("register_spheres",
           [](const DoubleArray& ac, const DoubleArray& ar, const DoubleArray& bc, const DoubleArray& br,
              const std::string& kind, const Weights& weights, const std::string& alignment, int max_iterations,
-             bool segmentation) {
+             double trim, bool segmentation) {
               const SphereSet a = to_spheres(ac, ar), b = to_spheres(bc, br);
               RegistrationOptions o;
               if (kind == "rigid") o.kind = TransformKind::Rigid;
@@ -218,12 +218,14 @@ void bind_matching(py::module_& m) {
               else throw Error("kind must be 'rigid', 'similarity' or 'affine', got '" + kind + "'");
               o.match = match_options(weights, alignment, 0, segmentation);
               o.max_iterations = max_iterations;
+              o.trim = trim;
               return without_gil([&] { return register_spheres(a, b, o); });
           },
           py::arg("a_centers"), py::arg("a_radii"), py::arg("b_centers"), py::arg("b_radii"), py::kw_only(),
-          py::arg("kind") = "similarity", py::arg("weights") = unit, py::arg("alignment") = "moments",
-          py::arg("max_iterations") = 10, py::arg("segmentation") = false,
-          "Least-squares transform taking A onto B from matched spheres, iterated (thesis 6.4.1).");
+          py::arg("kind") = "similarity", py::arg("weights") = Weights{1.0, 0.0, 0.0}, py::arg("alignment") = "moments",
+          py::arg("max_iterations") = 20, py::arg("trim") = 0.5, py::arg("segmentation") = false,
+          "Least-squares transform taking A onto B from matched spheres, iterated (thesis 6.4.1): start from the "
+          "moments alignment, then match and fit to the closest `trim` of the pairs until it settles.");
 
     m.def("shape_distance",
           [](const DoubleArray& ac, const DoubleArray& ar, const DoubleArray& bc, const DoubleArray& br,

@@ -244,9 +244,12 @@ class Registration:
 def register_spheres(a_centers: npt.ArrayLike, a_radii: npt.ArrayLike,
                      b_centers: npt.ArrayLike, b_radii: npt.ArrayLike, *,
                      kind: str = "similarity",           # "rigid", "similarity" or "affine"
-                     weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
-                     alignment: str = "moments", max_iterations: int = 10,
-                     segmentation: bool = False) -> Registration: ...
+                     weights: Tuple[float, float, float] = (1.0, 0.0, 0.0),  # position-led
+                     alignment: str = "moments", max_iterations: int = 20,
+                     trim: float = 0.5,                  # fit to the closest half of the pairs
+                     segmentation: bool = False) -> Registration:
+    """Start from the moments alignment, then repeat match + least-squares fit (to the
+    closest `trim` of the optimal pairs; a similarity's scale is Horn's symmetric one)."""
 
 def shape_distance(a_centers: npt.ArrayLike, a_radii: npt.ArrayLike,
                    b_centers: npt.ArrayLike, b_radii: npt.ArrayLike, *,

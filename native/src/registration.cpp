@@ -1,7 +1,10 @@
 // Registration from matched spheres (thesis 6.4.1): alternate matching and least squares.
 #include "uos/registration.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 #include <string>
 
 #include "uos/error.h"
@@ -26,6 +29,7 @@ Registration register_spheres(const SphereSet& a, const SphereSet& b, const Regi
                               const Progress& progress) {
     if (options.max_iterations < 0) throw Error("register: max_iterations must be >= 0");
     if (!(options.tolerance >= 0)) throw Error("register: tolerance must be >= 0");
+    if (!(options.trim > 0 && options.trim <= 1)) throw Error("register: trim must be in (0, 1]");
     const MatchModel ma = prepare_match_model(a, options.match.segmentation);
     const MatchModel mb = prepare_match_model(b, options.match.segmentation);
     progress.report("register", 0.0);
@@ -35,15 +39,24 @@ Registration register_spheres(const SphereSet& a, const SphereSet& b, const Regi
     const int rounds = std::max(1, options.max_iterations);
     for (int it = 0; it < rounds; ++it) {
         if (it > 0) out.match = match_models_in_frame(ma, mb, out.transform, options.match);
-        const std::size_t n = out.match.optimal_pairs;
+        // The closest `trim` of the optimal pairs under the current transform.
+        std::vector<std::pair<double, std::size_t>> by_gap(out.match.optimal_pairs);
+        for (std::size_t k = 0; k < by_gap.size(); ++k) {
+            const auto [i, j] = out.match.pairs[k];
+            const Eigen::Vector4d p(a.centers(i, 0), a.centers(i, 1), a.centers(i, 2), 1.0);
+            by_gap[k] = {((out.transform * p).head<3>() - b.centers.row(j).transpose()).squaredNorm(), k};
+        }
+        const std::size_t n = std::max<std::size_t>(std::min<std::size_t>(by_gap.size(), 4),
+                                                    std::size_t(std::ceil(options.trim * double(by_gap.size()))));
+        std::nth_element(by_gap.begin(), by_gap.begin() + std::ptrdiff_t(n) - 1, by_gap.end());
         PointArray src(Eigen::Index(n), 3), dst(Eigen::Index(n), 3);
         Eigen::VectorXd rs(static_cast<Eigen::Index>(n)), rd(static_cast<Eigen::Index>(n));
-        for (std::size_t k = 0; k < n; ++k) {
-            const auto [i, j] = out.match.pairs[k];
-            src.row(Eigen::Index(k)) = a.centers.row(i);
-            dst.row(Eigen::Index(k)) = b.centers.row(j);
-            rs[Eigen::Index(k)] = a.radii[i];
-            rd[Eigen::Index(k)] = b.radii[j];
+        for (std::size_t q = 0; q < n; ++q) {
+            const auto [i, j] = out.match.pairs[by_gap[q].second];
+            src.row(Eigen::Index(q)) = a.centers.row(i);
+            dst.row(Eigen::Index(q)) = b.centers.row(j);
+            rs[Eigen::Index(q)] = a.radii[i];
+            rd[Eigen::Index(q)] = b.radii[j];
         }
         const Eigen::VectorXd w = Eigen::VectorXd::Ones(Eigen::Index(n));
         const bool sim = options.kind == TransformKind::Similarity;

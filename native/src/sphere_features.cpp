@@ -2,11 +2,10 @@
 //
 // For a fixed pairing of arms, sum |R u_i - v_i|^2 over the pairs of real arms is
 // sum(|u|^2 + |v|^2) - 2 tr(R H) with H = sum u_i v_i^T, and max over rotations of tr(R H)
-// is s1 + s2 + sign(det H) s3 with s1 >= s2 >= s3 the singular values of H (Kabsch). The
-// maximum is the largest root of a quartic (Horn's quaternion method), found by Newton
-// from above in a few dozen flops; pairings are tried in order of their rotation-free
-// lower bound sum (|u_i| - |v_i|)^2 and stop once that bound reaches the best energy, and
-// a pairing stops early once its descending bound does.
+// is s1 + s2 + sign(det H) s3 with s1 >= s2 >= s3 the singular values of H (Kabsch), in
+// closed form. Pairings are tried in order of their rotation-free lower bound
+// sum (|u_i| - |v_i|)^2 and stop once that bound reaches the best energy; a pairing whose
+// cheap upper bound of tr(R H) already cannot beat the best is not solved.
 // A pair with a missing arm (no neighbour) turns freely and adds (|u| - |v|)^2.
 #include "uos/sphere_features.h"
 
@@ -35,33 +34,46 @@ struct Permutations {
 };
 const Permutations kPermutations;
 
-/// max over rotations R of tr(R H), found from above: it is the largest root of
-///   f(p) = (p^2 - T)^2 - 8 det(H) p - 4 S,  T = |H|_F^2, S = second invariant of H^T H
-/// (its roots are the sums +-s1 +-s2 +-s3 of the singular values with an even number of
-/// minus signs flipped by sign(det H); Horn's quaternion eigenvalues). Newton's method
-/// started above the largest root of a polynomial with only real roots descends
-/// monotonically onto it, so every iterate is an upper bound: the loop stops as soon as
-/// the energy it implies reaches @p give_up (the caller's best so far) or it converges.
-/// @param upper an upper bound of the root (e.g. sum |u||v|).
-double max_trace(const Eigen::Matrix3d& h, double upper, double fixed, double give_up) {
+/// Eigenvalues of a symmetric positive semi-definite 3x3 matrix, descending (closed form).
+std::array<double, 3> symmetric_eigenvalues(const Eigen::Matrix3d& m) {
+    const double p1 = m(0, 1) * m(0, 1) + m(0, 2) * m(0, 2) + m(1, 2) * m(1, 2);
+    const double q = m.trace() / 3.0;
+    if (p1 <= 1e-300) {
+        std::array<double, 3> e{m(0, 0), m(1, 1), m(2, 2)};
+        std::sort(e.begin(), e.end(), std::greater<double>());
+        return e;
+    }
+    const double a = m(0, 0) - q, b = m(1, 1) - q, c = m(2, 2) - q;
+    const double p = std::sqrt((a * a + b * b + c * c + 2.0 * p1) / 6.0);
+    const Eigen::Matrix3d bm = (m - q * Eigen::Matrix3d::Identity()) / p;
+    const double r = std::clamp(bm.determinant() / 2.0, -1.0, 1.0);
+    const double phi = std::acos(r) / 3.0;
+    const double e1 = q + 2.0 * p * std::cos(phi);
+    const double e3 = q + 2.0 * p * std::cos(phi + 2.0943951023931953);
+    return {e1, 3.0 * q - e1 - e3, e3};
+}
+
+/// max over rotations R of tr(R H) for H the sum of @p pairs outer products u v^T: the
+/// Kabsch value s1 + s2 + sign(det H) s3 of H's singular values. One pair: |u||v|; two
+/// (rank 2): s1 + s2 = sqrt(T + 2 sqrt(S)) with T = |H|_F^2 and S the second invariant of
+/// H^T H; more: the closed-form eigenvalues of H^T H. Before that, the upper bound
+/// min(@p upper, sqrt(3 T)) is tried: when even it leaves the energy at @p give_up or more
+/// (the caller's best so far), it is returned as is.
+double max_trace(const Eigen::Matrix3d& h, int pairs, double upper, double fixed, double give_up) {
+    if (pairs <= 0) return 0.0;
+    if (pairs == 1) return upper;
     const Eigen::Matrix3d m = h.transpose() * h;
     const double t = m.trace();
-    const double s = 0.5 * (t * t - m.squaredNorm());
-    const double det = h.determinant();
-    double p = std::min(upper, std::sqrt(3.0 * std::max(t, 0.0)));
-    for (int it = 0; it < 60; ++it) {
-        if (fixed - 2.0 * p >= give_up) return p;  // cannot beat the best: stop early
-        const double q = p * p - t;
-        const double f = q * q - 8.0 * det * p - 4.0 * s;
-        const double df = 4.0 * p * q - 8.0 * det;
-        if (!(f > 0.0) || !(df > 0.0)) break;
-        const double next = p - f / df;
-        if (!(next < p)) break;
-        const bool done = p - next <= 1e-13 * (1.0 + upper);
-        p = next;
-        if (done) break;
+    const double bound = std::min(upper, std::sqrt(3.0 * std::max(t, 0.0)));
+    if (fixed - 2.0 * bound >= give_up) return bound;
+    if (pairs == 2) {
+        const double s = std::max(0.0, 0.5 * (t * t - m.squaredNorm()));
+        return std::sqrt(std::max(0.0, t + 2.0 * std::sqrt(s)));
     }
-    return std::max(p, 0.0);
+    const auto e = symmetric_eigenvalues(m);
+    const double s1 = std::sqrt(std::max(e[0], 0.0)), s2 = std::sqrt(std::max(e[1], 0.0)),
+                 s3 = std::sqrt(std::max(e[2], 0.0));
+    return s1 + s2 + (h.determinant() < 0 ? -s3 : s3);
 }
 
 /// The rotation maximising tr(R H); near-ties broken towards @p prior.
@@ -158,6 +170,7 @@ double min_energy(const SphereFeature& a, const SphereFeature& b, double give_up
         Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
         double fixed = 0.0;  // sum |u|^2 + |v|^2 over real pairs, (|u| - |v|)^2 over free ones
         double upper = 0.0;  // sum |u||v| over real pairs >= max tr(R H)
+        int pairs = 0;
         for (int k = 0; k < kFeatureArms; ++k) {
             const int l = p[std::size_t(k)];
             const double lu = a.length[std::size_t(k)], lv = b.length[std::size_t(l)];
@@ -165,11 +178,12 @@ double min_energy(const SphereFeature& a, const SphereFeature& b, double give_up
                 h.noalias() += a.arm[std::size_t(k)] * b.arm[std::size_t(l)].transpose();
                 fixed += lu * lu + lv * lv;
                 upper += lu * lv;
+                ++pairs;
             } else {
                 fixed += (lu - lv) * (lu - lv);
             }
         }
-        const double energy = std::max(fixed - 2.0 * max_trace(h, upper, fixed, best), bound[std::size_t(pick)]);
+        const double energy = std::max(fixed - 2.0 * max_trace(h, pairs, upper, fixed, best), bound[std::size_t(pick)]);
         if (energy < best) {
             best = energy;
             if (best_h) *best_h = h;

@@ -54,12 +54,15 @@ Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst, cons
     const Eigen::Matrix3d r = svd.matrixU() * d * svd.matrixV().transpose();
     double scale = 1.0;
     if (kind == TransformKind::Similarity) {
-        double num = (svd.singularValues().asDiagonal() * d).trace(), den = var_s;
+        // Horn's symmetric scale: the ratio of the spreads (with the radii when given),
+        // which noise in the pairing does not shrink as the one-sided fit's would.
+        double num = 0.0, den = var_s;
+        for (Eigen::Index i = 0; i < n; ++i) num += weights[i] * (dst.row(i).transpose() - md).squaredNorm();
         if (src_radii) {
-            num += (weights.array() * src_radii->array() * dst_radii->array()).sum();
+            num += (weights.array() * dst_radii->array().square()).sum();
             den += (weights.array() * src_radii->array().square()).sum();
         }
-        scale = num / den;
+        scale = std::sqrt(num / den);
         if (!(scale > 0)) throw Error("fit transform: the matched points give no positive scale");
     }
     t.topLeftCorner<3, 3>() = scale * r;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "uos/convert.h"
+#include "uos/fit_spheres.h"
 #include "uos/mesh_io.h"
 #include "uos/volume_grid.h"
 
@@ -55,6 +56,24 @@ inline double hand_diagonal() {
     Vec3 lo, hi;
     mesh_bounds(hand_mesh(), lo, hi);
     return (hi - lo).norm();
+}
+
+/// @p mesh's spheres: converted at @p resolution and fitted to exactly @p count.
+inline SphereSet fitted_spheres(const TriangleMesh& mesh, int resolution, std::size_t count) {
+    ConvertOptions co;
+    co.resolution = resolution;
+    const SphereSet dense = convert_mesh(mesh, co).spheres;
+    FitOptions fo;
+    fo.count = count;
+    fo.measure = false;
+    return fit_spheres(mesh, dense, fo).spheres;
+}
+
+/// @p mesh with every vertex mapped by x -> linear x + offset.
+inline TriangleMesh transformed_mesh(const TriangleMesh& mesh, const Eigen::Matrix3d& linear, const Vec3& offset) {
+    TriangleMesh m = mesh;
+    for (auto& v : m.vertices) v = linear * v + offset;
+    return m;
 }
 
 /// A signed distance function sampled on a dense grid around it, as a level set.

@@ -9,12 +9,24 @@
 
 namespace uos {
 
+/// @brief The matching registration uses by default: led by position (the thesis's 3D
+/// registration example used wf = 0), so that matched centres are close once aligned.
+inline MatchOptions registration_match_options() {
+    MatchOptions o;
+    o.weights = {1.0, 0.0, 0.0};
+    return o;
+}
+
 /// @brief What to fit and how long to iterate.
 struct RegistrationOptions {
     TransformKind kind = TransformKind::Similarity;
-    MatchOptions match;            ///< weights, the initial alignment and parts
-    int max_iterations = 10;       ///< rounds of match + fit after the first
+    MatchOptions match = registration_match_options();  ///< weights, the initial alignment and parts
+    int max_iterations = 20;       ///< rounds of match + fit
     double tolerance = 1e-6;       ///< stop when T changes less than this (relative to B's diameter)
+    /// Each fit uses this fraction of the optimal pairs, the closest under the current T
+    /// (trimmed least squares): two samplings of one shape always leave some pairs far
+    /// apart, and those would pull the fit off.
+    double trim = 0.5;
 };
 
 /// @brief The transform and how well it fits.
@@ -26,10 +38,11 @@ struct Registration {
     bool converged = false;
 };
 
-/// @brief Find T with T(A) close to B: start from the alignment's similarity, then
-/// repeat { match T(A) against B in B's normalised frame; fit T of @p kind to the optimal
-/// pairs' centres (and radii for a similarity) by least squares } until T settles.
-/// @throws uos::Error for empty or bad sets.
+/// @brief Find T with T(A) close to B: start from the alignment's similarity (thesis
+/// 6.3.1), then repeat { match T(A) against B in B's normalised frame; fit T of @p kind by
+/// least squares to the closest @c trim of the optimal pairs' centres (radii too for a
+/// similarity's scale) } until T moves less than the tolerance.
+/// @throws uos::Error for empty or bad sets or options out of range.
 Registration register_spheres(const SphereSet& a, const SphereSet& b,
                               const RegistrationOptions& options = {}, const Progress& progress = {});
 

@@ -15,11 +15,13 @@ enum class TransformKind {
     Affine,      ///< any 3x3 matrix and translation
 };
 
-/// @brief The transform T minimising sum_i w_i |T(src_i) - dst_i|^2 over the class
-/// @p kind, as a 4x4 matrix acting on column vectors (x' = L x + t). Rigid and similarity
-/// use the weighted Kabsch/Umeyama solution (never a reflection); with @p src_radii and
-/// @p dst_radii the similarity's scale also fits sum_i w_i (s r_src - r_dst)^2, since a
-/// similarity scales radii too. Affine solves the 12-unknown linear least squares.
+/// @brief The least-squares transform of class @p kind taking @p src onto @p dst, as a 4x4
+/// matrix acting on column vectors (x' = L x + t). Rigid: the weighted Kabsch solution
+/// minimising sum_i w_i |T(src_i) - dst_i|^2 (never a reflection). Similarity: the same
+/// rotation with Horn's symmetric scale s = sqrt(spread(dst) / spread(src)) (the minimiser
+/// of sum_i w_i |sqrt(s) R a_i - b_i / sqrt(s)|^2 over centred points, which noise in the
+/// pairing does not bias as the one-sided scale), counting the radii in both spreads when
+/// @p src_radii and @p dst_radii are given. Affine: the 12-unknown linear least squares.
 /// @throws uos::Error when the counts differ, a weight is negative, the weights sum to 0,
 ///         or the points cannot fix the class (affine needs 4 points not in one plane).
 Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst,

@@ -1,0 +1,71 @@
+// Morphs through two or more models (thesis 6.4.4): tracks reproduce every key exactly.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <tuple>
+
+#include "test_support.h"
+#include "uos/error.h"
+#include "uos/morph.h"
+
+using namespace uos;
+using namespace uos::test;
+
+namespace {
+
+using Sphere = std::tuple<double, double, double, double>;
+
+std::set<Sphere> as_set(const SphereSet& s) {
+    std::set<Sphere> out;
+    for (Eigen::Index i = 0; i < Eigen::Index(s.size()); ++i)
+        out.emplace(s.centers(i, 0), s.centers(i, 1), s.centers(i, 2), s.radii[i]);
+    return out;
+}
+
+const std::vector<SphereSet>& models() {
+    static const std::vector<SphereSet> m = {fitted_spheres(hand_mesh(), 48, 90),
+                                             fitted_spheres(read_mesh(cgal_mesh("knot1.off")), 48, 140),
+                                             fitted_spheres(read_mesh(cgal_mesh("bunny00.off")), 48, 60)};
+    return m;
+}
+
+}  // namespace
+
+TEST(Morph, EveryKeyIsItsModelAndTheEndsAreExact) {
+    for (const MorphPathKind path : {MorphPathKind::Straight, MorphPathKind::Arc}) {
+        MorphOptions o;
+        o.path = path;
+        const Morph m = build_morph(models(), o);
+        ASSERT_EQ(m.keys.size(), 3u);
+        ASSERT_EQ(m.segments(), 2u);
+        EXPECT_GE(m.tracks(), 140u);
+        for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(as_set(m.keys[k]), as_set(models()[k])) << "key " << k;
+        // factor 0, 1/2 and 1 give the keys exactly.
+        for (const auto& [f, k] : {std::pair{0.0, 0}, std::pair{0.5, 1}, std::pair{1.0, 2}}) {
+            const SphereSet s = interpolate_morph(m, f);
+            EXPECT_EQ(s.centers, m.keys[std::size_t(k)].centers);
+            EXPECT_EQ(s.radii, m.keys[std::size_t(k)].radii);
+        }
+        // Paths end where the next key starts; radii change linearly.
+        for (std::size_t s = 0; s < 2; ++s)
+            for (std::size_t j = 0; j < m.tracks(); ++j) {
+                const Vec3 from = m.keys[s].centers.row(Eigen::Index(j)).transpose();
+                const Vec3 to = m.keys[s + 1].centers.row(Eigen::Index(j)).transpose();
+                EXPECT_LT((point_on_path(m.paths[s][j], from, 1.0) - to).norm(), 1e-9);
+            }
+        const SphereSet quarter = interpolate_morph(m, 0.25);
+        EXPECT_LT((quarter.radii - 0.5 * (m.keys[0].radii + m.keys[1].radii)).cwiseAbs().maxCoeff(), 1e-12);
+        if (path == MorphPathKind::Straight)
+            EXPECT_LT((quarter.centers - 0.5 * (m.keys[0].centers + m.keys[1].centers)).cwiseAbs().maxCoeff(), 1e-12);
+        EXPECT_EQ(m.shape_distance.size(), 2u);
+        EXPECT_GT(m.shape_distance[0], 0.0);
+    }
+}
+
+TEST(Morph, RejectsTooFewModels) {
+    EXPECT_THROW(build_morph({models()[0]}), Error);
+    EXPECT_THROW(build_morph({models()[0], SphereSet{}}), Error);
+    const Morph m = build_morph({models()[0], models()[2]});
+    EXPECT_THROW(interpolate_morph(m, std::nan("")), Error);
+    EXPECT_EQ(interpolate_morph(m, 7.0).centers, m.keys[1].centers);  // clamped
+}

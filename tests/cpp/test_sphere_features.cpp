@@ -1,0 +1,175 @@
+// Sphere features (thesis 6.3.3) and the spring-energy feature distance.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <random>
+
+#include "uos/error.h"
+#include "uos/power_neighbours.h"
+#include "uos/sphere_features.h"
+
+using namespace uos;
+
+namespace {
+
+Eigen::Matrix3d random_rotation(std::mt19937& rng) {
+    std::normal_distribution<double> n;
+    return Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
+}
+
+SphereFeature random_feature(std::mt19937& rng) {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    SphereFeature f;
+    f.present = int(rng() % 5);
+    for (int k = 0; k < kFeatureArms; ++k) {
+        if (k < f.present) {
+            const double m = 1.0 + 0.9 * u(rng);
+            f.arm[std::size_t(k)] = m * Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+            f.length[std::size_t(k)] = m;
+        } else {
+            f.arm[std::size_t(k)].setZero();
+            f.length[std::size_t(k)] = missing_arm_length();
+        }
+    }
+    return f;
+}
+
+/// The definition, slowly: every pairing, each with a Kabsch rotation by SVD.
+double reference_distance(const SphereFeature& a, const SphereFeature& b) {
+    std::array<int, 4> p{0, 1, 2, 3};
+    double best = std::numeric_limits<double>::infinity();
+    do {
+        Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+        double fixed = 0.0;
+        for (int k = 0; k < 4; ++k) {
+            const int l = p[std::size_t(k)];
+            const double lu = a.length[std::size_t(k)], lv = b.length[std::size_t(l)];
+            if (k < a.present && l < b.present) {
+                h += b.arm[std::size_t(l)] * a.arm[std::size_t(k)].transpose();
+                fixed += lu * lu + lv * lv;
+            } else {
+                fixed += (lu - lv) * (lu - lv);
+            }
+        }
+        Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+        if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1;
+        const Eigen::Matrix3d r = svd.matrixU() * d * svd.matrixV().transpose();
+        double e = fixed;
+        for (int k = 0; k < 4; ++k)
+            if (k < a.present && p[std::size_t(k)] < b.present)
+                e -= 2.0 * b.arm[std::size_t(p[std::size_t(k)])].dot(r * a.arm[std::size_t(k)]);
+        best = std::min(best, e);
+    } while (std::next_permutation(p.begin(), p.end()));
+    return best;
+}
+
+}  // namespace
+
+TEST(SphereFeatures, ChainOfEqualSpheresHasUnitArmsAlongTheChain) {
+    // Three equal spheres on the x axis: power neighbours are consecutive ones, g = 0.
+    const SphereSet s = make_sphere_set({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)}, {0.8, 0.8, 0.8});
+    const auto n = power_neighbours(s);
+    EXPECT_EQ(n[1], (std::vector<std::uint32_t>{0, 2}));
+    const auto f = sphere_features(s);
+    ASSERT_EQ(f[1].present, 2);
+    for (int k = 0; k < 2; ++k) {
+        EXPECT_NEAR(f[1].length[std::size_t(k)], 1.0, 1e-12);
+        EXPECT_NEAR(std::abs(f[1].arm[std::size_t(k)].x()), 1.0, 1e-12);
+    }
+    EXPECT_EQ(f[0].present, 1);
+    EXPECT_NEAR(f[0].length[1], missing_arm_length(), 1e-15);
+    EXPECT_NEAR(missing_arm_length(), 1.0 - std::sqrt(0.5), 1e-15);
+}
+
+TEST(SphereFeatures, GradientMapsThroughOnePlusSinArctan) {
+    // A small sphere beside a big one: g = (2 - 1) / 2 towards the big one.
+    const SphereSet s = make_sphere_set({Vec3(0, 0, 0), Vec3(2, 0, 0)}, {1.0, 2.0});
+    const auto f = sphere_features(s);
+    ASSERT_EQ(f[0].present, 1);
+    EXPECT_NEAR(f[0].length[0], 1.0 + std::sin(std::atan(0.5)), 1e-12);
+    EXPECT_NEAR(f[1].length[0], 1.0 + std::sin(std::atan(-0.5)), 1e-12);
+    EXPECT_NEAR(f[0].arm[0].x(), f[0].length[0], 1e-12);
+    EXPECT_NEAR(f[1].arm[0].x(), -f[1].length[0], 1e-12);
+}
+
+TEST(SphereFeatures, KeepsTheFourLargestNeighbours) {
+    // A centre sphere among six neighbours of different radii along the axes.
+    std::vector<Vec3> c{Vec3::Zero()};
+    std::vector<double> r{1.0};
+    const double radii[6] = {0.5, 0.6, 0.7, 0.8, 0.9, 0.95};
+    for (int k = 0; k < 6; ++k) {
+        Vec3 d = Vec3::Zero();
+        d[k % 3] = (k < 3 ? 1.5 : -1.5);
+        c.push_back(d);
+        r.push_back(radii[k]);
+    }
+    const auto f = sphere_features(make_sphere_set(c, r));
+    ASSERT_EQ(f[0].present, 4);
+    // Arms towards radii 0.95, 0.9, 0.8, 0.7 in that order.
+    for (int k = 0; k < 4; ++k) {
+        const double g = (radii[5 - k] - 1.0) / 1.5;
+        EXPECT_NEAR(f[0].length[std::size_t(k)], 1.0 + g / std::sqrt(1 + g * g), 1e-12);
+    }
+}
+
+TEST(FeatureDistance, EqualsTheSlowDefinitionAndIsSymmetric) {
+    std::mt19937 rng(3);
+    for (int trial = 0; trial < 3000; ++trial) {
+        const SphereFeature a = random_feature(rng), b = random_feature(rng);
+        const double d = feature_distance(a, b);
+        EXPECT_NEAR(d, reference_distance(a, b), 1e-9) << "trial " << trial;
+        EXPECT_NEAR(d, feature_distance(b, a), 1e-9);
+        EXPECT_LE(feature_distance_bound(a, b), d + 1e-12);
+        EXPECT_GE(d, 0.0);
+        // The thresholded variant: exact below the threshold, at least it above.
+        const double limit = d * std::uniform_real_distribution<double>(0.2, 2.0)(rng);
+        const double below = feature_distance_below(a, b, limit);
+        if (below < limit) EXPECT_NEAR(below, d, 1e-9);
+        else EXPECT_GE(d, limit - 1e-12);
+    }
+}
+
+TEST(FeatureDistance, RotatedFeatureIsAtDistanceZeroWithThatRotation) {
+    std::mt19937 rng(8);
+    for (int trial = 0; trial < 200; ++trial) {
+        SphereFeature a = random_feature(rng);
+        a.present = 3 + int(rng() % 2);  // enough arms to fix the rotation
+        std::normal_distribution<double> g;
+        for (int k = 0; k < kFeatureArms; ++k) {
+            a.length[std::size_t(k)] = k < a.present ? 0.5 + 0.3 * k : missing_arm_length();
+            a.arm[std::size_t(k)] = k < a.present ? Vec3(a.length[std::size_t(k)] * Vec3(g(rng), g(rng), g(rng)).normalized())
+                                                  : Vec3::Zero();
+        }
+        const Eigen::Matrix3d q = random_rotation(rng);
+        SphereFeature b = a;
+        for (int k = 0; k < a.present; ++k) b.arm[std::size_t(k)] = q * a.arm[std::size_t(k)];
+        std::swap(b.arm[0], b.arm[1]);  // order does not matter
+        std::swap(b.length[0], b.length[1]);
+        Eigen::Matrix3d r;
+        EXPECT_NEAR(feature_distance(a, b, &r), 0.0, 1e-9);
+        EXPECT_LT((r - q).norm(), 1e-6) << "trial " << trial;
+    }
+}
+
+TEST(FeatureDistance, TiesGoToThePriorRotation) {
+    // One arm each: any spin about the arm is optimal; the prior picks it.
+    SphereFeature a, b;
+    a.present = b.present = 1;
+    a.arm[0] = Vec3(1, 0, 0);
+    b.arm[0] = Vec3(1, 0, 0);
+    a.length = b.length = {1.0, missing_arm_length(), missing_arm_length(), missing_arm_length()};
+    const Eigen::Matrix3d spin = Eigen::AngleAxisd(0.7, Vec3::UnitX()).toRotationMatrix();
+    Eigen::Matrix3d r;
+    EXPECT_NEAR(feature_distance(a, b, &r, &spin), 0.0, 1e-12);
+    EXPECT_LT((r - spin).norm(), 1e-6);
+    EXPECT_NEAR(feature_distance(a, b, &r), 0.0, 1e-12);
+    EXPECT_LT((r - Eigen::Matrix3d::Identity()).norm(), 1e-6);
+}
+
+TEST(SphereFeatures, RejectsBadSpheres) {
+    EXPECT_THROW(sphere_features(make_sphere_set({Vec3(0, 0, 0)}, {-1.0})), Error);
+}

@@ -1,0 +1,95 @@
+// Least-squares transforms from matched points.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <random>
+
+#include "uos/error.h"
+#include "uos/transform_fit.h"
+
+using namespace uos;
+
+namespace {
+
+PointArray random_points(std::mt19937& rng, int n) {
+    std::normal_distribution<double> g;
+    PointArray p(n, 3);
+    for (int i = 0; i < n; ++i) p.row(i) = Eigen::RowVector3d(g(rng), 2 * g(rng), 0.5 * g(rng));
+    return p;
+}
+
+PointArray apply(const Eigen::Matrix4d& t, const PointArray& p) {
+    return (p * t.topLeftCorner<3, 3>().transpose()).rowwise() + t.topRightCorner<3, 1>().transpose();
+}
+
+Eigen::Matrix4d similarity(std::mt19937& rng, double scale) {
+    std::normal_distribution<double> g;
+    Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+    t.topLeftCorner<3, 3>() = scale * Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+    t.topRightCorner<3, 1>() = Vec3(g(rng), g(rng), g(rng)) * 5;
+    return t;
+}
+
+}  // namespace
+
+TEST(TransformFit, RecoversExactRigidSimilarityAndAffineMaps) {
+    std::mt19937 rng(2);
+    for (int trial = 0; trial < 50; ++trial) {
+        const PointArray src = random_points(rng, 30);
+        const Eigen::VectorXd w = Eigen::VectorXd::Ones(30);
+        const Eigen::Matrix4d rigid = similarity(rng, 1.0);
+        EXPECT_LT((fit_transform(src, apply(rigid, src), w, TransformKind::Rigid) - rigid).norm(), 1e-9);
+        const Eigen::Matrix4d sim = similarity(rng, 0.3 + 2 * trial / 50.0);
+        const Eigen::VectorXd rs = Eigen::VectorXd::Constant(30, 0.2);
+        const Eigen::VectorXd rd = rs * transform_scale(sim);
+        EXPECT_LT((fit_transform(src, apply(sim, src), w, TransformKind::Similarity) - sim).norm(), 1e-9);
+        EXPECT_LT((fit_transform(src, apply(sim, src), w, TransformKind::Similarity, &rs, &rd) - sim).norm(), 1e-9);
+        Eigen::Matrix4d aff = sim;
+        aff(0, 1) += 0.3;
+        aff(2, 0) -= 0.2;
+        EXPECT_LT((fit_transform(src, apply(aff, src), w, TransformKind::Affine) - aff).norm(), 1e-9);
+    }
+}
+
+TEST(TransformFit, WeightsSelectThePointsThatCount) {
+    std::mt19937 rng(4);
+    const PointArray src = random_points(rng, 20);
+    const Eigen::Matrix4d t = similarity(rng, 1.0);
+    PointArray dst = apply(t, src);
+    dst.row(0) += Eigen::RowVector3d(100, -50, 20);  // an outlier with weight 0
+    Eigen::VectorXd w = Eigen::VectorXd::Ones(20);
+    w[0] = 0.0;
+    EXPECT_LT((fit_transform(src, dst, w, TransformKind::Rigid) - t).norm(), 1e-9);
+    EXPECT_GT((fit_transform(src, dst, Eigen::VectorXd::Ones(20), TransformKind::Rigid) - t).norm(), 1e-3);
+}
+
+TEST(TransformFit, NeverReturnsAReflection) {
+    std::mt19937 rng(6);
+    const PointArray src = random_points(rng, 12);
+    PointArray mirrored = src;
+    mirrored.col(0) *= -1.0;
+    const Eigen::Matrix4d t = fit_transform(src, mirrored, Eigen::VectorXd::Ones(12), TransformKind::Rigid);
+    EXPECT_NEAR((t.topLeftCorner<3, 3>().determinant()), 1.0, 1e-9);
+}
+
+TEST(TransformFit, TransformSpheresScalesRadiiByTheCubeRootOfTheDeterminant) {
+    std::mt19937 rng(1);
+    const Eigen::Matrix4d t = similarity(rng, 2.5);
+    const SphereSet s = make_sphere_set({Vec3(1, 2, 3), Vec3(-1, 0, 0)}, {0.5, 1.0});
+    const SphereSet m = transform_spheres(s, t);
+    EXPECT_NEAR(transform_scale(t), 2.5, 1e-12);
+    EXPECT_NEAR(m.radii[1], 2.5, 1e-12);
+    EXPECT_LT((m.centers.row(0).transpose() - (t.topLeftCorner<3, 3>() * Vec3(1, 2, 3) + t.topRightCorner<3, 1>())).norm(), 1e-12);
+}
+
+TEST(TransformFit, RejectsWhatCannotFixTheClass) {
+    PointArray flat(5, 3);
+    flat << 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 2, 1, 0;  // one plane
+    const Eigen::VectorXd w = Eigen::VectorXd::Ones(5);
+    EXPECT_THROW(fit_transform(flat, flat, w, TransformKind::Affine), Error);
+    EXPECT_NO_THROW(fit_transform(flat, flat, w, TransformKind::Rigid));
+    EXPECT_THROW(fit_transform(flat, flat.topRows(4), w, TransformKind::Rigid), Error);
+    EXPECT_THROW(fit_transform(flat, flat, Eigen::VectorXd::Zero(5), TransformKind::Rigid), Error);
+    EXPECT_THROW(fit_transform(flat, flat, -w, TransformKind::Rigid), Error);
+}
