@@ -57,7 +57,7 @@ MIN_RADIUS_INPUT = "Min Radius"
 GROUP_VERSION = 2  # 1: no "Min Radius" filter (add-on 0.1)
 
 
-def _new_interface_socket(tree, name, in_out, socket_type):
+def new_interface_socket(tree, name, in_out, socket_type):
     """Add a group input ('INPUT') or output ('OUTPUT') socket on any version."""
     if bpy.app.version >= (4, 0, 0):
         return tree.interface.new_socket(name=name, in_out=in_out, socket_type=socket_type)
@@ -74,7 +74,7 @@ def _interface_sockets(tree, in_out):
     return [(socket.name, socket.bl_socket_idname, socket) for socket in sockets]
 
 
-def _interface_socket(tree, name, in_out, socket_type):
+def interface_socket(tree, name, in_out, socket_type):
     """The group's interface socket ``name`` of type ``socket_type``, or None."""
     for socket_name, idname, socket in _interface_sockets(tree, in_out):
         if socket_name == name and idname == socket_type:
@@ -102,9 +102,9 @@ _INTERFACE = (
 def _ensure_interface(tree):
     """Add the group inputs and outputs that are missing; existing ones are kept as they are."""
     for name, in_out, socket_type in _INTERFACE:
-        if _interface_socket(tree, name, in_out, socket_type) is not None:
+        if interface_socket(tree, name, in_out, socket_type) is not None:
             continue
-        socket = _new_interface_socket(tree, name, in_out, socket_type)
+        socket = new_interface_socket(tree, name, in_out, socket_type)
         if name == DETAIL_INPUT:
             socket.default_value = DEFAULT_DETAIL
             socket.min_value = 1
@@ -121,11 +121,11 @@ def _is_current(tree):
     """True when ``tree`` was built by this version of the add-on."""
     if tree.get("uos_version", 1) < GROUP_VERSION:
         return False
-    return all(_interface_socket(tree, name, in_out, socket_type) is not None
+    return all(interface_socket(tree, name, in_out, socket_type) is not None
                for name, in_out, socket_type in _INTERFACE)
 
 
-def _socket(sockets, name, socket_type):
+def find_socket(sockets, name, socket_type):
     """The available socket called ``name`` of type ``socket_type`` ('GEOMETRY', ...).
 
     Unavailable sockets (3.x keeps one hidden set per data type) are skipped.
@@ -169,57 +169,57 @@ def _build(tree, material):
     radius = nodes.new("GeometryNodeInputNamedAttribute")
     radius.data_type = 'FLOAT'
     radius.location = (-1200, -250)
-    _socket(radius.inputs, "Name", 'STRING').default_value = RADIUS_ATTRIBUTE
-    radius_out = _socket(radius.outputs, "Attribute", 'VALUE')
+    find_socket(radius.inputs, "Name", 'STRING').default_value = RADIUS_ATTRIBUTE
+    radius_out = find_socket(radius.outputs, "Attribute", 'VALUE')
 
     # Radius filter: delete (from the evaluated geometry only) points with radius < Min Radius.
     smaller = nodes.new("FunctionNodeCompare")
     smaller.data_type = 'FLOAT'
     smaller.operation = 'LESS_THAN'
     smaller.location = (-1000, -250)
-    links.new(radius_out, _socket(smaller.inputs, "A", 'VALUE'))
-    links.new(_socket(group_in.outputs, MIN_RADIUS_INPUT, 'VALUE'), _socket(smaller.inputs, "B", 'VALUE'))
+    links.new(radius_out, find_socket(smaller.inputs, "A", 'VALUE'))
+    links.new(find_socket(group_in.outputs, MIN_RADIUS_INPUT, 'VALUE'), find_socket(smaller.inputs, "B", 'VALUE'))
 
     delete = nodes.new("GeometryNodeDeleteGeometry")
     delete.domain = 'POINT'
     delete.mode = 'ALL'
     delete.location = (-800, 100)
-    links.new(_socket(group_in.outputs, "Geometry", 'GEOMETRY'), _socket(delete.inputs, "Geometry", 'GEOMETRY'))
-    links.new(_socket(smaller.outputs, "Result", 'BOOLEAN'), _socket(delete.inputs, "Selection", 'BOOLEAN'))
-    kept = _socket(delete.outputs, "Geometry", 'GEOMETRY')
+    links.new(find_socket(group_in.outputs, "Geometry", 'GEOMETRY'), find_socket(delete.inputs, "Geometry", 'GEOMETRY'))
+    links.new(find_socket(smaller.outputs, "Result", 'BOOLEAN'), find_socket(delete.inputs, "Selection", 'BOOLEAN'))
+    kept = find_socket(delete.outputs, "Geometry", 'GEOMETRY')
 
     # Render branch: true spheres as a point cloud.
     to_points = nodes.new("GeometryNodeMeshToPoints")
     to_points.mode = 'VERTICES'
     to_points.location = (-400, 200)
-    links.new(kept, _socket(to_points.inputs, "Mesh", 'GEOMETRY'))
-    links.new(radius_out, _socket(to_points.inputs, "Radius", 'VALUE'))
+    links.new(kept, find_socket(to_points.inputs, "Mesh", 'GEOMETRY'))
+    links.new(radius_out, find_socket(to_points.inputs, "Radius", 'VALUE'))
 
     points_material = nodes.new("GeometryNodeSetMaterial")
     points_material.location = (-150, 200)
-    links.new(_socket(to_points.outputs, "Points", 'GEOMETRY'),
-              _socket(points_material.inputs, "Geometry", 'GEOMETRY'))
-    _socket(points_material.inputs, "Material", 'MATERIAL').default_value = material
+    links.new(find_socket(to_points.outputs, "Points", 'GEOMETRY'),
+              find_socket(points_material.inputs, "Geometry", 'GEOMETRY'))
+    find_socket(points_material.inputs, "Material", 'MATERIAL').default_value = material
 
     # Viewport branch: low-resolution ico spheres scaled by the radius.
     ico = nodes.new("GeometryNodeMeshIcoSphere")
     ico.location = (-600, -450)
-    _socket(ico.inputs, "Radius", 'VALUE').default_value = 1.0
-    links.new(_socket(group_in.outputs, DETAIL_INPUT, 'INT'),
-              _socket(ico.inputs, "Subdivisions", 'INT'))
+    find_socket(ico.inputs, "Radius", 'VALUE').default_value = 1.0
+    links.new(find_socket(group_in.outputs, DETAIL_INPUT, 'INT'),
+              find_socket(ico.inputs, "Subdivisions", 'INT'))
 
     ico_material = nodes.new("GeometryNodeSetMaterial")
     ico_material.location = (-400, -450)
-    links.new(_socket(ico.outputs, "Mesh", 'GEOMETRY'),
-              _socket(ico_material.inputs, "Geometry", 'GEOMETRY'))
-    _socket(ico_material.inputs, "Material", 'MATERIAL').default_value = material
+    links.new(find_socket(ico.outputs, "Mesh", 'GEOMETRY'),
+              find_socket(ico_material.inputs, "Geometry", 'GEOMETRY'))
+    find_socket(ico_material.inputs, "Material", 'MATERIAL').default_value = material
 
     instances = nodes.new("GeometryNodeInstanceOnPoints")
     instances.location = (-150, -200)
-    links.new(kept, _socket(instances.inputs, "Points", 'GEOMETRY'))
-    links.new(_socket(ico_material.outputs, "Geometry", 'GEOMETRY'),
-              _socket(instances.inputs, "Instance", 'GEOMETRY'))
-    links.new(radius_out, _socket(instances.inputs, "Scale", 'VECTOR'))
+    links.new(kept, find_socket(instances.inputs, "Points", 'GEOMETRY'))
+    links.new(find_socket(ico_material.outputs, "Geometry", 'GEOMETRY'),
+              find_socket(instances.inputs, "Instance", 'GEOMETRY'))
+    links.new(radius_out, find_socket(instances.inputs, "Scale", 'VECTOR'))
 
     is_viewport = nodes.new("GeometryNodeIsViewport")
     is_viewport.location = (100, 250)
@@ -228,14 +228,14 @@ def _build(tree, material):
     switch.input_type = 'GEOMETRY'
     switch.location = (350, 0)
     # 3.x: the geometry Switch uses the non-field boolean "Switch_001".
-    links.new(_socket(is_viewport.outputs, "Is Viewport", 'BOOLEAN'),
-              _socket(switch.inputs, "Switch", 'BOOLEAN'))
-    links.new(_socket(points_material.outputs, "Geometry", 'GEOMETRY'),
-              _socket(switch.inputs, "False", 'GEOMETRY'))
-    links.new(_socket(instances.outputs, "Instances", 'GEOMETRY'),
-              _socket(switch.inputs, "True", 'GEOMETRY'))
-    links.new(_socket(switch.outputs, "Output", 'GEOMETRY'),
-              _socket(group_out.inputs, "Geometry", 'GEOMETRY'))
+    links.new(find_socket(is_viewport.outputs, "Is Viewport", 'BOOLEAN'),
+              find_socket(switch.inputs, "Switch", 'BOOLEAN'))
+    links.new(find_socket(points_material.outputs, "Geometry", 'GEOMETRY'),
+              find_socket(switch.inputs, "False", 'GEOMETRY'))
+    links.new(find_socket(instances.outputs, "Instances", 'GEOMETRY'),
+              find_socket(switch.inputs, "True", 'GEOMETRY'))
+    links.new(find_socket(switch.outputs, "Output", 'GEOMETRY'),
+              find_socket(group_out.inputs, "Geometry", 'GEOMETRY'))
 
 
 def ensure_node_group():

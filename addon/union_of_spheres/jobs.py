@@ -52,6 +52,22 @@ class _Progress:
         return True
 
 
+def _guarded(operator, uos, call, cancelled, failed, errors):
+    """(True, ``call()``), or (False, None) after reporting one error: ``cancelled`` for
+    ``uos.Cancelled``, ``failed + ": " + message`` for ``uos.UosError`` and ``errors``, with
+    the exception type for anything else."""
+    try:
+        return True, call()
+    except uos.Cancelled:
+        operator.report({'ERROR'}, cancelled)
+    except (uos.UosError, *errors) as ex:
+        operator.report({'ERROR'}, f"{failed}: {ex}")
+    except Exception as ex:
+        traceback.print_exc()
+        operator.report({'ERROR'}, f"{failed}: {type(ex).__name__}: {ex}")
+    return False, None
+
+
 def compute_all(operator, window_manager, uos, objects, stages, compute, *, cancelled, failed, errors=()):
     """``[compute(obj, progress) for obj in objects]`` under one progress bar.
 
@@ -66,21 +82,28 @@ def compute_all(operator, window_manager, uos, objects, stages, compute, *, canc
     try:
         for index, obj in enumerate(objects):
             progress.start(index, stages(obj))
-            try:
-                results.append(compute(obj, progress))
-            except uos.Cancelled:
-                operator.report({'ERROR'}, cancelled.format(obj.name))
+            ok, result = _guarded(operator, uos, lambda: compute(obj, progress),
+                                  cancelled.format(obj.name), failed.format(obj.name), errors)
+            if not ok:
                 return None
-            except (uos.UosError, *errors) as ex:
-                operator.report({'ERROR'}, f"{failed.format(obj.name)}: {ex}")
-                return None
-            except Exception as ex:
-                traceback.print_exc()
-                operator.report({'ERROR'}, f"{failed.format(obj.name)}: {type(ex).__name__}: {ex}")
-                return None
+            results.append(result)
     finally:
         window_manager.progress_end()
     return results
+
+
+def compute_one(operator, window_manager, uos, stages, compute, *, cancelled, failed, errors=()):
+    """``compute(progress)`` under a progress bar of ``stages`` stages, for work that is not
+    per object; like :func:`compute_all`, returns ``None`` after reporting ``cancelled`` or
+    ``failed + ": " + message``."""
+    progress = _Progress(window_manager, 1)
+    progress.start(0, stages)
+    window_manager.progress_begin(0.0, 1.0)
+    try:
+        ok, result = _guarded(operator, uos, lambda: compute(progress), cancelled, failed, errors)
+    finally:
+        window_manager.progress_end()
+    return result if ok else None
 
 
 def create_all(make, items):

@@ -90,6 +90,83 @@ def _target_collection(context, source):
     return context.scene.collection
 
 
+@dataclass
+class ConvertOptions:
+    """The conversion properties of the Convert operator, for converting without it
+    (the functions below take the operator itself or one of these)."""
+
+    source: str = 'VOLUME'
+    size_mode: str = 'RESOLUTION'
+    resolution: int = 128
+    voxel_size: float = 0.02
+    min_radius: float = 0.0
+    grid_name: str = ""
+    use_default_threshold: bool = True
+    threshold: float = 0.0
+
+
+def convert_mesh_object(uos, obj, depsgraph, options, progress):
+    """Convert the evaluated world-space mesh of ``obj`` (no scene changes).
+
+    :returns: (centers, radii, voxel size, method, ``uos.ConvertResult``, warnings,
+        (vertices, triangles)), all in world space.
+    :raises ConversionError: a mesh without faces.
+    """
+    vertices, triangles = mesh_data.evaluated_world_triangles(obj, depsgraph)
+    if len(triangles) == 0:
+        raise ConversionError("its evaluated mesh has no faces")
+    voxel_size = options.voxel_size if options.size_mode == 'VOXEL_SIZE' else 0.0
+    result = uos.convert_mesh(
+        vertices, triangles,
+        source=options.source.lower(),
+        voxel_size=voxel_size,
+        resolution=options.resolution,
+        min_radius=options.min_radius,
+        progress=progress,
+    )
+    method = "level set" if options.source == 'VOLUME' else "mesh vertices"
+    return result.centers, result.radii, result.voxel_size, method, result, [], (vertices, triangles)
+
+
+def convert_volume_object(uos, obj, depsgraph, options, progress):
+    """Convert the .vdb file of volume ``obj`` into world space (no scene changes).
+
+    :returns: as :func:`convert_mesh_object`, with ``None`` for the mesh.
+    :raises ConversionError: a missing or packed file, zero scale, or a bad grid.
+    """
+    path = _volume_path(obj.data)
+    matrix = obj.evaluated_get(depsgraph).matrix_world
+    warnings = []
+    if len(obj.modifiers):
+        warnings.append(f"{obj.name}: volume modifiers are ignored (the .vdb file is read)")
+    scale, uniform = mesh_data.radius_scale(matrix)
+    if scale <= 0.0:
+        raise ConversionError("its object matrix has zero scale")
+    if not uniform:
+        warnings.append(f"{obj.name}: non-uniform scale; radii are scaled by the mean "
+                        f"factor {scale:.4g}, so the spheres only approximate the scaled volume")
+    try:
+        result = uos.convert_vdb(
+            path,
+            grid=options.grid_name,
+            threshold=None if options.use_default_threshold else options.threshold,
+            min_radius=options.min_radius / scale,
+            progress=progress,
+        )
+    except uos.Cancelled:
+        raise
+    except uos.UosError as ex:
+        raise ConversionError(f"{ex}{_grid_list(uos, path)}") from ex
+    centers = mesh_data.transform_points(matrix, result.centers)
+    radii = result.radii * scale
+    return centers, radii, result.voxel_size * scale, "vdb", result, warnings, None
+
+
+def conversion_stages(obj, options):
+    """How many progress stages ``uos`` reports when converting ``obj`` with ``options``."""
+    return _STAGES['VDB'] if obj.type == 'VOLUME' else _STAGES[options.source]
+
+
 class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     """Convert the selected meshes and volumes into new union-of-spheres objects."""
 
@@ -205,59 +282,12 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
 
     # -- conversions (no scene changes) ---------------------------------------------
 
-    def _convert_mesh(self, uos, obj, depsgraph, progress):
-        vertices, triangles = mesh_data.evaluated_world_triangles(obj, depsgraph)
-        if len(triangles) == 0:
-            raise ConversionError("its evaluated mesh has no faces")
-        voxel_size = self.voxel_size if self.size_mode == 'VOXEL_SIZE' else 0.0
-        result = uos.convert_mesh(
-            vertices, triangles,
-            source=self.source.lower(),
-            voxel_size=voxel_size,
-            resolution=self.resolution,
-            min_radius=self.min_radius,
-            progress=progress,
-        )
-        method = "level set" if self.source == 'VOLUME' else "mesh vertices"
-        return result.centers, result.radii, result.voxel_size, method, result, [], (vertices, triangles)
-
-    def _convert_volume(self, uos, obj, depsgraph, progress):
-        path = _volume_path(obj.data)
-        matrix = obj.evaluated_get(depsgraph).matrix_world
-        warnings = []
-        if len(obj.modifiers):
-            warnings.append(f"{obj.name}: volume modifiers are ignored (the .vdb file is read)")
-        scale, uniform = mesh_data.radius_scale(matrix)
-        if scale <= 0.0:
-            raise ConversionError("its object matrix has zero scale")
-        if not uniform:
-            warnings.append(f"{obj.name}: non-uniform scale; radii are scaled by the mean "
-                            f"factor {scale:.4g}, so the spheres only approximate the scaled volume")
-        try:
-            result = uos.convert_vdb(
-                path,
-                grid=self.grid_name,
-                threshold=None if self.use_default_threshold else self.threshold,
-                min_radius=self.min_radius / scale,
-                progress=progress,
-            )
-        except uos.Cancelled:
-            raise
-        except uos.UosError as ex:
-            raise ConversionError(f"{ex}{_grid_list(uos, path)}") from ex
-        centers = mesh_data.transform_points(matrix, result.centers)
-        radii = result.radii * scale
-        return centers, radii, result.voxel_size * scale, "vdb", result, warnings, None
-
     def _convert(self, uos, obj, depsgraph, progress):
         start = time.perf_counter()
         if self.simplify in reduce.FIT_MODES and obj.type != 'MESH':
             raise ConversionError("Fit needs a mesh, but it is a volume; choose another Simplify mode")
-        if obj.type == 'MESH':
-            convert = self._convert_mesh
-        else:
-            convert = self._convert_volume
-        centers, radii, voxel, method, result, warnings, mesh = convert(uos, obj, depsgraph, progress)
+        convert = convert_mesh_object if obj.type == 'MESH' else convert_volume_object
+        centers, radii, voxel, method, result, warnings, mesh = convert(uos, obj, depsgraph, self, progress)
         if len(radii) == 0:
             raise ConversionError("no spheres were made (is Min Radius too large, or the object empty?)")
         warnings.extend(f"{obj.name}: {w}" for w in result.warnings)
@@ -343,8 +373,8 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         depsgraph = context.evaluated_depsgraph_get()
 
         def stages(obj):
-            n = _STAGES['VDB'] if obj.type == 'VOLUME' else _STAGES[self.source]
-            return n + reduce.STAGES.get(self.simplify, 0) + (1 if self.measure else 0)
+            return (conversion_stages(obj, self) + reduce.STAGES.get(self.simplify, 0)
+                    + (1 if self.measure else 0))
 
         conversions = jobs.compute_all(
             self, context.window_manager, uos, sources, stages,
