@@ -41,7 +41,7 @@ if "bpy" in locals():
 
 import bpy
 
-from . import native, mesh_data, display_nodes, reduce, stats, operators, simplify, ui
+from . import native, mesh_data, display_nodes, morph_object, reduce, stats, operators, simplify, ui
 
 _CLASSES = (
     *display_nodes.CLASSES,

@@ -93,6 +93,21 @@ def new_sphere_set_mesh(name, centers, radii):
     return mesh
 
 
+def add_point_attribute(mesh, name, values):
+    """Add the POINT attribute ``name`` to ``mesh``: FLOAT for (V,) values, FLOAT_VECTOR for
+    (V, 3) values (stored as float32)."""
+    values = np.ascontiguousarray(values, dtype=np.float32)
+    if values.shape == (len(mesh.vertices),):
+        attribute = mesh.attributes.new(name, 'FLOAT', 'POINT')
+        attribute.data.foreach_set("value", values)
+    elif values.shape == (len(mesh.vertices), 3):
+        attribute = mesh.attributes.new(name, 'FLOAT_VECTOR', 'POINT')
+        attribute.data.foreach_set("vector", values.ravel())
+    else:
+        raise ValueError(f"attribute {name}: shape {values.shape} for {len(mesh.vertices)} points")
+    return attribute
+
+
 def new_sphere_set_object(name, centers, radii, collection):
     """Create and link an object with a :func:`new_sphere_set_mesh`."""
     mesh = new_sphere_set_mesh(name, centers, radii)

@@ -1,5 +1,7 @@
 """Helpers shared by the add-on tests (scene selection, reading sphere sets)."""
 
+import sys
+
 import bpy
 import numpy as np
 
@@ -35,6 +37,29 @@ def spheres_of(obj):
     radii = np.empty(len(attribute.data), dtype=np.float32)
     attribute.data.foreach_get("value", radii)
     return centres, radii.astype(np.float64)
+
+
+def evaluated_spheres(obj):
+    """(centres (N, 3), radii (N,)) of a morph object's evaluated geometry, with its
+    "UoS Display" modifier disabled (so the points and their ``radius`` are read)."""
+    display = obj.modifiers.get("UoS Display")
+    if display is not None and display.show_viewport:
+        display.show_viewport = False
+    mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    coords = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", coords)
+    attribute = mesh.attributes["radius"]
+    radii = np.empty(len(attribute.data), dtype=np.float32)
+    attribute.data.foreach_get("value", radii)
+    return coords.reshape(-1, 3).astype(np.float64), radii.astype(np.float64)
+
+
+def set_factor(obj, factor):
+    """Set the Factor of a morph object's "UoS Morph" modifier (not keyframed)."""
+    modifier = obj.modifiers["UoS Morph"]
+    display_nodes = sys.modules[ADDON + ".display_nodes"]
+    modifier[display_nodes.input_identifier(modifier.node_group, "Factor")] = float(factor)
+    obj.update_tag()
 
 
 def world_bounds(obj):
