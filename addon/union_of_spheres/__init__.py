@@ -41,7 +41,8 @@ if "bpy" in locals():
 
 import bpy
 
-from . import native, mesh_data, display_nodes, morph_object, reduce, stats, operators, simplify, ui
+from . import (native, mesh_data, display_nodes, morph_object, reduce, stats, operators, simplify,
+               selection_order, ui)
 
 _CLASSES = (
     *display_nodes.CLASSES,
@@ -57,12 +58,14 @@ def register():
     for cls in _CLASSES:
         bpy.utils.register_class(cls)
     display_nodes.register_properties()
+    selection_order.register_handlers()
     ui.register_menus()
 
 
 def unregister():
     """Undo :func:`register` in reverse order."""
     ui.unregister_menus()
+    selection_order.unregister_handlers()
     display_nodes.unregister_properties()
     for cls in reversed(_CLASSES):
         bpy.utils.unregister_class(cls)
