@@ -13,8 +13,15 @@ Files, one concept each:
                        the radius display filter (``Object.uos_display``)
 * ``reduce.py``        simplify / fit options and the ``uos`` calls behind them
 * ``stats.py``         measurements cached on sphere-set objects for the panel
-* ``operators.py``     the Convert operator
+* ``jobs.py``          the native work under one progress bar, before any scene change
+* ``operators.py``     the Convert operator (and conversion without it)
 * ``simplify.py``      the Simplify and Measure operators
+* ``selection_order.py`` the order objects were selected in (a depsgraph handler)
+* ``match_sources.py`` world-space sphere sets of objects and the options for matching
+* ``morph_object.py``  the morph object: key/path attributes, the "UoS Morph" node
+                       group and the keyframed Factor
+* ``morph.py``         the Morph Between Objects operator
+* ``matching.py``      the Shape Distance and Register to Active operators
 * ``ui.py``            Object menu entries and sidebar panel
 
 Registration of everything happens here, in one place.
@@ -25,7 +32,8 @@ bl_info = {
     "author": "Union of Spheres project",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "View3D > Object > Convert / Simplify Union of Spheres; Sidebar > Union of Spheres",
+    "location": "View3D > Object > Convert / Simplify Union of Spheres, Morph Between Objects, "
+                "Shape Distance, Register to Active; Sidebar > Union of Spheres",
     "description": "Convert meshes and OpenVDB volumes into unions of spheres (Ranjan 1996)",
     "support": "COMMUNITY",
     "category": "Object",
@@ -35,26 +43,29 @@ if "bpy" in locals():
     # Script reload (F3 "Reload Scripts"): reload the submodules too.
     import importlib
 
-    for _module in (native, mesh_data, display_nodes, reduce, stats, operators, simplify, ui):  # noqa: F821
+    for _module in (native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,  # noqa: F821
+                    operators, simplify, selection_order, match_sources, morph, matching, ui):
         importlib.reload(_module)
     del _module
 
 import bpy
 
-from . import (native, mesh_data, display_nodes, morph_object, reduce, stats, operators, simplify,
-               selection_order, ui)
+from . import (native, mesh_data, display_nodes, morph_object, reduce, stats, jobs, operators,
+               simplify, selection_order, match_sources, morph, matching, ui)
 
 _CLASSES = (
     *display_nodes.CLASSES,
     *operators.CLASSES,
     *simplify.CLASSES,
+    *morph.CLASSES,
+    *matching.CLASSES,
     *ui.CLASSES,
 )
 
 
 def register():
-    """Register the operators, the panel, the menu entries and ``Object.uos_display``
-    (does not import ``uos``)."""
+    """Register the operators, the panels, the menu entries, ``Object.uos_display`` and the
+    selection-order handler (does not import ``uos``)."""
     for cls in _CLASSES:
         bpy.utils.register_class(cls)
     display_nodes.register_properties()

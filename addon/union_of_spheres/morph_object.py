@@ -37,6 +37,7 @@ MODIFIER_NAME = "UoS Morph"
 FACTOR_INPUT = "Factor"
 SEGMENTS_INPUT = "Segments"
 GROUP_VERSION = 1
+SOURCES_KEY = "uos_morph_sources"  # custom property: names of the objects morphed between
 
 # identifier -> (name, description, keyframe interpolation, easing)
 EASINGS = {
@@ -239,6 +240,11 @@ def factor_data_path(obj):
 
 # -- the object ---------------------------------------------------------------------------
 
+def is_morph_object(obj):
+    """True for an object made by Morph Between Objects (it has ``uos_morph_sources``)."""
+    return obj is not None and SOURCES_KEY in obj
+
+
 def _check_shapes(morph):
     keys, tracks = np.shape(morph.key_radii)
     expected = {
@@ -304,9 +310,10 @@ def factor_fcurve(obj):
     return next((fcurve for fcurve in _fcurves(obj) if fcurve.data_path == path), None)
 
 
-def keyframe_factor(obj, frame_start, frame_length, easing):
+def keyframe_factor(obj, frame_start, frame_length, easing, frame_current):
     """Keyframe the Factor: 0 at ``frame_start``, 1 at ``frame_start + frame_length``, with
-    the interpolation and easing of ``EASINGS[easing]`` (constant before and after)."""
+    the interpolation and easing of ``EASINGS[easing]`` (constant before and after); the
+    Factor is left at its value for ``frame_current``."""
     _name, _description, interpolation, ease = EASINGS[easing]
     modifier = morph_modifier(obj)
     key = input_identifier(modifier.node_group, FACTOR_INPUT)
@@ -319,4 +326,6 @@ def keyframe_factor(obj, frame_start, frame_length, easing):
         point.interpolation = interpolation
         point.easing = ease
     fcurve.update()
+    modifier[key] = fcurve.evaluate(frame_current)
+    obj.update_tag()
     return fcurve

@@ -9,7 +9,9 @@ import math
 
 import bpy
 
-from . import mesh_data, native
+from . import matching, mesh_data, morph_object, native
+from .matching import OBJECT_OT_uos_register_to_active, OBJECT_OT_uos_shape_distance
+from .morph import OBJECT_OT_uos_morph
 from .operators import OBJECT_OT_uos_convert
 from .simplify import OBJECT_OT_uos_measure, OBJECT_OT_uos_simplify
 
@@ -29,6 +31,13 @@ def draw_object_menu(self, context):
     layout.separator()
     layout.operator(OBJECT_OT_uos_convert.bl_idname, icon='MESH_UVSPHERE')
     layout.operator(OBJECT_OT_uos_simplify.bl_idname, icon='MOD_DECIM')
+    _draw_matching_buttons(layout)
+
+
+def _draw_matching_buttons(layout):
+    layout.operator(OBJECT_OT_uos_morph.bl_idname, icon='SHAPEKEY_DATA')
+    layout.operator(OBJECT_OT_uos_shape_distance.bl_idname, icon='DRIVER_DISTANCE')
+    layout.operator(OBJECT_OT_uos_register_to_active.bl_idname, icon='SNAP_ON')
 
 
 def _length(value, scale):
@@ -182,7 +191,70 @@ class VIEW3D_PT_uos(bpy.types.Panel):
         _draw_display(box, obj)
 
 
-CLASSES = (VIEW3D_PT_uos,)
+def _draw_morph(layout, obj):
+    """What the active morph object morphs between, and its Factor."""
+    box = layout.box()
+    box.label(text=obj.name, icon='SHAPEKEY_DATA')
+    column = box.column(align=True)
+    sources = [str(name) for name in obj.get(morph_object.SOURCES_KEY, ())]
+    column.label(text="Morph: " + " > ".join(sources))
+    distances = [float(d) for d in obj.get("uos_morph_shape_distance", ())]
+    if distances:
+        column.label(text="Shape distance: " + ", ".join(f"{d:.4g}" for d in distances))
+    frames = obj.get("uos_morph_frames")
+    if frames is not None and len(frames) == 2:
+        column.label(text=f"Frames: {int(frames[0])} - {int(frames[1])}")
+    column.label(text=f"Tracks: {len(obj.data.vertices)}, path: {str(obj.get('uos_morph_path', '?')).lower()}")
+    modifier = morph_object.morph_modifier(obj)
+    if modifier is not None:
+        key = morph_object.input_identifier(modifier.node_group, morph_object.FACTOR_INPUT)
+        if key is not None and key in modifier.keys():
+            box.prop(modifier, f'["{key}"]', text="Factor")
+
+
+def _draw_distance_table(layout, scene):
+    """The last Shape Distance table: every pair, closest first."""
+    table = matching.distance_table(scene)
+    if table is None:
+        return
+    names, rows, weights, alignment = table
+    box = layout.box()
+    box.label(text="Shape distances", icon='DRIVER_DISTANCE')
+    column = box.column(align=True)
+    shown = ", ".join(f"{w:.3g}" for w in weights)
+    column.label(text=f"Weights {shown}; {alignment.lower().replace('_', ' ')}")
+    pairs = [(rows[i][j], names[i], names[j]) for i in range(len(names)) for j in range(i + 1, len(names))]
+    for distance, first, second in sorted(pairs):
+        split = column.split(factor=0.7, align=True)
+        split.label(text=f"{first} - {second}")
+        split.label(text=f"{distance:.4g}")
+    missing = [name for name in names if name not in bpy.data.objects]
+    if missing:
+        row = column.row()
+        row.alert = True
+        row.label(text="Renamed or deleted: " + ", ".join(missing), icon='ERROR')
+
+
+class VIEW3D_PT_uos_matching(bpy.types.Panel):
+    """Sidebar sub-panel: the matching operators, the distance table and the active morph."""
+
+    bl_idname = "VIEW3D_PT_uos_matching"
+    bl_label = "Matching"
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "Union of Spheres"
+    bl_parent_id = "VIEW3D_PT_uos"
+
+    def draw(self, context):
+        layout = self.layout
+        _draw_matching_buttons(layout.column(align=True))
+        obj = context.active_object
+        if morph_object.is_morph_object(obj):
+            _draw_morph(layout, obj)
+        _draw_distance_table(layout, context.scene)
+
+
+CLASSES = (VIEW3D_PT_uos, VIEW3D_PT_uos_matching)
 
 
 def register_menus():

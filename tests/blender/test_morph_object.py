@@ -129,7 +129,7 @@ def test_node_group_is_shared(factory_scene, morph_object):
 def test_keyframed_factor(factory_scene, morph_object, easing, middle):
     morph = made_up_morph(keys=2)
     obj = morph_object.new_morph_object("Made Up", morph, factory_scene.collection)
-    fcurve = morph_object.keyframe_factor(obj, 10, 40, easing)
+    fcurve = morph_object.keyframe_factor(obj, 10, 40, easing, 1)
     assert fcurve.data_path == morph_object.factor_data_path(obj)
     assert [tuple(p.co) for p in fcurve.keyframe_points] == [(10.0, 0.0), (50.0, 1.0)]
     assert fcurve.evaluate(0) == 0.0 and fcurve.evaluate(60) == 1.0
