@@ -35,7 +35,9 @@ Blender API differences handled here:
 * 4.0+ node groups need ``is_modifier`` to be offered in the modifier menu.
 
 Node sockets are therefore looked up by name, socket type and availability
-(``socket.is_unavailable``), which is right on all versions.
+(``socket.is_unavailable``), which is right on all versions. These helpers
+(:func:`find_socket`, :func:`new_interface_socket`, :func:`interface_socket`,
+:func:`input_identifier`) are shared with :mod:`.morph_object`.
 """
 
 import math

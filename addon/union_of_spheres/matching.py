@@ -54,7 +54,7 @@ class OBJECT_OT_uos_shape_distance(match_sources.MatchProperties, bpy.types.Oper
     bl_label = "Shape Distance"
     bl_description = (
         "Match the spheres of every pair of selected objects (meshes and volumes converted, "
-        "sphere sets simplified to the sphere budget) and report their normalised shape "
+        "sets above the sphere budget simplified to it) and report their normalised shape "
         "distance, the mean distance of matched spheres (0 for equal shapes, thesis 6.4.2); "
         "the table is shown in the sidebar panel"
     )

@@ -31,9 +31,9 @@ class OBJECT_OT_uos_morph(match_sources.MatchProperties, bpy.types.Operator):
     bl_label = "Morph Between Objects"
     bl_description = (
         "Make one object whose spheres morph from the first selected object through the others "
-        "to the active one, keyframed over a frame range. Meshes and volumes are converted, "
-        "and every sphere set is simplified to the sphere budget, then consecutive objects are "
-        "matched sphere to sphere (Ranjan 1996, ch. 6). The originals are kept"
+        "to the active one, keyframed over a frame range. Meshes and volumes are converted and "
+        "sets with more spheres than the sphere budget simplified to it, then consecutive "
+        "objects are matched sphere to sphere (Ranjan 1996, ch. 6). The originals are kept"
     )
     bl_options = {'REGISTER', 'UNDO'}
 

@@ -97,6 +97,9 @@ class RecordingLayout:
     def progress(self, text="", **_kwargs):  # Blender 4.0+ only
         self.labels.append(text)
 
+    def separator(self, **_kwargs):
+        pass
+
     def box(self):
         return self
 

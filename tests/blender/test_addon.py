@@ -1,6 +1,7 @@
 """Registration, UI hooks, the display node group and the native-module error path."""
 
 import sys
+from types import SimpleNamespace
 
 import bpy
 import pytest
@@ -19,6 +20,9 @@ def test_enabled_through_addon_utils(addon):
     assert hasattr(bpy.types, "OBJECT_OT_uos_simplify")
     assert hasattr(bpy.types, "OBJECT_OT_uos_measure")
     assert hasattr(bpy.types, "VIEW3D_PT_uos")
+    for name in ("OBJECT_OT_uos_morph", "OBJECT_OT_uos_shape_distance",
+                 "OBJECT_OT_uos_register_to_active", "VIEW3D_PT_uos_matching"):
+        assert hasattr(bpy.types, name), name
     assert hasattr(bpy.types.Object, "uos_display")
 
 
@@ -44,6 +48,11 @@ def test_menu_entry_and_panel(addon):
     panel = bpy.types.VIEW3D_PT_uos
     assert panel.bl_category == "Union of Spheres"
     assert panel.bl_region_type == 'UI'
+    assert bpy.types.VIEW3D_PT_uos_matching.bl_parent_id == "VIEW3D_PT_uos"
+    menu = RecordingLayout()
+    ui.draw_object_menu(SimpleNamespace(layout=menu), bpy.context)
+    assert menu.operators == ["object.uos_convert", "object.uos_simplify", "object.uos_morph",
+                              "object.uos_shape_distance", "object.uos_register_to_active"]
 
 
 def test_manifest_matches_bl_info(addon):
