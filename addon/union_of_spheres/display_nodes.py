@@ -180,14 +180,17 @@ def _build(tree, material):
     smaller.operation = 'LESS_THAN'
     smaller.location = (-1000, -250)
     links.new(radius_out, find_socket(smaller.inputs, "A", 'VALUE'))
-    links.new(find_socket(group_in.outputs, MIN_RADIUS_INPUT, 'VALUE'), find_socket(smaller.inputs, "B", 'VALUE'))
+    links.new(find_socket(group_in.outputs, MIN_RADIUS_INPUT, 'VALUE'),
+              find_socket(smaller.inputs, "B", 'VALUE'))
 
     delete = nodes.new("GeometryNodeDeleteGeometry")
     delete.domain = 'POINT'
     delete.mode = 'ALL'
     delete.location = (-800, 100)
-    links.new(find_socket(group_in.outputs, "Geometry", 'GEOMETRY'), find_socket(delete.inputs, "Geometry", 'GEOMETRY'))
-    links.new(find_socket(smaller.outputs, "Result", 'BOOLEAN'), find_socket(delete.inputs, "Selection", 'BOOLEAN'))
+    links.new(find_socket(group_in.outputs, "Geometry", 'GEOMETRY'),
+              find_socket(delete.inputs, "Geometry", 'GEOMETRY'))
+    links.new(find_socket(smaller.outputs, "Result", 'BOOLEAN'),
+              find_socket(delete.inputs, "Selection", 'BOOLEAN'))
     kept = find_socket(delete.outputs, "Geometry", 'GEOMETRY')
 
     # Render branch: true spheres as a point cloud.

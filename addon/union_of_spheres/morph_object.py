@@ -72,6 +72,16 @@ _INTERFACE = (
 )
 
 
+def _in(node, name, socket_type):
+    """The available input ``name`` of type ``socket_type`` of ``node``."""
+    return find_socket(node.inputs, name, socket_type)
+
+
+def _out(node, name, socket_type):
+    """The available output ``name`` of type ``socket_type`` of ``node``."""
+    return find_socket(node.outputs, name, socket_type)
+
+
 class _Builder:
     """Adds nodes to a tree, linking sockets and setting constants, left to right."""
 
@@ -102,20 +112,20 @@ class _Builder:
     def text(self, value, row=0):
         """The string of a whole number (a float socket) with no decimals."""
         node = self.node("FunctionNodeValueToString", row)
-        self.feed(find_socket(node.inputs, "Value", 'VALUE'), value)
-        find_socket(node.inputs, "Decimals", 'INT').default_value = 0
-        return find_socket(node.outputs, "String", 'STRING')
+        self.feed(_in(node, "Value", 'VALUE'), value)
+        _in(node, "Decimals", 'INT').default_value = 0
+        return _out(node, "String", 'STRING')
 
     def attribute(self, template, index_text, data_type, row=0):
         """A Named Attribute field named ``template`` with '#' replaced by ``index_text``."""
         name = self.node("FunctionNodeReplaceString", row)
-        find_socket(name.inputs, "String", 'STRING').default_value = template
-        find_socket(name.inputs, "Find", 'STRING').default_value = "#"
-        self.links.new(index_text, find_socket(name.inputs, "Replace", 'STRING'))
+        _in(name, "String", 'STRING').default_value = template
+        _in(name, "Find", 'STRING').default_value = "#"
+        self.links.new(index_text, _in(name, "Replace", 'STRING'))
         node = self.node("GeometryNodeInputNamedAttribute", row, data_type=data_type)
         node.location.x += 200.0
-        self.links.new(find_socket(name.outputs, "String", 'STRING'), find_socket(node.inputs, "Name", 'STRING'))
-        return find_socket(node.outputs, "Attribute", 'VECTOR' if data_type == 'FLOAT_VECTOR' else 'VALUE')
+        self.links.new(_out(name, "String", 'STRING'), _in(node, "Name", 'STRING'))
+        return _out(node, "Attribute", 'VECTOR' if data_type == 'FLOAT_VECTOR' else 'VALUE')
 
 
 def _build(tree):
@@ -135,13 +145,13 @@ def _build(tree):
 
     group_in = b.node("NodeGroupInput", 1)
     b.column += 1
-    segments = find_socket(group_in.outputs, SEGMENTS_INPUT, 'INT')
+    segments = _out(group_in, SEGMENTS_INPUT, 'INT')
     clamp = b.node("ShaderNodeClamp", 1)
-    b.feed(find_socket(clamp.inputs, "Value", 'VALUE'), find_socket(group_in.outputs, FACTOR_INPUT, 'VALUE'))
-    find_socket(clamp.inputs, "Min", 'VALUE').default_value = 0.0
-    find_socket(clamp.inputs, "Max", 'VALUE').default_value = 1.0
+    b.feed(_in(clamp, "Value", 'VALUE'), _out(group_in, FACTOR_INPUT, 'VALUE'))
+    _in(clamp, "Min", 'VALUE').default_value = 0.0
+    _in(clamp, "Max", 'VALUE').default_value = 1.0
     b.column += 1
-    scaled = b.math('MULTIPLY', find_socket(clamp.outputs, "Result", 'VALUE'), segments, row=1)
+    scaled = b.math('MULTIPLY', _out(clamp, "Result", 'VALUE'), segments, row=1)
     last = b.math('SUBTRACT', segments, 1.0, row=2)
     b.column += 1
     floor = b.math('FLOOR', scaled, row=1)
@@ -172,31 +182,31 @@ def _build(tree):
     change = b.math('SUBTRACT', next_radius, radius, row=6)
     b.column += 1
     rotate = b.node("ShaderNodeVectorRotate", 1, rotation_type='AXIS_ANGLE')
-    b.feed(find_socket(rotate.inputs, "Vector", 'VECTOR'), position)
-    b.feed(find_socket(rotate.inputs, "Center", 'VECTOR'), center)
-    b.feed(find_socket(rotate.inputs, "Axis", 'VECTOR'), axis)
-    b.feed(find_socket(rotate.inputs, "Angle", 'VALUE'), turned)
+    b.feed(_in(rotate, "Vector", 'VECTOR'), position)
+    b.feed(_in(rotate, "Center", 'VECTOR'), center)
+    b.feed(_in(rotate, "Axis", 'VECTOR'), axis)
+    b.feed(_in(rotate, "Angle", 'VALUE'), turned)
     along = b.node("ShaderNodeVectorMath", 3, operation='SCALE')
-    b.feed(find_socket(along.inputs, "Vector", 'VECTOR'), axis)
-    b.feed(find_socket(along.inputs, "Scale", 'VALUE'), advance)
+    b.feed(_in(along, "Vector", 'VECTOR'), axis)
+    b.feed(_in(along, "Scale", 'VALUE'), advance)
     new_radius = b.math('MULTIPLY_ADD', change, t, radius, row=6)
     b.column += 1
     moved = b.node("ShaderNodeVectorMath", 2, operation='ADD')
-    b.feed(moved.inputs[0], find_socket(rotate.outputs, "Vector", 'VECTOR'))
-    b.feed(moved.inputs[1], find_socket(along.outputs, "Vector", 'VECTOR'))
+    b.feed(moved.inputs[0], _out(rotate, "Vector", 'VECTOR'))
+    b.feed(moved.inputs[1], _out(along, "Vector", 'VECTOR'))
     b.column += 1
 
     set_position = b.node("GeometryNodeSetPosition", 0)
-    b.feed(find_socket(set_position.inputs, "Geometry", 'GEOMETRY'), find_socket(group_in.outputs, "Geometry", 'GEOMETRY'))
-    b.feed(find_socket(set_position.inputs, "Position", 'VECTOR'), find_socket(moved.outputs, "Vector", 'VECTOR'))
+    b.feed(_in(set_position, "Geometry", 'GEOMETRY'), _out(group_in, "Geometry", 'GEOMETRY'))
+    b.feed(_in(set_position, "Position", 'VECTOR'), _out(moved, "Vector", 'VECTOR'))
     b.column += 1
     store = b.node("GeometryNodeStoreNamedAttribute", 0, data_type='FLOAT', domain='POINT')
-    b.feed(find_socket(store.inputs, "Geometry", 'GEOMETRY'), find_socket(set_position.outputs, "Geometry", 'GEOMETRY'))
-    find_socket(store.inputs, "Name", 'STRING').default_value = mesh_data.RADIUS_ATTRIBUTE
-    b.feed(find_socket(store.inputs, "Value", 'VALUE'), new_radius)
+    b.feed(_in(store, "Geometry", 'GEOMETRY'), _out(set_position, "Geometry", 'GEOMETRY'))
+    _in(store, "Name", 'STRING').default_value = mesh_data.RADIUS_ATTRIBUTE
+    b.feed(_in(store, "Value", 'VALUE'), new_radius)
     b.column += 1
     group_out = b.node("NodeGroupOutput", 0)
-    b.feed(find_socket(group_out.inputs, "Geometry", 'GEOMETRY'), find_socket(store.outputs, "Geometry", 'GEOMETRY'))
+    b.feed(_in(group_out, "Geometry", 'GEOMETRY'), _out(store, "Geometry", 'GEOMETRY'))
 
 
 def ensure_node_group():
@@ -256,7 +266,8 @@ def _check_shapes(morph):
         if np.shape(getattr(morph, name)) != shape:
             raise ValueError(f"morph.{name} has shape {np.shape(getattr(morph, name))}, not {shape}")
     if keys < 2 or tracks == 0:
-        raise ValueError(f"a morph needs 2 or more keys and 1 or more tracks ({keys} keys, {tracks} tracks)")
+        raise ValueError(f"a morph needs 2 or more keys and 1 or more tracks "
+                         f"({keys} keys, {tracks} tracks)")
     return keys
 
 

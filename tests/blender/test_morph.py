@@ -13,7 +13,8 @@ import pytest
 from bl_helpers import ADDON, evaluated_spheres, select_only, spheres_of
 
 RESOLUTION = 16
-BUDGET = 60
+SET_COUNT = 50  # spheres of the sphere-set sources (Convert's Count is exact within 1%)
+BUDGET = 60  # the morph's sphere budget: above SET_COUNT, so those sets are used as they are
 TOLERANCE = 1e-4  # relative to the model size (float32 attributes, Vector Rotate in float)
 
 
@@ -31,10 +32,10 @@ def add_mesh(kind, name, location=(0.0, 0.0, 0.0), **options):
     return obj
 
 
-def sphere_set(obj, resolution=RESOLUTION, budget=BUDGET):
-    """Convert ``obj`` and simplify it to about ``budget`` spheres (a Convert sphere set)."""
+def sphere_set(obj, count=SET_COUNT):
+    """Convert ``obj`` and simplify it to about ``count`` spheres (a Convert sphere set)."""
     select_only(obj)
-    assert bpy.ops.object.uos_convert(resolution=resolution, simplify='COUNT', count=budget) == {'FINISHED'}
+    assert bpy.ops.object.uos_convert(resolution=RESOLUTION, simplify='COUNT', count=count) == {'FINISHED'}
     return bpy.context.active_object
 
 
@@ -76,7 +77,7 @@ def factor_fcurve(obj):
 
 @pytest.fixture
 def two_sets(factory_scene, uos):
-    """A cube sphere set and a UV-sphere sphere set beside it (both at most BUDGET spheres)."""
+    """A cube sphere set and a UV-sphere sphere set beside it (both below the budget)."""
     cube = sphere_set(bpy.data.objects["Cube"])
     ball = sphere_set(add_mesh("uv_sphere", "Ball", location=(3.0, 0.5, 0.0), radius=1.2,
                                segments=16, ring_count=8))
@@ -241,14 +242,17 @@ def test_frame_range_easing_and_redo_defaults(two_sets, uos):
 
 
 def test_budget_simplifies_larger_sphere_sets(factory_scene, uos):
-    cube = sphere_set(bpy.data.objects["Cube"], budget=200)
+    cube = sphere_set(bpy.data.objects["Cube"], count=200)
     ball = sphere_set(add_mesh("uv_sphere", "Ball", location=(3.0, 0.0, 0.0), segments=16, ring_count=8),
-                      budget=40)
-    obj = morph(cube, ball, sphere_budget=100)
-    key0 = evaluated_spheres(obj)
-    unique_key0 = {tuple(row) for row in np.round(np.column_stack(key0), 5)}
-    assert len(unique_key0) <= 101  # the cube's ~200 were simplified to about 100
-    assert len(obj.data.vertices) >= len(unique_key0)
+                      count=40)
+    scene = factory_scene
+    obj = morph(cube, ball, sphere_budget=100, frame_start=1, frame_length=10)
+    scene.frame_set(1)
+    first = evaluated_spheres(obj)
+    assert 99 <= len({tuple(row) for row in np.column_stack(first)}) <= 101  # 200 -> about 100
+    scene.frame_set(11)
+    last = evaluated_spheres(obj)
+    assert_same_sphere_set(last, spheres_of(ball), model_size(last))  # 40 <= 100: used as is
 
 
 def test_failure_in_matching_leaves_the_scene(two_sets, uos, monkeypatch):
