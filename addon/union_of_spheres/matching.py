@@ -101,9 +101,8 @@ class OBJECT_OT_uos_shape_distance(match_sources.MatchProperties, bpy.types.Oper
         if loaded is None:
             return {'CANCELLED'}
         uos, models = loaded
-        pairs = len(objects) * (len(objects) - 1) // 2
         matrix = jobs.compute_one(
-            self, context.window_manager, uos, pairs,
+            self, context.window_manager, uos, 1,  # one stage, "distance matrix"
             lambda progress: uos.distance_matrix(
                 [model.arrays() for model in models], iterations=int(self.iterations),
                 progress=progress, **self.match_keywords()),
@@ -207,9 +206,10 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
             matrix = mathutils.Matrix([list(map(float, row)) for row in registration.matrix])
             obj.matrix_world = matrix @ obj.matrix_world
             converged = "converged" if registration.converged else "did not converge"
+            rounds = f"{registration.iterations} iteration{'' if registration.iterations == 1 else 's'}"
             self.report({'INFO'}, (
                 f"'{obj.name}' registered to '{target.name}' ({self.kind.lower()}): RMS "
-                f"{registration.rms:.4g}, {registration.iterations} iterations ({converged}), "
+                f"{registration.rms:.4g}, {rounds} ({converged}), "
                 f"shape distance {registration.shape_distance:.4g}"))
         return {'FINISHED'}
 

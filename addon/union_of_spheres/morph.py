@@ -127,7 +127,7 @@ class OBJECT_OT_uos_morph(match_sources.MatchProperties, bpy.types.Operator):
         uos, models = loaded
         names = " -> ".join(f"'{obj.name}'" for obj in keys)
         morph = jobs.compute_one(
-            self, context.window_manager, uos, len(keys) - 1,
+            self, context.window_manager, uos, 1,  # one stage, "morph", over the whole chain
             lambda progress: uos.build_morph(
                 [model.arrays() for model in models], path=self.path.lower(),
                 iterations=int(self.iterations), progress=progress, **self.match_keywords()),
