@@ -123,7 +123,7 @@ def sphere_models(operator, context, objects, verb):
     models = jobs.compute_all(
         operator, context.window_manager, uos, unique, lambda obj: stages(obj, resolution),
         lambda obj, progress: sphere_model(uos, obj, depsgraph, budget, resolution, progress),
-        cancelled=f"{verb.capitalize()} was cancelled at '{{}}'; nothing was changed",
+        cancelled="Cancelled while preparing the spheres of '{}'; nothing was changed",
         failed=f"Cannot {verb} '{{}}'", errors=ERRORS)
     if models is None:
         return None
@@ -223,6 +223,7 @@ class MatchProperties:
 def describe(model):
     """'name' (N spheres[, converted][, simplified from M]) for reports."""
     origin = ", converted" if model.converted else ""
-    simplified = f", simplified from {model.input_count}" if model.input_count != len(model.radii) else ""
-    return f"'{model.obj.name}' ({len(model.radii)} spheres{origin}{simplified})"
+    count = len(model.radii)
+    simplified = f", simplified from {model.input_count}" if model.input_count != count else ""
+    return f"'{model.obj.name}' ({count} spheres{origin}{simplified})"
 

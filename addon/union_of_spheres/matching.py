@@ -97,7 +97,7 @@ class OBJECT_OT_uos_shape_distance(match_sources.MatchProperties, bpy.types.Oper
         if problem:
             self.report({'ERROR'}, problem)
             return {'CANCELLED'}
-        loaded = match_sources.sphere_models(self, context, objects, "measure the distance of")
+        loaded = match_sources.sphere_models(self, context, objects, "compare")
         if loaded is None:
             return {'CANCELLED'}
         uos, models = loaded

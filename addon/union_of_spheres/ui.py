@@ -9,7 +9,7 @@ import math
 
 import bpy
 
-from . import matching, mesh_data, morph_object, native
+from . import match_sources, matching, mesh_data, morph_object, native
 from .matching import OBJECT_OT_uos_register_to_active, OBJECT_OT_uos_shape_distance
 from .morph import OBJECT_OT_uos_morph
 from .operators import OBJECT_OT_uos_convert
@@ -35,6 +35,7 @@ def draw_object_menu(self, context):
 
 
 def _draw_matching_buttons(layout):
+    """The Morph, Shape Distance and Register to Active buttons (menu and panel)."""
     layout.operator(OBJECT_OT_uos_morph.bl_idname, icon='SHAPEKEY_DATA')
     layout.operator(OBJECT_OT_uos_shape_distance.bl_idname, icon='DRIVER_DISTANCE')
     layout.operator(OBJECT_OT_uos_register_to_active.bl_idname, icon='SNAP_ON')
@@ -204,7 +205,8 @@ def _draw_morph(layout, obj):
     frames = obj.get("uos_morph_frames")
     if frames is not None and len(frames) == 2:
         column.label(text=f"Frames: {int(frames[0])} - {int(frames[1])}")
-    column.label(text=f"Tracks: {len(obj.data.vertices)}, path: {str(obj.get('uos_morph_path', '?')).lower()}")
+    path = str(obj.get("uos_morph_path", "?")).lower()
+    column.label(text=f"Tracks: {len(obj.data.vertices)}, path: {path}")
     modifier = morph_object.morph_modifier(obj)
     if modifier is not None:
         key = morph_object.input_identifier(modifier.node_group, morph_object.FACTOR_INPUT)
@@ -222,8 +224,10 @@ def _draw_distance_table(layout, scene):
     box.label(text="Shape distances", icon='DRIVER_DISTANCE')
     column = box.column(align=True)
     shown = ", ".join(f"{w:.3g}" for w in weights)
-    column.label(text=f"Weights {shown}; {alignment.lower().replace('_', ' ')}")
-    pairs = [(rows[i][j], names[i], names[j]) for i in range(len(names)) for j in range(i + 1, len(names))]
+    aligned = {key: name for key, name, _text in match_sources.ALIGNMENT_ITEMS}.get(alignment, alignment)
+    column.label(text=f"Weights {shown}; alignment: {aligned.lower()}")
+    count = len(names)
+    pairs = [(rows[i][j], names[i], names[j]) for i in range(count) for j in range(i + 1, count)]
     for distance, first, second in sorted(pairs):
         split = column.split(factor=0.7, align=True)
         split.label(text=f"{first} - {second}")

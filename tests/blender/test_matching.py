@@ -100,7 +100,7 @@ def test_shape_distance_errors(factory_scene):
     with pytest.raises(RuntimeError, match=r"two or more selected objects \(only 'Cube' is selected\)"):
         bpy.ops.object.uos_shape_distance()
     select_only(bpy.data.objects["Camera"], bpy.data.objects["Cube"])
-    with pytest.raises(RuntimeError, match="Cannot measure the distance of 'Camera': it is a camera"):
+    with pytest.raises(RuntimeError, match="Cannot compare 'Camera': it is a camera"):
         bpy.ops.object.uos_shape_distance()
     assert scene_state() == before
 

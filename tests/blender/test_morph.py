@@ -205,6 +205,17 @@ def test_chain_of_three(two_sets, uos):
         assert_spheres_close(evaluated_spheres(obj), expected.interpolate(factor), size, frame)
 
 
+def test_there_and_back(two_sets, uos):
+    """An object may be a key twice (Order "A;B;A"): the morph ends where it started."""
+    cube, ball = two_sets
+    a = spheres_of(cube)
+    scene = bpy.context.scene
+    obj = morph(cube, ball, cube, order="Cube UoS;Ball UoS;Cube UoS", frame_start=1, frame_length=10)
+    assert list(obj["uos_morph_sources"]) == ["Cube UoS", "Ball UoS", "Cube UoS"]
+    scene.frame_set(11)
+    assert_same_sphere_set(evaluated_spheres(obj), a, model_size(a))
+
+
 def test_selection_order_and_meshes(factory_scene, uos):
     """Meshes are converted; without Order, the selection order with the active last is used."""
     view_layer = bpy.context.view_layer
