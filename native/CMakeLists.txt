@@ -14,7 +14,7 @@ target_compile_definitions(uos_core PUBLIC CGAL_LINKED_WITH_TBB)
 target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
 
 # The command-line tool.
-add_executable(uos cli/main.cpp)
+add_executable(uos cli/main.cpp cli/match_commands.cpp)
 target_link_libraries(uos PRIVATE uos_core CLI11::CLI11)
 set_target_properties(uos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN/../lib")
