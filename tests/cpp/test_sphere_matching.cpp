@@ -10,6 +10,7 @@
 #include "uos/assignment.h"
 #include "uos/error.h"
 #include "uos/sphere_matching.h"
+#include "uos/sphere_parts.h"
 #include "uos/transform_fit.h"
 
 using namespace uos;
@@ -157,4 +158,34 @@ TEST(SphereMatching, RejectsBadInput) {
     o.iterations = -1;
     EXPECT_THROW(match_spheres(one, one, o), Error);
     EXPECT_NEAR(match_spheres(one, one).shape_distance, 0.0, 1e-12);
+}
+
+TEST(SphereMatching, SegmentationKeepsPairsWithinMatchedParts) {
+    // Two separately converted hands (different grids): with segmentation (thesis 6.3.2)
+    // the spheres of each part of A go to one part of B.
+    FitOptions fo;
+    fo.count = 200;
+    fo.measure = false;
+    const SphereSet a = fit_spheres(hand_mesh(), dense_hand(), fo).spheres;
+    const SphereSet b = fitted_spheres(hand_mesh(), 64, 200);
+    const SphereParts pa = segment_spheres(a), pb = segment_spheres(b);
+    ASSERT_GE(pa.count, 5u);
+    ASSERT_GE(pb.count, 5u);
+    auto consistency = [&](const SphereMatch& m) {
+        // For each part of A, the share of its pairs going to its most frequent part of B.
+        std::vector<std::vector<int>> count(pa.count, std::vector<int>(pb.count, 0));
+        for (const auto& p : m.pairs) ++count[pa.part[p[0]]][pb.part[p[1]]];
+        int kept = 0;
+        for (const auto& row : count) kept += *std::max_element(row.begin(), row.end());
+        return double(kept) / double(m.pairs.size());
+    };
+    MatchOptions o;
+    const double without = consistency(match_spheres(a, b, o));
+    o.segmentation = true;
+    const SphereMatch guided = match_spheres(a, b, o);
+    const double with = consistency(guided);
+    EXPECT_GE(with, without);
+    EXPECT_GE(with, 0.9);
+    std::printf("    pairs within one part: %.1f%% without segmentation, %.1f%% with (%u and %u parts)\n",
+                100 * without, 100 * with, pa.count, pb.count);
 }
