@@ -1,7 +1,8 @@
 // Bench: matching two sphere models with features (thesis 6.3): preparation (power
 // diagram features, exact moments, enclosing sphere) and the certified optimal matching.
-// Usage: uos_bench_match MESH_A MESH_B RESOLUTION COUNT [COUNT...]
-// Each mesh is converted at RESOLUTION and fitted to COUNT spheres (outside the timing).
+// Usage: uos_bench_match MESH_A MESH_B RESOLUTION COUNT [COUNT...] [--second-resolution R]
+// Each mesh is converted at RESOLUTION (B at R when given) and fitted to COUNT spheres
+// (outside the timing).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -29,13 +30,20 @@ int main(int argc, char** argv) {
     try {
         const auto mesh_a = uos::read_mesh(argv[1]);
         const auto mesh_b = uos::read_mesh(argv[2]);
+        std::vector<std::size_t> counts;
+        int second = std::stoi(argv[3]);
+        for (int k = 4; k < argc; ++k) {
+            if (std::string(argv[k]) == "--second-resolution" && k + 1 < argc) second = std::stoi(argv[++k]);
+            else counts.push_back(std::stoul(argv[k]));
+        }
         uos::ConvertOptions co;
         co.resolution = std::stoi(argv[3]);
         const auto dense_a = uos::convert_mesh(mesh_a, co).spheres;
+        co.resolution = second;
         const auto dense_b = uos::convert_mesh(mesh_b, co).spheres;
-        for (int k = 4; k < argc; ++k) {
+        for (const std::size_t count : counts) {
             uos::FitOptions fo;
-            fo.count = std::stoul(argv[k]);
+            fo.count = count;
             fo.measure = false;
             const auto a = uos::fit_spheres(mesh_a, dense_a, fo).spheres;
             const auto b = uos::fit_spheres(mesh_b, dense_b, fo).spheres;
@@ -48,8 +56,8 @@ int main(int argc, char** argv) {
             const double t_match = seconds_since(t1);
             rusage ru{};
             getrusage(RUSAGE_SELF, &ru);
-            std::printf("%-12s x %-12s %5zu x %5zu | prepare %.3f s  match %.3f s  total %.3f s | distance %.4f | peak %.0f MB\n",
-                        base_name(argv[1]).c_str(), base_name(argv[2]).c_str(), a.size(), b.size(), t_prepare,
+            std::printf("%-12s x %-12s (res %s / %d) %5zu x %5zu | prepare %.3f s  match %.3f s  total %.3f s | distance %.4f | peak %.0f MB\n",
+                        base_name(argv[1]).c_str(), base_name(argv[2]).c_str(), argv[3], second, a.size(), b.size(), t_prepare,
                         t_match, t_prepare + t_match, m.shape_distance, ru.ru_maxrss / 1024.0);
             std::fflush(stdout);
         }

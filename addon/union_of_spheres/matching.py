@@ -17,7 +17,7 @@ import traceback
 
 import bpy
 import mathutils
-from bpy.props import EnumProperty, IntProperty
+from bpy.props import FloatProperty, EnumProperty, IntProperty
 
 from . import jobs, match_sources, selection_order
 
@@ -133,9 +133,9 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
     bl_label = "Register to Active"
     bl_description = (
         "Transform each selected object so that it lies on the active object: their spheres "
-        "are matched and a rigid, similarity or affine transform is fitted to the matches by "
-        "least squares, repeating match and fit until it converges (thesis 6.4.1). Only the "
-        "objects' transforms change"
+        "are aligned by their moments, then matched and a rigid, similarity or affine transform "
+        "is fitted by least squares to the closest matches, repeating match and fit until it "
+        "converges (thesis 6.4.1). Only the objects' transforms change"
     )
     bl_options = {'REGISTER', 'UNDO'}
 
@@ -148,7 +148,26 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
     max_iterations: IntProperty(
         name="Max Iterations",
         description="Rounds of matching and fitting at most (fewer when it converges)",
-        default=10, min=1, soft_max=50, max=1000,
+        default=20, min=1, soft_max=50, max=1000,
+    )
+    trim: FloatProperty(
+        name="Trim",
+        description="Each fit uses this fraction of the matched pairs, the closest ones "
+                    "(trimmed least squares: far pairs between two samplings pull the fit off)",
+        default=0.5, min=0.05, max=1.0,
+    )
+    # Registration matches by position (the thesis's registration example used no feature
+    # term): same properties as the other matching operators, other defaults.
+    weight_size: FloatProperty(
+        name="Size Weight",
+        description="ws: weight of the squared difference of matched radii",
+        default=0.0, min=0.0, max=1.0,
+    )
+    weight_feature: FloatProperty(
+        name="Feature Weight",
+        description="wf: weight of the feature distance (directions and radius gradients "
+                    "towards each sphere's largest neighbours)",
+        default=0.0, min=0.0, max=1.0,
     )
 
     @classmethod
@@ -162,6 +181,7 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
         layout.prop(self, "kind")
         self.draw_matching(layout)
         layout.prop(self, "max_iterations")
+        layout.prop(self, "trim")
         self.draw_sources(layout)
 
     def execute(self, context):
@@ -197,7 +217,7 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
             self, context.window_manager, uos, moving, lambda obj: 1,
             lambda obj, _progress: uos.register_spheres(
                 *models[moving.index(obj) + 1].arrays(), *goal.arrays(), kind=self.kind.lower(),
-                max_iterations=int(self.max_iterations), **self.match_keywords()),
+                max_iterations=int(self.max_iterations), trim=float(self.trim), **self.match_keywords()),
             cancelled="Registering '{}' was cancelled; nothing was moved",
             failed=f"Cannot register '{{}}' to '{target.name}'")
         if found is None:

@@ -36,49 +36,54 @@ Registration register_spheres(const SphereSet& a, const SphereSet& b, const Regi
     Registration out;
     out.match = match_models(ma, mb, options.match);
     out.transform = out.match.alignment;
-    const int rounds = std::max(1, options.max_iterations);
+    // The closest `trim` of a matching's optimal pairs under transform t (centres and radii).
+    struct Pairs {
+        PointArray src, dst;
+        Eigen::VectorXd rs, rd;
+    };
+    auto closest = [&](const SphereMatch& m, const Eigen::Matrix4d& t) {
+        std::vector<std::pair<double, std::size_t>> by_gap(m.optimal_pairs);
+        for (std::size_t k = 0; k < by_gap.size(); ++k) {
+            const auto [i, j] = m.pairs[k];
+            const Eigen::Vector4d p(a.centers(i, 0), a.centers(i, 1), a.centers(i, 2), 1.0);
+            by_gap[k] = {((t * p).head<3>() - b.centers.row(j).transpose()).squaredNorm(), k};
+        }
+        const std::size_t n = std::min(by_gap.size(), std::max<std::size_t>(4, std::size_t(std::ceil(options.trim * double(by_gap.size())))));
+        std::nth_element(by_gap.begin(), by_gap.begin() + std::ptrdiff_t(n) - 1, by_gap.end());
+        Pairs out{PointArray(Eigen::Index(n), 3), PointArray(Eigen::Index(n), 3), Eigen::VectorXd(Eigen::Index(n)),
+                  Eigen::VectorXd(Eigen::Index(n))};
+        for (std::size_t q = 0; q < n; ++q) {
+            const auto [i, j] = m.pairs[by_gap[q].second];
+            out.src.row(Eigen::Index(q)) = a.centers.row(i);
+            out.dst.row(Eigen::Index(q)) = b.centers.row(j);
+            out.rs[Eigen::Index(q)] = a.radii[i];
+            out.rd[Eigen::Index(q)] = b.radii[j];
+        }
+        return out;
+    };
+    const int rounds = options.max_iterations;
     for (int it = 0; it < rounds; ++it) {
         if (it > 0) out.match = match_models_in_frame(ma, mb, out.transform, options.match);
-        // The closest `trim` of the optimal pairs under the current transform.
-        std::vector<std::pair<double, std::size_t>> by_gap(out.match.optimal_pairs);
-        for (std::size_t k = 0; k < by_gap.size(); ++k) {
-            const auto [i, j] = out.match.pairs[k];
-            const Eigen::Vector4d p(a.centers(i, 0), a.centers(i, 1), a.centers(i, 2), 1.0);
-            by_gap[k] = {((out.transform * p).head<3>() - b.centers.row(j).transpose()).squaredNorm(), k};
-        }
-        const std::size_t n = std::max<std::size_t>(std::min<std::size_t>(by_gap.size(), 4),
-                                                    std::size_t(std::ceil(options.trim * double(by_gap.size()))));
-        std::nth_element(by_gap.begin(), by_gap.begin() + std::ptrdiff_t(n) - 1, by_gap.end());
-        PointArray src(Eigen::Index(n), 3), dst(Eigen::Index(n), 3);
-        Eigen::VectorXd rs(static_cast<Eigen::Index>(n)), rd(static_cast<Eigen::Index>(n));
-        for (std::size_t q = 0; q < n; ++q) {
-            const auto [i, j] = out.match.pairs[by_gap[q].second];
-            src.row(Eigen::Index(q)) = a.centers.row(i);
-            dst.row(Eigen::Index(q)) = b.centers.row(j);
-            rs[Eigen::Index(q)] = a.radii[i];
-            rd[Eigen::Index(q)] = b.radii[j];
-        }
-        const Eigen::VectorXd w = Eigen::VectorXd::Ones(Eigen::Index(n));
+        const Pairs p = closest(out.match, out.transform);
         const bool sim = options.kind == TransformKind::Similarity;
-        const Eigen::Matrix4d next = fit_transform(src, dst, w, options.kind, sim ? &rs : nullptr, sim ? &rd : nullptr);
+        const Eigen::Matrix4d next = fit_transform(p.src, p.dst, Eigen::VectorXd::Ones(p.src.rows()), options.kind,
+                                                   sim ? &p.rs : nullptr, sim ? &p.rd : nullptr);
         const double move = largest_move(a, next, out.transform);
         out.transform = next;
         out.iterations = it + 1;
-        // RMS of the fitted centres.
-        double s = 0.0;
-        for (std::size_t k = 0; k < n; ++k) {
-            const Eigen::Vector4d p(src(Eigen::Index(k), 0), src(Eigen::Index(k), 1), src(Eigen::Index(k), 2), 1.0);
-            s += ((next * p).head<3>() - dst.row(Eigen::Index(k)).transpose()).squaredNorm();
-        }
-        out.rms = std::sqrt(s / double(std::max<std::size_t>(1, n)));
         progress.report("register", double(it + 1) / double(rounds));
         if (move <= options.tolerance * mb.diameter) {
             out.converged = true;
             break;
         }
     }
-    // The matching that goes with the final transform.
+    // The matching that goes with the final transform, and the RMS of its closest pairs.
     out.match = match_models_in_frame(ma, mb, out.transform, options.match);
+    const Pairs p = closest(out.match, out.transform);
+    const PointArray moved = (p.src * out.transform.topLeftCorner<3, 3>().transpose()).rowwise() +
+                             out.transform.topRightCorner<3, 1>().transpose();
+    out.rms = std::sqrt((moved - p.dst).rowwise().squaredNorm().mean());
+    progress.report("register", 1.0);
     return out;
 }
 

@@ -39,7 +39,7 @@ Eigen::MatrixXd distance_matrix(const std::vector<SphereSet>& models, const Matc
             d(Eigen::Index(i), Eigen::Index(j)) = x;
             d(Eigen::Index(j), Eigen::Index(i)) = x;
         });
-        progress.report("distance matrix", double(k1) / double(pairs.size()));
+        if (k1 < pairs.size()) progress.report("distance matrix", double(k1) / double(pairs.size()));
     }
     progress.report("distance matrix", 1.0);
     return d;

@@ -55,25 +55,41 @@ std::array<double, 3> symmetric_eigenvalues(const Eigen::Matrix3d& m) {
 
 /// max over rotations R of tr(R H) for H the sum of @p pairs outer products u v^T: the
 /// Kabsch value s1 + s2 + sign(det H) s3 of H's singular values. One pair: |u||v|; two
-/// (rank 2): s1 + s2 = sqrt(T + 2 sqrt(S)) with T = |H|_F^2 and S the second invariant of
-/// H^T H; more: the closed-form eigenvalues of H^T H. Before that, the upper bound
+/// (rank 2): s1 + s2 = sqrt(T + 2 s1 s2) with T = |H|_F^2 and s1 s2 = @p cross2 =
+/// |u1 x u2| |v1 x v2| (stable where the arms are nearly parallel); more: the closed-form
+/// eigenvalues of H^T H, polished on Horn's quartic. Before that, the upper bound
 /// min(@p upper, sqrt(3 T)) is tried: when even it leaves the energy at @p give_up or more
 /// (the caller's best so far), it is returned as is.
-double max_trace(const Eigen::Matrix3d& h, int pairs, double upper, double fixed, double give_up) {
+double max_trace(const Eigen::Matrix3d& h, int pairs, double upper, double cross2, double fixed, double give_up) {
     if (pairs <= 0) return 0.0;
     if (pairs == 1) return upper;
     const Eigen::Matrix3d m = h.transpose() * h;
     const double t = m.trace();
     const double bound = std::min(upper, std::sqrt(3.0 * std::max(t, 0.0)));
     if (fixed - 2.0 * bound >= give_up) return bound;
-    if (pairs == 2) {
-        const double s = std::max(0.0, 0.5 * (t * t - m.squaredNorm()));
-        return std::sqrt(std::max(0.0, t + 2.0 * std::sqrt(s)));
-    }
+    if (pairs == 2) return std::sqrt(std::max(0.0, t + 2.0 * cross2));
     const auto e = symmetric_eigenvalues(m);
-    const double s1 = std::sqrt(std::max(e[0], 0.0)), s2 = std::sqrt(std::max(e[1], 0.0)),
-                 s3 = std::sqrt(std::max(e[2], 0.0));
-    return s1 + s2 + (h.determinant() < 0 ? -s3 : s3);
+    if (!(e[1] > 1e-6 * e[0])) {
+        // Nearly parallel arms: the closed form loses the small values (it works on H^T H,
+        // squaring the conditioning); Jacobi's SVD of H keeps them.
+        const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(h).singularValues();
+        return sv[0] + sv[1] + (h.determinant() < 0 ? -sv[2] : sv[2]);
+    }
+    const double s1 = std::sqrt(std::max(e[0], 0.0)), s2 = std::sqrt(std::max(e[1], 0.0));
+    // The smallest from the determinant, which the eigenvalue would give to sqrt(eps) only.
+    const double det = h.determinant();
+    const double s3 = std::min(s2, std::abs(det) / (s1 * s2));
+    // Polish on the quartic whose largest (here simple) root it is, Horn's characteristic
+    // polynomial f(p) = (p^2 - T)^2 - 8 det p - 4 S: two Newton steps reach full precision.
+    const double sinv = std::max(0.0, 0.5 * (t * t - m.squaredNorm()));
+    double p = s1 + s2 + (det < 0 ? -s3 : s3);
+    for (int it = 0; it < 2; ++it) {
+        const double q = p * p - t;
+        const double df = 4.0 * p * q - 8.0 * det;
+        if (!(df > 0.0)) break;
+        p -= (q * q - 8.0 * det * p - 4.0 * sinv) / df;
+    }
+    return p;
 }
 
 /// The rotation maximising tr(R H); near-ties broken towards @p prior.
@@ -171,6 +187,7 @@ double min_energy(const SphereFeature& a, const SphereFeature& b, double give_up
         double fixed = 0.0;  // sum |u|^2 + |v|^2 over real pairs, (|u| - |v|)^2 over free ones
         double upper = 0.0;  // sum |u||v| over real pairs >= max tr(R H)
         int pairs = 0;
+        std::array<int, 2> first{0, 0}, second{0, 0};  // the first two real pairs
         for (int k = 0; k < kFeatureArms; ++k) {
             const int l = p[std::size_t(k)];
             const double lu = a.length[std::size_t(k)], lv = b.length[std::size_t(l)];
@@ -178,12 +195,18 @@ double min_energy(const SphereFeature& a, const SphereFeature& b, double give_up
                 h.noalias() += a.arm[std::size_t(k)] * b.arm[std::size_t(l)].transpose();
                 fixed += lu * lu + lv * lv;
                 upper += lu * lv;
+                if (pairs < 2) (pairs == 0 ? first : second) = {k, l};
                 ++pairs;
             } else {
                 fixed += (lu - lv) * (lu - lv);
             }
         }
-        const double energy = std::max(fixed - 2.0 * max_trace(h, pairs, upper, fixed, best), bound[std::size_t(pick)]);
+        const double cross2 =
+            pairs == 2 ? a.arm[std::size_t(first[0])].cross(a.arm[std::size_t(second[0])]).norm() *
+                             b.arm[std::size_t(first[1])].cross(b.arm[std::size_t(second[1])]).norm()
+                       : 0.0;
+        const double energy =
+            std::max(fixed - 2.0 * max_trace(h, pairs, upper, cross2, fixed, best), bound[std::size_t(pick)]);
         if (energy < best) {
             best = energy;
             if (best_h) *best_h = h;

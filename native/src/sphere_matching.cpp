@@ -20,6 +20,7 @@
 #include <CGAL/Min_sphere_of_spheres_d_traits_3.h>
 #include <CGAL/Simple_cartesian.h>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -30,6 +31,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <tuple>
 
 #include "uos/assignment.h"
 #include "uos/error.h"
@@ -418,7 +420,7 @@ SphereMatch match_normalised(const SphereSet& an, const SphereSet& bn, const Mat
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m.pairs.size(), 64), [&](const auto& range) {
         for (std::size_t k = range.begin(); k != range.end(); ++k) {
             const auto [i, j] = m.pairs[k];
-            m.cost[k] = p.cost(i, j);
+            m.cost[k] = p.cost(i, j) - p.penalty(i, j);  // the penalty only guides the matching
             Eigen::Matrix3d rot;
             feature_distance(ma.features[i], mb.features[j], &rot, &prior);
             m.rotation[k] = Eigen::Quaterniond(rot).normalized();
@@ -474,6 +476,7 @@ MatchModel prepare_match_model(const SphereSet& spheres, bool with_parts) {
     m.axes.col(1) = eig.eigenvectors().col(1);
     m.axes.col(2) = eig.eigenvectors().col(0);
     if (m.axes.determinant() < 0) m.axes.col(2) *= -1.0;
+    m.moments = Eigen::Vector3d(eig.eigenvalues()(2), eig.eigenvalues()(1), eig.eigenvalues()(0));
     using Traits = CGAL::Min_sphere_of_spheres_d_traits_3<CGAL::Simple_cartesian<double>, double>;
     std::vector<Traits::Sphere> balls;
     balls.reserve(spheres.size());
@@ -502,16 +505,30 @@ SphereMatch match_models(const MatchModel& a, const MatchModel& b, const MatchOp
     if (options.alignment == Alignment::Moments) {
         // The four proper rotations taking A's principal axes onto B's; keep the one
         // whose spheres lie closest.
+        // Near-equal principal moments leave the turn about the third axis open.
+        auto close = [](const Eigen::Vector3d& mo, int i, int j) {
+            return std::abs(mo[i] - mo[j]) <= 0.05 * std::max(mo[i], mo[j]);
+        };
+        std::vector<Eigen::Matrix3d> turns{Eigen::Matrix3d::Identity()};
+        for (const auto& [i, j, axis] : {std::tuple{0, 1, 2}, std::tuple{1, 2, 0}})
+            if (close(a.moments, i, j) || close(b.moments, i, j))
+                for (int step = 1; step < 36; ++step)
+                    turns.push_back(Eigen::AngleAxisd(step * M_PI / 18, Vec3::Unit(axis)).toRotationMatrix());
         double best = std::numeric_limits<double>::infinity();
-        for (const Vec3& s : {Vec3(1, 1, 1), Vec3(1, -1, -1), Vec3(-1, 1, -1), Vec3(-1, -1, 1)}) {
-            const Eigen::Matrix4d f = normalising_frame(a, a.axes * s.asDiagonal());
-            const double d = chamfer(transform_spheres(a.spheres, f), bn);
-            if (d < best) best = d, fa = f;
-        }
+        for (const Eigen::Matrix3d& turn : turns)
+            for (const Vec3& s : {Vec3(1, 1, 1), Vec3(1, -1, -1), Vec3(-1, 1, -1), Vec3(-1, -1, 1)}) {
+                const Eigen::Matrix4d f = normalising_frame(a, a.axes * s.asDiagonal() * turn);
+                const double d = chamfer(transform_spheres(a.spheres, f), bn);
+                if (d < best) best = d, fa = f;
+            }
     }
     SphereSet an = transform_spheres(a.spheres, fa);
     Eigen::Matrix4d fit = Eigen::Matrix4d::Identity();  // rigid refinement in the normalised frame
-    auto alignment = [&]() { return Eigen::Matrix4d(fb.inverse() * fit * fa); };
+    auto alignment = [&]() {
+        Eigen::Matrix4d t = fb.inverse() * fit * fa;
+        t.row(3) << 0, 0, 0, 1;
+        return t;
+    };
     SphereMatch m = match_normalised(an, bn, a, b, options, rotation_part(alignment()), progress);
     m.alignment = alignment();
     for (int it = 0; it < options.iterations; ++it) {
@@ -528,7 +545,7 @@ SphereMatch match_models(const MatchModel& a, const MatchModel& b, const MatchOp
         SphereMatch m2 = match_normalised(transform_spheres(an, fit), bn, a, b, options, rotation_part(alignment()), progress);
         m2.alignment = alignment();
         m2.iterations = it + 1;
-        if (!(m2.optimal_cost < m.optimal_cost)) {
+        if (!(m2.shape_distance < m.shape_distance)) {
             fit = keep;
             break;
         }
@@ -542,8 +559,16 @@ SphereMatch match_models(const MatchModel& a, const MatchModel& b, const MatchOp
 
 SphereMatch match_spheres(const SphereSet& a, const SphereSet& b, const MatchOptions& options, const Progress& progress) {
     check_weights(options.weights);
-    return match_models(prepare_match_model(a, options.segmentation), prepare_match_model(b, options.segmentation),
-                        options, progress);
+    auto prepare = [&](const SphereSet& s, const char* name) {
+        try {
+            return prepare_match_model(s, options.segmentation);
+        } catch (const Cancelled&) {
+            throw;
+        } catch (const Error& e) {
+            throw Error(std::string(name) + ": " + e.what());
+        }
+    };
+    return match_models(prepare(a, "A"), prepare(b, "B"), options, progress);
 }
 
 SphereMatch match_models_in_frame(const MatchModel& a, const MatchModel& b, const Eigen::Matrix4d& a_to_b,

@@ -110,3 +110,19 @@ def test_missing_file_is_named_and_nothing_is_written(cli, sphere_files, tmp_pat
     assert out.returncode == 1
     assert "nope.ply" in out.stderr
     assert not folder.exists()
+
+
+def test_example_match_shapes_runs(tmp_path):
+    """examples/match_shapes.py runs: the noisy hand is the hand's nearest, and it writes its files."""
+    import os
+    import sys
+    from conftest import PYTHON_DIR, REPO
+    env = dict(os.environ, PYTHONPATH=str(PYTHON_DIR))
+    proc = subprocess.run([sys.executable, str(REPO / "examples" / "match_shapes.py"), "--count", "60",
+                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=300, env=env)
+    assert proc.returncode == 0, proc.stderr
+    hand_row = next(l for l in proc.stdout.splitlines() if l.strip().startswith("hand "))
+    d = [float(x) for x in hand_row.split()[1:]]
+    assert d[0] == 0 and d[3] < min(d[1], d[2])  # noisy hand closest, then bunny / knot
+    assert len(list(tmp_path.glob("morph_*.ply"))) == 24
+    assert len(list(tmp_path.glob("*.ply"))) == 28

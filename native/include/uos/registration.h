@@ -21,7 +21,7 @@ inline MatchOptions registration_match_options() {
 struct RegistrationOptions {
     TransformKind kind = TransformKind::Similarity;
     MatchOptions match = registration_match_options();  ///< weights, the initial alignment and parts
-    int max_iterations = 20;       ///< rounds of match + fit
+    int max_iterations = 20;       ///< rounds of match + fit (0: the alignment's similarity only)
     double tolerance = 1e-6;       ///< stop when T changes less than this (relative to B's diameter)
     /// Each fit uses this fraction of the optimal pairs, the closest under the current T
     /// (trimmed least squares): two samplings of one shape always leave some pairs far
@@ -34,8 +34,9 @@ struct Registration {
     Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();  ///< maps A onto B (column vectors)
     SphereMatch match;             ///< the last matching (A mapped by transform, B's frame)
     int iterations = 0;            ///< fits done
-    double rms = 0.0;              ///< weighted RMS distance of the matched centres after the fit
-    bool converged = false;
+    double rms = 0.0;              ///< RMS distance of the closest `trim` of the final matched centres
+    bool converged = false;        ///< the last fit moved T less than the tolerance (a settled
+                                   ///< local fit: it does not prove the alignment was right)
 };
 
 /// @brief Find T with T(A) close to B: start from the alignment's similarity (thesis

@@ -40,7 +40,8 @@ struct MatchOptions {
     MatchWeights weights;
     Alignment alignment = Alignment::Moments;
     /// Extra rounds of match + rigid registration in the normalised frame (thesis 6.4.2);
-    /// stops early when the matching no longer changes.
+    /// a round is kept only when it lowers the shape distance, and the rounds stop at the
+    /// first that does not or when the matching no longer changes.
     int iterations = 0;
     /// Guide the matching by parts (thesis 6.3.2): both models are segmented
     /// (segment_spheres), parts are matched like spheres, and a pair of spheres whose parts
@@ -57,10 +58,10 @@ struct SphereMatch {
     /// matched sphere in its own model. Sorted by neither: optimal pairs by the smaller
     /// model's index, then the left-overs by theirs.
     std::vector<std::array<std::uint32_t, 2>> pairs;
-    std::vector<double> cost;                  ///< normalised distance of each pair, in [0, 3] (the feature term may exceed 1 rarely)
+    std::vector<double> cost;                  ///< normalised distance of each pair, in [0, 3] (the feature term may exceed 1 rarely); without the part penalty
     std::vector<Eigen::Quaterniond> rotation;  ///< each pair's local rotation, A towards B, in world axes
     std::size_t optimal_pairs = 0;
-    double optimal_cost = 0.0;                 ///< sum of cost over the optimal pairs (the minimum)
+    double optimal_cost = 0.0;                 ///< sum of cost over the optimal pairs (the minimum, part penalties aside)
     double shape_distance = 0.0;               ///< mean cost over all pairs (thesis 6.4.2)
     /// The similarity taking A's world frame onto B's that the alignment found (4x4,
     /// column vectors): A's centre of mass to B's, scale by the ratio of enclosing
@@ -76,6 +77,7 @@ struct MatchModel {
     std::vector<SphereFeature> features;
     Vec3 centroid = Vec3::Zero();                          ///< of the union's solid
     Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();    ///< principal axes (columns), least inertia last
+    Eigen::Vector3d moments = Eigen::Vector3d::Zero();     ///< principal moments of inertia along them
     double diameter = 1.0;                                 ///< of the smallest enclosing sphere
     std::vector<std::uint32_t> part;                       ///< segmentation (when asked for)
     std::uint32_t part_count = 0;
