@@ -121,7 +121,8 @@ def test_example_match_shapes_runs(tmp_path):
     proc = subprocess.run([sys.executable, str(REPO / "examples" / "match_shapes.py"), "--count", "60",
                            "--out", str(tmp_path)], capture_output=True, text=True, timeout=300, env=env)
     assert proc.returncode == 0, proc.stderr
-    hand_row = next(l for l in proc.stdout.splitlines() if l.strip().startswith("hand "))
+    hand_row = next(l for l in proc.stdout.splitlines()
+                    if l.strip().startswith("hand ") and l.split()[1][0].isdigit())
     d = [float(x) for x in hand_row.split()[1:]]
     assert d[0] == 0 and d[3] < min(d[1], d[2])  # noisy hand closest, then bunny / knot
     assert len(list(tmp_path.glob("morph_*.ply"))) == 24

@@ -349,9 +349,6 @@ def test_feature_distance_rejects_bad_features(uos):
         uos.feature_distance(ARMS, lengths, 4, ARMS, lengths, -1)
 
 
-@pytest.mark.xfail(strict=True, reason="feature_distance loses precision for near-parallel arms: the "
-                   "closed-form eigenvalues of H^T H in max_trace (sphere_features.cpp) give 1.7e-5 "
-                   "instead of 0 for a feature against itself")
 def test_feature_distance_of_a_feature_with_itself_is_zero_for_near_parallel_arms(uos):
     d = np.array([[1, 0, 0], [1, 0.01, 0], [1, 0, 0.01], [1, -0.01, -0.005]])
     lengths = np.array([1.0, 0.9, 0.8, 0.7])
@@ -448,9 +445,6 @@ def test_register_an_affine_copy_of_the_knot_from_its_own_frame(uos, knot):
     assert np.abs(g.matrix - sheared(0.05)).max() < 1e-6
 
 
-@pytest.mark.xfail(strict=True, reason="the knot's two largest principal moments are nearly equal, so "
-                   "under a small shear the moments start turns it wrongly and the registration settles "
-                   "(converged=True, rms ~0.02) about 1.9 off per matrix entry")
 def test_register_an_affine_copy_of_the_knot_from_the_moments(uos, knot):
     # The knot's two largest principal moments are nearly equal: the moments start also
     # tries turns about the third axis, or it would settle about 1.9 off per entry.
