@@ -143,6 +143,25 @@ ALIGNMENT_ITEMS = (
 )
 
 
+def size_weight_property(default):
+    """The ``weight_size`` property (operators that match by other defaults redefine it)."""
+    return FloatProperty(
+        name="Size Weight",
+        description="ws: weight of the squared difference of matched radii",
+        default=default, min=0.0, max=1.0,
+    )
+
+
+def feature_weight_property(default):
+    """The ``weight_feature`` property (operators that match by other defaults redefine it)."""
+    return FloatProperty(
+        name="Feature Weight",
+        description="wf: weight of the feature distance (directions and radius gradients "
+                    "towards each sphere's largest neighbours)",
+        default=default, min=0.0, max=1.0,
+    )
+
+
 class MatchProperties:
     """Operator properties shared by the matching operators (mixed into operators)."""
 
@@ -152,17 +171,8 @@ class MatchProperties:
                     "(in the normalised frame, thesis 6.3.3)",
         default=1.0, min=0.0, max=1.0,
     )
-    weight_size: FloatProperty(
-        name="Size Weight",
-        description="ws: weight of the squared difference of matched radii",
-        default=1.0, min=0.0, max=1.0,
-    )
-    weight_feature: FloatProperty(
-        name="Feature Weight",
-        description="wf: weight of the feature distance (directions and radius gradients "
-                    "towards each sphere's largest neighbours)",
-        default=1.0, min=0.0, max=1.0,
-    )
+    weight_size: size_weight_property(1.0)
+    weight_feature: feature_weight_property(1.0)
     alignment: EnumProperty(
         name="Alignment",
         description="How the models are put on top of each other before matching",

@@ -158,17 +158,8 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
     )
     # Registration matches by position (the thesis's registration example used no feature
     # term): same properties as the other matching operators, other defaults.
-    weight_size: FloatProperty(
-        name="Size Weight",
-        description="ws: weight of the squared difference of matched radii",
-        default=0.0, min=0.0, max=1.0,
-    )
-    weight_feature: FloatProperty(
-        name="Feature Weight",
-        description="wf: weight of the feature distance (directions and radius gradients "
-                    "towards each sphere's largest neighbours)",
-        default=0.0, min=0.0, max=1.0,
-    )
+    weight_size: match_sources.size_weight_property(0.0)
+    weight_feature: match_sources.feature_weight_property(0.0)
 
     @classmethod
     def poll(cls, context):

@@ -1,29 +1,20 @@
 // Power-diagram neighbours: the edges of CGAL's regular triangulation of (c, r^2).
 #include "uos/power_neighbours.h"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Regular_triangulation_3.h>
-#include <CGAL/Regular_triangulation_cell_base_3.h>
-#include <CGAL/Regular_triangulation_vertex_base_3.h>
-#include <CGAL/Triangulation_data_structure_3.h>
-#include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
 #include <limits>
 #include <utility>
 
+#include "indexed_regular_triangulation.h"
 #include "uos/error.h"
 
 namespace uos {
 namespace {
 
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Vb0 = CGAL::Regular_triangulation_vertex_base_3<K>;
-using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K, Vb0>;
-using Cb = CGAL::Regular_triangulation_cell_base_3<K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points>;
-using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
-using Regular = CGAL::Regular_triangulation_3<K, Tds>;
-using WPoint = K::Weighted_point_3;
+using power::K;
+using power::Regular;
+using power::WPoint;
 
 }  // namespace
 

@@ -20,12 +20,6 @@
 // lies in its cell but is covered by six balls around it); such a sphere is kept.
 #include "uos/redundant_spheres.h"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Regular_triangulation_3.h>
-#include <CGAL/Regular_triangulation_cell_base_3.h>
-#include <CGAL/Regular_triangulation_vertex_base_3.h>
-#include <CGAL/Triangulation_data_structure_3.h>
-#include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <CGAL/Spatial_sort_traits_adapter_3.h>
 #include <CGAL/property_map.h>
 #include <CGAL/spatial_sort.h>
@@ -41,19 +35,16 @@
 #include <numeric>
 #include <tuple>
 
+#include "indexed_regular_triangulation.h"
 #include "uos/error.h"
 
 namespace uos {
 namespace {
 
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Vb0 = CGAL::Regular_triangulation_vertex_base_3<K>;
-using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, K, Vb0>;
-using Cb = CGAL::Regular_triangulation_cell_base_3<K, CGAL::Triangulation_cell_base_3<K>, CGAL::Discard_hidden_points>;
-using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
-using Regular = CGAL::Regular_triangulation_3<K, Tds>;
-using Point = K::Point_3;
-using WPoint = K::Weighted_point_3;
+using power::K;
+using power::Point;
+using power::Regular;
+using power::WPoint;
 using VertexHandle = Regular::Vertex_handle;
 
 /// Relative slack of the floating-point tests (always towards "not redundant").

@@ -175,3 +175,13 @@ def test_register_errors(factory_scene):
     with pytest.raises(RuntimeError, match="Cannot register 'Camera': it is a camera"):
         bpy.ops.object.uos_register_to_active()
     assert scene_state() == before
+
+
+def test_register_matches_by_position_by_default():
+    """Registration is position-led (ws = wf = 0) while the other matching operators weigh all three."""
+    register = bpy.ops.object.uos_register_to_active.get_rna_type().properties
+    morph = bpy.ops.object.uos_morph.get_rna_type().properties
+    assert (register["weight_position"].default, register["weight_size"].default,
+            register["weight_feature"].default) == (1.0, 0.0, 0.0)
+    assert (morph["weight_size"].default, morph["weight_feature"].default) == (1.0, 1.0)
+    assert register["trim"].default == 0.5
