@@ -2,10 +2,11 @@
 //
 // For a fixed pairing of arms, sum |R u_i - v_i|^2 over the pairs of real arms is
 // sum(|u|^2 + |v|^2) - 2 tr(R H) with H = sum u_i v_i^T, and max over rotations of tr(R H)
-// is s1 + s2 + sign(det H) s3 with s1 >= s2 >= s3 the singular values of H (Kabsch), in
-// closed form. Pairings are tried in order of their rotation-free lower bound
-// sum (|u_i| - |v_i|)^2 and stop once that bound reaches the best energy; a pairing whose
-// cheap upper bound of tr(R H) already cannot beat the best is not solved.
+// is s1 + s2 + sign(det H) s3 with s1 >= s2 >= s3 the singular values of H (Kabsch): in
+// closed form for two pairs, else the largest root of Horn's quartic by Newton from above
+// (see max_trace). Pairings are tried in order of their rotation-free lower bound
+// sum (|u_i| - |v_i|)^2 and stop once that bound reaches the best energy; a pairing stops
+// as soon as its descending upper bound of tr(R H) shows it cannot beat the best.
 // A pair with a missing arm (no neighbour) turns freely and adds (|u| - |v|)^2.
 #include "uos/sphere_features.h"
 
@@ -53,43 +54,61 @@ std::array<double, 3> symmetric_eigenvalues(const Eigen::Matrix3d& m) {
     return {e1, 3.0 * q - e1 - e3, e3};
 }
 
+/// The exact Kabsch value s1 + s2 + sign(det H) s3 (singular values s1 >= s2 >= s3).
+double kabsch_value(const Eigen::Matrix3d& h, const Eigen::Matrix3d& m, double t, double s) {
+    const double det = h.determinant();
+    if (!(s > 1e-6 * t * t)) {
+        // Nearly parallel arms (s2 below 1e-3 s1): Jacobi's SVD of H keeps the small values
+        // that anything built on H^T H would lose.
+        const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(h).singularValues();
+        return sv[0] + sv[1] + (det < 0 ? -sv[2] : sv[2]);
+    }
+    const auto e = symmetric_eigenvalues(m);
+    const double s1 = std::sqrt(std::max(e[0], 0.0)), s2 = std::sqrt(std::max(e[1], 0.0));
+    const double s3 = std::min(s2, std::abs(det) / (s1 * s2));  // from det: precise when small
+    double p = s1 + s2 + (det < 0 ? -s3 : s3);
+    for (int it = 0; it < 2; ++it) {  // polish on the quartic below
+        const double q = p * p - t;
+        const double df = 4.0 * p * q - 8.0 * det;
+        if (!(df > 0.0)) break;
+        p -= (q * q - 8.0 * det * p - 4.0 * s) / df;
+    }
+    return p;
+}
+
 /// max over rotations R of tr(R H) for H the sum of @p pairs outer products u v^T: the
 /// Kabsch value s1 + s2 + sign(det H) s3 of H's singular values. One pair: |u||v|; two
 /// (rank 2): s1 + s2 = sqrt(T + 2 s1 s2) with T = |H|_F^2 and s1 s2 = @p cross2 =
-/// |u1 x u2| |v1 x v2| (stable where the arms are nearly parallel); more: the closed-form
-/// eigenvalues of H^T H, polished on Horn's quartic. Before that, the upper bound
-/// min(@p upper, sqrt(3 T)) is tried: when even it leaves the energy at @p give_up or more
-/// (the caller's best so far), it is returned as is.
+/// |u1 x u2| |v1 x v2| (stable where the arms are nearly parallel). More: it is the largest
+/// root of Horn's quartic f(p) = (p^2 - T)^2 - 8 det(H) p - 4 S (S the second invariant of
+/// H^T H), reached by Newton's method from the upper bound min(@p upper, sqrt(3 T)): from
+/// above the largest root of a polynomial with only real roots Newton descends onto it, so
+/// every iterate is an upper bound and the loop stops as soon as the energy it implies
+/// reaches @p give_up (the caller's best so far). Where rounding breaks the descent (a
+/// double root) the exact closed form takes over.
 double max_trace(const Eigen::Matrix3d& h, int pairs, double upper, double cross2, double fixed, double give_up) {
     if (pairs <= 0) return 0.0;
     if (pairs == 1) return upper;
     const Eigen::Matrix3d m = h.transpose() * h;
     const double t = m.trace();
-    const double bound = std::min(upper, std::sqrt(3.0 * std::max(t, 0.0)));
-    if (fixed - 2.0 * bound >= give_up) return bound;
+    double p = std::min(upper, std::sqrt(3.0 * std::max(t, 0.0)));
+    if (fixed - 2.0 * p >= give_up) return p;
     if (pairs == 2) return std::sqrt(std::max(0.0, t + 2.0 * cross2));
-    const auto e = symmetric_eigenvalues(m);
-    if (!(e[1] > 1e-6 * e[0])) {
-        // Nearly parallel arms: the closed form loses the small values (it works on H^T H,
-        // squaring the conditioning); Jacobi's SVD of H keeps them.
-        const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(h).singularValues();
-        return sv[0] + sv[1] + (h.determinant() < 0 ? -sv[2] : sv[2]);
-    }
-    const double s1 = std::sqrt(std::max(e[0], 0.0)), s2 = std::sqrt(std::max(e[1], 0.0));
-    // The smallest from the determinant, which the eigenvalue would give to sqrt(eps) only.
+    const double s = std::max(0.0, 0.5 * (t * t - m.squaredNorm()));
+    if (!(s > 1e-6 * t * t)) return kabsch_value(h, m, t, s);
     const double det = h.determinant();
-    const double s3 = std::min(s2, std::abs(det) / (s1 * s2));
-    // Polish on the quartic whose largest (here simple) root it is, Horn's characteristic
-    // polynomial f(p) = (p^2 - T)^2 - 8 det p - 4 S: two Newton steps reach full precision.
-    const double sinv = std::max(0.0, 0.5 * (t * t - m.squaredNorm()));
-    double p = s1 + s2 + (det < 0 ? -s3 : s3);
-    for (int it = 0; it < 2; ++it) {
+    for (int it = 0; it < 40; ++it) {
         const double q = p * p - t;
+        const double f = q * q - 8.0 * det * p - 4.0 * s;
         const double df = 4.0 * p * q - 8.0 * det;
-        if (!(df > 0.0)) break;
-        p -= (q * q - 8.0 * det * p - 4.0 * sinv) / df;
+        if (!(f > 0.0) || !(df > 0.0)) break;  // at the root, or rounding: settle exactly
+        const double next = p - f / df;
+        if (!(next < p)) break;
+        if (p - next <= 1e-15 * p) return next;
+        p = next;
+        if (fixed - 2.0 * p >= give_up) return p;  // cannot beat the best: stop early
     }
-    return p;
+    return kabsch_value(h, m, t, s);
 }
 
 /// The rotation maximising tr(R H); near-ties broken towards @p prior.
@@ -161,17 +180,32 @@ namespace {
 /// Minimum energy over pairings when below @p give_up (and the H of the best pairing),
 /// else a value >= give_up.
 double min_energy(const SphereFeature& a, const SphereFeature& b, double give_up, Eigen::Matrix3d* best_h) {
-    // Per pairing its rotation-free lower bound; pairings are evaluated lowest bound first
-    // (picked by a linear scan: usually only a few are ever evaluated).
+    // Per arm pair k, l: the free-pair energy (and rotation-free bound) (|u| - |v|)^2, and
+    // for real pairs |u|^2 + |v|^2, |u||v| and u v^T; a pairing sums four of them.
+    // The outer products are made when a pairing first needs them.
+    std::array<std::array<double, kFeatureArms>, kFeatureArms> gap{};
+    for (int k = 0; k < kFeatureArms; ++k)
+        for (int l = 0; l < kFeatureArms; ++l) {
+            const double d = a.length[std::size_t(k)] - b.length[std::size_t(l)];
+            gap[std::size_t(k)][std::size_t(l)] = d * d;
+        }
+    std::array<std::array<Eigen::Matrix3d, kFeatureArms>, kFeatureArms> outer;
+    std::uint32_t made = 0;
+    auto outer_of = [&](int k, int l) -> const Eigen::Matrix3d& {
+        Eigen::Matrix3d& o = outer[std::size_t(k)][std::size_t(l)];
+        if (!(made & (1u << (4 * k + l)))) {
+            o.noalias() = a.arm[std::size_t(k)] * b.arm[std::size_t(l)].transpose();
+            made |= 1u << (4 * k + l);
+        }
+        return o;
+    };
+    // Pairings are evaluated lowest bound first (picked by a linear scan: usually only a
+    // few are ever evaluated).
     std::array<double, 24> bound{};
     for (int t = 0; t < 24; ++t) {
         const auto& p = kPermutations.p[std::size_t(t)];
-        double s = 0.0;
-        for (int k = 0; k < kFeatureArms; ++k) {
-            const double d = a.length[std::size_t(k)] - b.length[std::size_t(p[std::size_t(k)])];
-            s += d * d;
-        }
-        bound[std::size_t(t)] = s;
+        bound[std::size_t(t)] = gap[0][std::size_t(p[0])] + gap[1][std::size_t(p[1])] + gap[2][std::size_t(p[2])] +
+                                gap[3][std::size_t(p[3])];
     }
     double best = give_up;
     if (best_h) best_h->setZero();
@@ -189,16 +223,16 @@ double min_energy(const SphereFeature& a, const SphereFeature& b, double give_up
         int pairs = 0;
         std::array<int, 2> first{0, 0}, second{0, 0};  // the first two real pairs
         for (int k = 0; k < kFeatureArms; ++k) {
-            const int l = p[std::size_t(k)];
-            const double lu = a.length[std::size_t(k)], lv = b.length[std::size_t(l)];
-            if (k < a.present && l < b.present) {
-                h.noalias() += a.arm[std::size_t(k)] * b.arm[std::size_t(l)].transpose();
+            const std::size_t l = std::size_t(p[std::size_t(k)]);
+            if (k < a.present && int(l) < b.present) {
+                const double lu = a.length[std::size_t(k)], lv = b.length[l];
+                h += outer_of(k, int(l));
                 fixed += lu * lu + lv * lv;
                 upper += lu * lv;
-                if (pairs < 2) (pairs == 0 ? first : second) = {k, l};
+                if (pairs < 2) (pairs == 0 ? first : second) = {k, int(l)};
                 ++pairs;
             } else {
-                fixed += (lu - lv) * (lu - lv);
+                fixed += gap[std::size_t(k)][l];
             }
         }
         const double cross2 =
