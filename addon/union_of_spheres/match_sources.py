@@ -16,6 +16,8 @@ A set with more spheres than the Sphere Budget is simplified to about that many
 from dataclasses import dataclass, field
 from typing import List
 
+import re
+
 import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
@@ -162,6 +164,17 @@ def feature_weight_property(default):
     )
 
 
+def with_object_names(call, objects, uos):
+    """``call()``; a ``uos`` error that speaks of "model k" names the k-th object instead."""
+    try:
+        return call()
+    except uos.UosError as ex:
+        def name(match):
+            k = int(match.group(1))
+            return f"'{objects[k].name}'" if k < len(objects) else match.group(0)
+        raise type(ex)(re.sub(r"\bmodel (\d+)", name, str(ex))) from None
+
+
 class MatchProperties:
     """Operator properties shared by the matching operators (mixed into operators)."""
 
@@ -187,10 +200,11 @@ class MatchProperties:
     )
     sphere_budget: IntProperty(
         name="Sphere Budget",
-        description="Sphere sets with more spheres, and the conversions of meshes and volumes, "
-                    "are simplified to about this many spheres before matching; smaller sphere "
-                    "sets are used as they are",
-        default=DEFAULT_BUDGET, min=8, soft_max=5000,
+        description="Sphere sets and conversions of meshes and volumes with more spheres than "
+                    "this are simplified to about this many before matching; smaller ones are "
+                    "used as they are (at most 8000: matching cost grows with the product of "
+                    "the counts)",
+        default=DEFAULT_BUDGET, min=8, soft_max=5000, max=8000,
     )
     resolution: IntProperty(
         name="Resolution",

@@ -103,9 +103,9 @@ class OBJECT_OT_uos_shape_distance(match_sources.MatchProperties, bpy.types.Oper
         uos, models = loaded
         matrix = jobs.compute_one(
             self, context.window_manager, uos, 1,  # one stage, "distance matrix"
-            lambda progress: uos.distance_matrix(
+            lambda progress: match_sources.with_object_names(lambda: uos.distance_matrix(
                 [model.arrays() for model in models], iterations=int(self.iterations),
-                progress=progress, **self.match_keywords()),
+                progress=progress, **self.match_keywords()), objects, uos),
             cancelled="Shape Distance was cancelled; nothing was changed",
             failed="Cannot compute the shape distances")
         if matrix is None:
@@ -133,9 +133,10 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
     bl_label = "Register to Active"
     bl_description = (
         "Transform each selected object so that it lies on the active object: their spheres "
-        "are aligned by their moments, then matched and a rigid, similarity or affine transform "
-        "is fitted by least squares to the closest matches, repeating match and fit until it "
-        "converges (thesis 6.4.1). Only the objects' transforms change"
+        "are aligned (by their moments, or as they are with Keep Transforms), then matched and "
+        "a rigid, similarity or affine transform is fitted by least squares to the closest "
+        "matches, repeating match and fit until it converges (thesis 6.4.1). Only the objects' "
+        "transforms change"
     )
     bl_options = {'REGISTER', 'UNDO'}
 
@@ -195,6 +196,13 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
             self.report({'ERROR'}, problem)
             return {'CANCELLED'}
         for obj in moving:
+            parent = target.parent
+            while parent is not None and parent != obj:
+                parent = parent.parent
+            if parent is obj:
+                self.report({'ERROR'}, f"Cannot register '{obj.name}' to '{target.name}': the "
+                                       "active object is its child and would move with it")
+                return {'CANCELLED'}
             if obj.library is not None or getattr(obj, "override_library", None) is not None:
                 self.report({'ERROR'}, f"Cannot register '{obj.name}': it is linked from a "
                                        "library, so its transform cannot be changed")

@@ -128,9 +128,9 @@ class OBJECT_OT_uos_morph(match_sources.MatchProperties, bpy.types.Operator):
         names = " -> ".join(f"'{obj.name}'" for obj in keys)
         morph = jobs.compute_one(
             self, context.window_manager, uos, 1,  # one stage, "morph", over the whole chain
-            lambda progress: uos.build_morph(
+            lambda progress: match_sources.with_object_names(lambda: uos.build_morph(
                 [model.arrays() for model in models], path=self.path.lower(),
-                iterations=int(self.iterations), progress=progress, **self.match_keywords()),
+                iterations=int(self.iterations), progress=progress, **self.match_keywords()), keys, uos),
             cancelled="Morph was cancelled; nothing was created", failed=f"Cannot morph {names}")
         if morph is None:
             return {'CANCELLED'}

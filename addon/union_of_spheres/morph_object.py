@@ -214,9 +214,13 @@ def ensure_node_group():
 
     A group linked from a library cannot be changed and is returned as it is.
     """
-    tree = bpy.data.node_groups.get(GROUP_NAME)
-    if tree is not None and tree.bl_idname == "GeometryNodeTree":
-        if tree.get("uos_version", 0) < GROUP_VERSION and tree.library is None:
+    # Only a group this add-on made (tagged with uos_version) is reused or rebuilt; a user's
+    # own group of that name is left alone and a new one (renamed by Blender) is made.
+    tree = next((g for g in bpy.data.node_groups
+                 if g.bl_idname == "GeometryNodeTree" and g.name.startswith(GROUP_NAME) and "uos_version" in g),
+                None)
+    if tree is not None:
+        if tree["uos_version"] < GROUP_VERSION and tree.library is None:
             _build(tree)
             tree["uos_version"] = GROUP_VERSION
         return tree

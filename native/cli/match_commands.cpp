@@ -29,6 +29,7 @@ std::vector<SphereSet> read_all(const std::vector<std::string>& paths) {
     for (const auto& p : paths) {
         SphereSet s = read_spheres(p);
         if (s.empty()) throw Error(p + ": has no spheres");
+        validate_spheres(s, p);
         out.push_back(std::move(s));
     }
     return out;
@@ -57,9 +58,11 @@ std::pair<CLI::App*, CLI::App*> add_match_commands(CLI::App& app, MatchArgs& m, 
     auto* match = app.add_subcommand(
         "match",
         "Match the spheres of two sphere files (thesis ch. 6): print their normalised shape distance\n"
-        "(mean matched sphere distance, 0 for equal shapes, at most 3) and the 4x4 matrix registering A\n"
-        "onto B (least squares on the matched centres, iterated from the moments alignment; column\n"
-        "vectors: x_B = M x_A). With more than two files, print the matrix of shape distances.");
+        "(mean matched sphere distance under --weights, 0 for equal shapes, normally at most 3) and\n"
+        "the 4x4 matrix registering A onto B (from the alignment, repeated position-led matching and\n"
+        "least squares on the closest half of the pairs; column vectors: x_B = M x_A; --weights and\n"
+        "--iterations apply to the distance only). With more than two files, print the matrix of\n"
+        "shape distances (no registration).");
     match->add_option("INPUTS", m.inputs, "sphere files (.ply with x y z radius), at least two")->required()->expected(2, -1);
     add_shared(match, m);
     match->add_option("--register", m.kind, "class of the registration: rigid, similarity (default) or affine")
@@ -69,8 +72,9 @@ std::pair<CLI::App*, CLI::App*> add_match_commands(CLI::App& app, MatchArgs& m, 
     auto* morph = app.add_subcommand(
         "morph",
         "Morph through two or more sphere files (thesis 6.4.4): match consecutive files and write\n"
-        "--frames PLY files frame_0000.ply ... into --output, the first equal to the first file's\n"
-        "union and the last to the last's; centres move on straight lines or screw arcs, radii linearly.");
+        "--frames PLY files frame_0000.ply ... into --output (new or without frames), the first equal\n"
+        "to the first file's union and the last to the last's; centres move on straight lines or\n"
+        "screw arcs, radii linearly.");
     morph->add_option("INPUTS", mo.inputs, "sphere files (.ply with x y z radius), at least two")->required()->expected(2, -1);
     morph->add_option("--frames", mo.frames, "number of frames to write (>= 2)")->required()->check(CLI::Range(2, 100000));
     morph->add_option("-o,--output", mo.output, "folder for the frames (created if missing)")->required();
@@ -96,14 +100,15 @@ int run_match(const MatchArgs& a) {
         return 0;
     }
     const SphereMatch m = match_spheres(models[0], models[1], o);
+    std::printf("%s: %zu spheres, %s: %zu spheres\n", a.inputs[0].c_str(), models[0].size(), a.inputs[1].c_str(),
+                models[1].size());
+    std::printf("shape distance %.6f (%zu pairs, %zu optimal)\n", m.shape_distance, m.pairs.size(), m.optimal_pairs);
+    std::fflush(stdout);
     RegistrationOptions ro;
     ro.kind = a.kind == "rigid" ? TransformKind::Rigid : a.kind == "affine" ? TransformKind::Affine : TransformKind::Similarity;
     ro.match.alignment = o.alignment;
     ro.match.segmentation = o.segmentation;
     const Registration reg = register_spheres(models[0], models[1], ro);
-    std::printf("%s: %zu spheres, %s: %zu spheres\n", a.inputs[0].c_str(), models[0].size(), a.inputs[1].c_str(),
-                models[1].size());
-    std::printf("shape distance %.6f (%zu pairs, %zu optimal)\n", m.shape_distance, m.pairs.size(), m.optimal_pairs);
     std::printf("%s registration A -> B (%d fits%s, RMS %.6g):\n", a.kind.c_str(), reg.iterations,
                 reg.converged ? ", converged" : "", reg.rms);
     print_matrix(reg.transform);
@@ -122,15 +127,34 @@ int run_morph(const MatchArgs& a) {
     namespace fs = std::filesystem;
     const auto models = read_all(a.inputs);
     if (fs::exists(a.output) && !fs::is_directory(a.output)) throw Error(a.output + ": exists and is not a folder");
+    if (fs::exists(a.output))
+        for (const auto& entry : fs::directory_iterator(a.output))
+            if (entry.path().filename().string().rfind("frame_", 0) == 0)
+                throw Error(a.output + ": already holds frames (" + entry.path().filename().string() +
+                            "); give an empty or new folder");
     MorphOptions o;
     o.match = match_options(a);
     o.path = a.path == "arc" ? MorphPathKind::Arc : MorphPathKind::Straight;
     const Morph m = build_morph(models, o);  // everything computed before any file is written
-    fs::create_directories(a.output);
-    for (int f = 0; f < a.frames; ++f) {
-        char name[32];
-        std::snprintf(name, sizeof(name), "frame_%04d.ply", f);
-        write_spheres((fs::path(a.output) / name).string(), interpolate_morph(m, double(f) / double(a.frames - 1)), a.ascii);
+    // Frames go to a sibling folder first and move in at the end, so a failure leaves no
+    // partial set behind.
+    const fs::path target = fs::absolute(a.output);
+    const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".part");
+    fs::remove_all(staging);
+    fs::create_directories(staging);
+    try {
+        for (int f = 0; f < a.frames; ++f) {
+            char name[32];
+            std::snprintf(name, sizeof(name), "frame_%04d.ply", f);
+            write_spheres((staging / name).string(), interpolate_morph(m, double(f) / double(a.frames - 1)), a.ascii);
+        }
+        fs::create_directories(target);
+        for (const auto& entry : fs::directory_iterator(staging)) fs::rename(entry.path(), target / entry.path().filename());
+        fs::remove(staging);
+    } catch (...) {
+        std::error_code ignore;
+        fs::remove_all(staging, ignore);
+        throw;
     }
     if (!a.quiet)
         for (std::size_t s = 0; s < m.segments(); ++s)

@@ -3,6 +3,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -146,6 +147,12 @@ void bind_matching(py::module_& m) {
                   for (int k = 0; k < kFeatureArms; ++k) {
                       f.arm[std::size_t(k)] = Vec3(a(k, 0), a(k, 1), a(k, 2));
                       f.length[std::size_t(k)] = l(k);
+                      const double len = f.length[std::size_t(k)], norm = f.arm[std::size_t(k)].norm();
+                      if (!std::isfinite(len) || !(len >= 0) || !f.arm[std::size_t(k)].allFinite())
+                          throw Error(std::string(what) + ": arm " + std::to_string(k) + " is not finite or has a negative length");
+                      if (k < present && std::abs(norm - len) > 1e-9 * (1.0 + len))
+                          throw Error(std::string(what) + ": arm " + std::to_string(k) + " has norm " + std::to_string(norm) +
+                                      " but length " + std::to_string(len));
                   }
                   return f;
               };

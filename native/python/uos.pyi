@@ -204,7 +204,7 @@ SphereModel = Tuple[npt.ArrayLike, npt.ArrayLike]   # (centers (N, 3), radii (N,
 class SphereMatch:
     """The correspondence between the spheres of A and B."""
     pairs: npt.NDArray[np.int64]        # (P, 2): (index in A, index in B); P = max(len(A), len(B))
-    cost: npt.NDArray[np.float64]       # (P,) normalised distance of each pair, in [0, 3]
+    cost: npt.NDArray[np.float64]       # (P,) normalised distance of each pair, normally in [0, 3] (no part penalty)
     rotations: npt.NDArray[np.float64]  # (P, 4) each pair's local rotation A -> B, quaternion (w, x, y, z)
     optimal_pairs: int                  # the first optimal_pairs rows are the optimal matching
     optimal_cost: float                 # its total cost (the minimum over all matchings)
@@ -236,7 +236,7 @@ class Registration:
     """A transform taking A onto B."""
     matrix: npt.NDArray[np.float64]     # (4, 4), column vectors: x_B = M @ (x_A, 1)
     iterations: int
-    rms: float                          # weighted RMS of the matched centres after the fit
+    rms: float                          # RMS distance of the closest `trim` of the final matched centres
     converged: bool
     shape_distance: float               # of the last matching
     match: SphereMatch

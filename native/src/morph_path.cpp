@@ -21,7 +21,9 @@ MorphPath straight_path(const Vec3& from, const Vec3& to) {
 MorphPath arc_path(const Vec3& from, const Vec3& to, const Eigen::Matrix3d& rotation) {
     const Eigen::AngleAxisd aa(rotation);
     const double angle = aa.angle();
-    if (!(angle > 1e-9) || !std::isfinite(angle)) return straight_path(from, to);
+    // Below 0.01 rad the arc strays less than angle/8 of the move from the chord, while its
+    // pivot, |chord| / angle away, would cost float32 evaluations (Blender's) their precision.
+    if (!(angle > kMinArcAngle) || !std::isfinite(angle)) return straight_path(from, to);
     MorphPath p;
     p.axis = aa.axis().normalized();
     p.angle = angle;

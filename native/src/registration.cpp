@@ -30,8 +30,22 @@ Registration register_spheres(const SphereSet& a, const SphereSet& b, const Regi
     if (options.max_iterations < 0) throw Error("register: max_iterations must be >= 0");
     if (!(options.tolerance >= 0)) throw Error("register: tolerance must be >= 0");
     if (!(options.trim > 0 && options.trim <= 1)) throw Error("register: trim must be in (0, 1]");
-    const MatchModel ma = prepare_match_model(a, options.match.segmentation);
-    const MatchModel mb = prepare_match_model(b, options.match.segmentation);
+    auto prepare = [&](const SphereSet& s, const char* name) {
+        try {
+            return prepare_match_model(s, options.match.segmentation);
+        } catch (const Cancelled&) {
+            throw;
+        } catch (const Error& e) {
+            throw Error(std::string("register: ") + name + ": " + e.what());
+        }
+    };
+    const MatchModel ma = prepare(a, "A");
+    const MatchModel mb = prepare(b, "B");
+    const std::size_t needed = options.kind == TransformKind::Affine ? 4 : 2;
+    if (std::min(a.size(), b.size()) < needed)
+        throw Error("register: a " + std::string(options.kind == TransformKind::Affine ? "affine" : "rigid or similarity") +
+                    " fit needs at least " + std::to_string(needed) + " spheres in each model (A has " +
+                    std::to_string(a.size()) + ", B " + std::to_string(b.size()) + ")");
     progress.report("register", 0.0);
     Registration out;
     out.match = match_models(ma, mb, options.match);

@@ -154,7 +154,7 @@ std::vector<SphereFeature> sphere_features(const SphereSet& spheres) {
                 const Vec3 d = spheres.centers.row(Eigen::Index(j)).transpose() - c;
                 const double dist = d.norm();
                 const double g = (spheres.radii[Eigen::Index(j)] - r) / dist;
-                const double m = 1.0 + g / std::sqrt(1.0 + g * g);  // 1 + sin(arctan g)
+                const double m = 1.0 + g / std::hypot(1.0, g);  // 1 + sin(arctan g), no overflow
                 f.arm[std::size_t(k)] = (m / dist) * d;
                 f.length[std::size_t(k)] = m;
             } else {

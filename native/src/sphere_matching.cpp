@@ -432,10 +432,10 @@ SphereMatch match_normalised(const SphereSet& an, const SphereSet& bn, const Mat
 }
 
 /// Chamfer distance between two normalised sets on (centre, radius), symmetric, on at
-/// most 1500 spheres of each (every k-th).
-double chamfer(const SphereSet& a, const SphereSet& b) {
-    auto sample = [](const SphereSet& s) {
-        const std::size_t step = std::max<std::size_t>(1, s.size() / 1500);
+/// most @p limit spheres of each (every k-th).
+double chamfer(const SphereSet& a, const SphereSet& b, std::size_t limit) {
+    auto sample = [limit](const SphereSet& s) {
+        const std::size_t step = (s.size() + limit - 1) / limit;
         std::vector<Eigen::Vector4d> out;
         for (std::size_t i = 0; i < s.size(); i += step)
             out.emplace_back(s.centers(Eigen::Index(i), 0), s.centers(Eigen::Index(i), 1),
@@ -514,11 +514,13 @@ SphereMatch match_models(const MatchModel& a, const MatchModel& b, const MatchOp
             if (close(a.moments, i, j) || close(b.moments, i, j))
                 for (int step = 1; step < 36; ++step)
                     turns.push_back(Eigen::AngleAxisd(step * M_PI / 18, Vec3::Unit(axis)).toRotationMatrix());
+        // Many candidates (turns) are told apart on fewer spheres.
+        const std::size_t limit = turns.size() > 1 ? 400 : 1500;
         double best = std::numeric_limits<double>::infinity();
         for (const Eigen::Matrix3d& turn : turns)
             for (const Vec3& s : {Vec3(1, 1, 1), Vec3(1, -1, -1), Vec3(-1, 1, -1), Vec3(-1, -1, 1)}) {
                 const Eigen::Matrix4d f = normalising_frame(a, a.axes * s.asDiagonal() * turn);
-                const double d = chamfer(transform_spheres(a.spheres, f), bn);
+                const double d = chamfer(transform_spheres(a.spheres, f), bn, limit);
                 if (d < best) best = d, fa = f;
             }
     }

@@ -114,7 +114,9 @@ double affinity(const SphereSet& s, std::uint32_t i, std::uint32_t j) {
     const double h = contact_radius(s, i, j);
     const double rmin = std::min(radius(s, i), radius(s, j)), rmax = std::max(radius(s, i), radius(s, j));
     const double a = std::pow(h / rmin, 8) * std::pow(h / rmax, 4);
-    return h * h * std::max(a, 1e-12);
+    // Floored above zero: a sphere's weighted degree is never 0 (the spectral step divides
+    // by it) and a grazing contact still pulls its sphere to a side.
+    return std::max(h * h * std::max(a, 1e-12), 1e-300 * (1.0 + rmax * rmax));
 }
 
 void erase_edge(Graph& g, std::uint32_t i, std::uint32_t j) {
@@ -214,7 +216,8 @@ public:
             }
             bisect(nodes, left);
             std::vector<std::vector<std::uint32_t>> pieces;
-            for (std::uint32_t tag : {1u, 2u}) pieces.push_back(components(g_, side_, tag, nodes).front());
+            for (std::uint32_t tag : {1u, 2u})
+                for (auto& piece : components(g_, side_, tag, nodes)) pieces.push_back(std::move(piece));
             for (std::uint32_t i : nodes) side_[i] = 0;
             // Last pushed is split first; push in reverse so pieces are split in order.
             for (auto it = pieces.rbegin(); it != pieces.rend(); ++it) todo.push_back(std::move(*it));
@@ -251,7 +254,7 @@ private:
                     const std::uint32_t t = side_[g_[i][e]];
                     if (t == 1 || t == 2) pull[t] += weight_[i][e];
                 }
-                placed.push_back({i, pull[1] >= pull[2] ? 1u : 2u});
+                placed.push_back({i, pull[1] > pull[2] ? 1u : pull[2] > pull[1] ? 2u : touches(i, 1) ? 1u : 2u});
             }
             next.clear();
             for (const auto& [i, tag] : placed) side_[i] = tag;
@@ -267,6 +270,13 @@ private:
     bool touches_placed(std::uint32_t i) const {
         for (std::uint32_t j : g_[i])
             if (side_[j] == 1 || side_[j] == 2) return true;
+        return false;
+    }
+
+    /// True when sphere @p i has a skeleton neighbour on side @p tag.
+    bool touches(std::uint32_t i, std::uint32_t tag) const {
+        for (std::uint32_t j : g_[i])
+            if (side_[j] == tag) return true;
         return false;
     }
 
@@ -500,6 +510,8 @@ SphereParts segment_spheres(const SphereSet& spheres, const PartOptions& options
         ++count;
     }
     attach_isolated(spheres, g, label, count);
+    for (std::uint32_t& l : label)
+        if (l == kNone) l = count++;  // never expected; keeps every sphere labelled
     merge_small_parts(g, options.min_part_size, label, count);
 
     // Step 6: number the parts by their lowest sphere.

@@ -142,3 +142,19 @@ def test_keyframed_factor(factory_scene, morph_object, easing, middle):
         want_centers, want_radii = reference(morph, fcurve.evaluate(frame))
         assert np.abs(centers - want_centers).max() < 4e-4, frame
         assert np.abs(radii - want_radii).max() < 1e-5, frame
+
+
+def test_a_users_group_named_uos_morph_is_left_alone():
+    """A node group of the same name that the add-on did not make is not rebuilt."""
+    from union_of_spheres import morph_object
+    for group in [g for g in bpy.data.node_groups if g.name.startswith(morph_object.GROUP_NAME)]:
+        bpy.data.node_groups.remove(group)
+    mine = bpy.data.node_groups.new(morph_object.GROUP_NAME, "GeometryNodeTree")
+    mine.nodes.new("NodeFrame")
+    try:
+        made = morph_object.ensure_node_group()
+        assert made != mine and "uos_version" in made
+        assert len(mine.nodes) == 1 and "uos_version" not in mine
+        assert morph_object.ensure_node_group() == made  # reused, not made again
+    finally:
+        bpy.data.node_groups.remove(mine)

@@ -127,3 +127,14 @@ def test_example_match_shapes_runs(tmp_path):
     assert d[0] == 0 and d[3] < min(d[1], d[2])  # noisy hand closest, then bunny / knot
     assert len(list(tmp_path.glob("morph_*.ply"))) == 24
     assert len(list(tmp_path.glob("*.ply"))) == 28
+
+
+def test_morph_refuses_a_folder_that_holds_frames(cli, sphere_files, tmp_path):
+    paths, _, _ = sphere_files
+    folder = tmp_path / "frames"
+    assert run(cli, "morph", paths["hand"], paths["knot1"], "--frames", 3, "-o", folder, "-q").returncode == 0
+    before = {f.name: f.read_bytes() for f in folder.iterdir()}
+    out = run(cli, "morph", paths["hand"], paths["moved"], "--frames", 2, "-o", folder, "-q")
+    assert out.returncode == 1 and "already holds frames" in out.stderr
+    assert {f.name: f.read_bytes() for f in folder.iterdir()} == before
+    assert not list(tmp_path.glob(".*part"))

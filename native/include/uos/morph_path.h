@@ -22,10 +22,14 @@ struct MorphPath {
 /// @brief The straight line from @p from to @p to.
 MorphPath straight_path(const Vec3& from, const Vec3& to);
 
+/// @brief Rotations below this (radians) give straight paths.
+constexpr double kMinArcAngle = 0.01;
+
 /// @brief The arc from @p from to @p to that turns by @p rotation (the matched spheres'
 /// local rotation): the screw motion with that rotation's axis and angle taking @p from to
-/// @p to, a circular arc when the move is perpendicular to the axis. Rotations below 1e-9
-/// rad give the straight line.
+/// @p to, a circular arc when the move is perpendicular to the axis. Rotations below
+/// kMinArcAngle give the straight line (the arc would be within angle/8 of it, and its far
+/// pivot would spoil single-precision evaluation).
 MorphPath arc_path(const Vec3& from, const Vec3& to, const Eigen::Matrix3d& rotation);
 
 /// @brief The point of @p path at time @p t (from at 0, to at 1).

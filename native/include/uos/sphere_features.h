@@ -40,11 +40,13 @@ double feature_distance_bound(const SphereFeature& a, const SphereFeature& b);
 
 /// @brief The feature distance: the minimum, over rotations R and over pairings of arms,
 /// of the sum of squared distances between the tips of R(arm of a) and the paired arm of
-/// b (the springs' energy at rest; at most 16 for arms of length below 2 paired with
-/// lengths near 0).
-/// @param rotation when given, receives the minimising R (a towards b); among equal
-///        minima the one closest to @p prior (the identity when none is given), which is
-///        also what a feature with no arm pulling gets.
+/// b (the springs' energy at rest; 16 for four arms of length 2 against four of length 0,
+/// the thesis's "maximum", though four arms that cancel against four pointing one way
+/// reach 32).
+/// @param rotation when given, receives the minimising R (a towards b). Where that pairing
+///        leaves the rotation open (fewer than two independent arms) the one closest to
+///        @p prior (the identity when none is given); between different pairings of equal
+///        energy the first found wins.
 /// @param prior the rotation to break ties towards (e.g. the models' global alignment).
 double feature_distance(const SphereFeature& a, const SphereFeature& b,
                         Eigen::Matrix3d* rotation = nullptr, const Eigen::Matrix3d* prior = nullptr);

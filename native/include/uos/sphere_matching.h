@@ -17,7 +17,8 @@
 namespace uos {
 
 /// @brief Weights of the sphere distance d = wp dp/4 + ws ds/0.25 + wf df/16, each in [0, 1]
-/// (thesis 6.4.2: every term scaled by its theoretical maximum, so d is at most 3).
+/// (thesis 6.4.2: every term scaled by its nominal maximum, so d is at most 3 but for the
+/// feature term, which reaches 2 for arms that cancel against arms pointing one way).
 struct MatchWeights {
     double position = 1.0;
     double size = 1.0;
@@ -58,7 +59,7 @@ struct SphereMatch {
     /// matched sphere in its own model. Sorted by neither: optimal pairs by the smaller
     /// model's index, then the left-overs by theirs.
     std::vector<std::array<std::uint32_t, 2>> pairs;
-    std::vector<double> cost;                  ///< normalised distance of each pair, in [0, 3] (the feature term may exceed 1 rarely); without the part penalty
+    std::vector<double> cost;                  ///< normalised distance of each pair, normally in [0, 3] (see MatchWeights); without the part penalty
     std::vector<Eigen::Quaterniond> rotation;  ///< each pair's local rotation, A towards B, in world axes
     std::size_t optimal_pairs = 0;
     double optimal_cost = 0.0;                 ///< sum of cost over the optimal pairs (the minimum, part penalties aside)
