@@ -284,13 +284,19 @@ def add_display_modifier(obj):
     return modifier
 
 
-def display_modifier(obj):
-    """The Geometry Nodes modifier of ``obj`` that uses a "UoS Spheres" group, or None."""
+def nodes_modifier(obj, group_name):
+    """The first Geometry Nodes modifier of ``obj`` whose group is named ``group_name``
+    (or a numbered copy of it), or None."""
     for modifier in obj.modifiers:
         group = getattr(modifier, "node_group", None)
-        if modifier.type == 'NODES' and group is not None and group.name.startswith(GROUP_NAME):
+        if modifier.type == 'NODES' and group is not None and group.name.startswith(group_name):
             return modifier
     return None
+
+
+def display_modifier(obj):
+    """The Geometry Nodes modifier of ``obj`` that uses a "UoS Spheres" group, or None."""
+    return nodes_modifier(obj, GROUP_NAME)
 
 
 def min_radius_value(obj):

@@ -238,11 +238,7 @@ def ensure_node_group():
 
 def morph_modifier(obj):
     """The modifier of ``obj`` that uses a "UoS Morph" group, or None."""
-    for modifier in obj.modifiers:
-        group = getattr(modifier, "node_group", None)
-        if modifier.type == 'NODES' and group is not None and group.name.startswith(GROUP_NAME):
-            return modifier
-    return None
+    return display_nodes.nodes_modifier(obj, GROUP_NAME)
 
 
 def factor_data_path(obj):
