@@ -85,4 +85,37 @@ TriangleMesh read_mesh(const std::string& path) {
     return mesh;
 }
 
+void write_mesh(const std::string& path, const TriangleMesh& mesh) {
+    namespace fs = std::filesystem;
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
+        throw Error(path + ": write .obj, .off, .ply or .stl");
+    using P = CGAL::Simple_cartesian<double>::Point_3;
+    std::vector<P> points;
+    points.reserve(mesh.vertices.size());
+    for (const Vec3& v : mesh.vertices) points.emplace_back(v.x(), v.y(), v.z());
+    std::vector<std::array<std::size_t, 3>> faces;
+    faces.reserve(mesh.triangles.size());
+    for (const auto& t : mesh.triangles) faces.push_back({t[0], t[1], t[2]});
+    // The temporary keeps the extension CGAL picks the format by.
+    const fs::path part = fs::path(path).parent_path() / (".part-" + fs::path(path).filename().string());
+    bool ok = false;
+    try {
+        ok = CGAL::IO::write_polygon_soup(part.string(), points, faces, CGAL::parameters::stream_precision(9));
+    } catch (const std::exception& e) {
+        ok = false;
+    }
+    std::error_code ec;
+    if (!ok) {
+        fs::remove(part, ec);
+        throw Error(path + ": cannot write the mesh");
+    }
+    fs::rename(part, path, ec);
+    if (ec) {
+        fs::remove(part, ec);
+        throw Error(path + ": cannot write the mesh (" + ec.message() + ")");
+    }
+}
+
 }  // namespace uos
