@@ -14,7 +14,7 @@ target_compile_definitions(uos_core PUBLIC CGAL_LINKED_WITH_TBB)
 target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
 
 # The command-line tool.
-add_executable(uos cli/main.cpp cli/match_commands.cpp)
+add_executable(uos cli/main.cpp cli/match_commands.cpp cli/mesh_command.cpp)
 target_link_libraries(uos PRIVATE uos_core CLI11::CLI11)
 set_target_properties(uos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN/../lib")
@@ -25,7 +25,7 @@ if(UOS_BUILD_PYTHON)
   set(Python_EXECUTABLE /usr/bin/python3)
   find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 REQUIRED CONFIG)
-  pybind11_add_module(uos_python MODULE python/uos_module.cpp python/match_bindings.cpp)
+  pybind11_add_module(uos_python MODULE python/uos_module.cpp python/match_bindings.cpp python/surface_bindings.cpp)
   set_target_properties(uos_python PROPERTIES OUTPUT_NAME uos
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
     BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN:$ORIGIN/../lib")

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "match_commands.h"
+#include "mesh_command.h"
 #include "uos/convert.h"
 #include "uos/error.h"
 #include "uos/mesh_io.h"
@@ -323,6 +324,8 @@ int main(int argc, char** argv) {
     stats->add_option("--mesh", st.mesh, "a mesh to measure the error against");
     stats->add_option("--bins", st.bins, "histogram bins (default 16)")->check(CLI::Range(1, 1000));
 
+    uos::cli::MeshArgs me;
+    auto* mesh_cmd = uos::cli::add_mesh_command(app, me);
     uos::cli::MatchArgs ma, mo;
     const auto [match_cmd, morph_cmd] = uos::cli::add_match_commands(app, ma, mo);
 
@@ -335,6 +338,7 @@ int main(int argc, char** argv) {
         if (conv->parsed()) return run_convert(c);
         if (simp->parsed()) return run_simplify(sa);
         if (stats->parsed()) return run_stats(st);
+        if (mesh_cmd->parsed()) return uos::cli::run_mesh(me);
         if (match_cmd->parsed()) return uos::cli::run_match(ma);
         if (morph_cmd->parsed()) return uos::cli::run_morph(mo);
     } catch (const uos::Cancelled&) {

@@ -64,4 +64,7 @@ auto without_gil(F&& f) {
 /// Register the matching functions (match_bindings.cpp).
 void bind_matching(py::module_& m);
 
+/// Register the surface meshers (surface_bindings.cpp).
+void bind_surfaces(py::module_& m);
+
 }  // namespace uos::bindings

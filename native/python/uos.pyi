@@ -280,3 +280,19 @@ def build_morph(models: Sequence[SphereModel], *,
                 weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
                 alignment: str = "moments", iterations: int = 0, segmentation: bool = False,
                 progress: Optional[ProgressFn] = None) -> Morph: ...
+
+# ---- Surfaces (thesis 2.2.4) --------------------------------------------------------------
+def union_mesh(centers: npt.ArrayLike, radii: npt.ArrayLike, *, voxel_size: float = 0.0,
+               adaptivity: float = 0.0, progress: Optional[ProgressFn] = None
+               ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """(vertices (V, 3), triangles (T, 3)): the union's closed surface, oriented outward
+    (OpenVDB ParticlesToLevelSet, then volumeToMesh; within a voxel of the union). voxel_size
+    0 picks 1/200 of the bounding diagonal. Stages "rasterize", "mesh"."""
+
+def blobby_mesh(centers: npt.ArrayLike, radii: npt.ArrayLike, blend: float, *,
+                voxel_size: float = 0.0, adaptivity: float = 0.0,
+                progress: Optional[ProgressFn] = None
+                ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """(vertices, triangles): the blobby surface F = 1/2 of Wyvill soft objects, one per sphere
+    with radius of influence r + blend (> 0), weighted so a lone sphere's surface is itself.
+    Stages "field", "mesh"."""

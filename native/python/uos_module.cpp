@@ -450,4 +450,5 @@ PYBIND11_MODULE(uos, m) {
           "{'closed', 'components', 'border_edges', 'is_polygon_mesh'} of a triangle soup.");
 
     bind_matching(m);
+    bind_surfaces(m);
 }
