@@ -16,6 +16,7 @@ Files, one concept each:
 * ``jobs.py``          the native work under one progress bar, before any scene change
 * ``operators.py``     the Convert operator (and conversion without it)
 * ``simplify.py``      the Simplify and Measure operators
+* ``surface.py``       the Mesh from Sphere Set operator (union or blobby surface)
 * ``selection_order.py`` the order objects were selected in (a depsgraph handler)
 * ``match_sources.py`` world-space sphere sets of objects and the options for matching
 * ``morph_object.py``  the morph object: key/path attributes, the "UoS Morph" node
@@ -32,8 +33,8 @@ bl_info = {
     "author": "Union of Spheres project",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "View3D > Object > Convert / Simplify Union of Spheres, Morph Between Objects, "
-                "Shape Distance, Register to Active; Sidebar > Union of Spheres",
+    "location": "View3D > Object > Convert / Simplify Union of Spheres, Mesh from Sphere Set, "
+                "Morph Between Objects, Shape Distance, Register to Active; Sidebar > Union of Spheres",
     "description": "Convert meshes and OpenVDB volumes into unions of spheres (Ranjan 1996)",
     "support": "COMMUNITY",
     "category": "Object",
@@ -44,19 +45,20 @@ if "bpy" in locals():
     import importlib
 
     for _module in (native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,  # noqa: F821
-                    operators, simplify, selection_order, match_sources, morph, matching, ui):
+                    operators, simplify, surface, selection_order, match_sources, morph, matching, ui):
         importlib.reload(_module)
     del _module
 
 import bpy
 
 from . import (native, mesh_data, display_nodes, morph_object, reduce, stats, jobs, operators,
-               simplify, selection_order, match_sources, morph, matching, ui)
+               simplify, surface, selection_order, match_sources, morph, matching, ui)
 
 _CLASSES = (
     *display_nodes.CLASSES,
     *operators.CLASSES,
     *simplify.CLASSES,
+    *surface.CLASSES,
     *morph.CLASSES,
     *matching.CLASSES,
     *ui.CLASSES,
