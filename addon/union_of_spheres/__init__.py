@@ -17,6 +17,7 @@ Files, one concept each:
 * ``operators.py``     the Convert operator (and conversion without it)
 * ``simplify.py``      the Simplify and Measure operators
 * ``surface.py``       the Mesh from Sphere Set operator (union or blobby surface)
+* ``metaballs.py``     the Sphere Set to Metaballs operator (blobby display, morphs too)
 * ``selection_order.py`` the order objects were selected in (a depsgraph handler)
 * ``match_sources.py`` world-space sphere sets of objects and the options for matching
 * ``morph_object.py``  the morph object: key/path attributes, the "UoS Morph" node
@@ -34,6 +35,7 @@ bl_info = {
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
     "location": "View3D > Object > Convert / Simplify Union of Spheres, Mesh from Sphere Set, "
+                "Sphere Set to Metaballs, "
                 "Morph Between Objects, Shape Distance, Register to Active; Sidebar > Union of Spheres",
     "description": "Convert meshes and OpenVDB volumes into unions of spheres (Ranjan 1996)",
     "support": "COMMUNITY",
@@ -45,20 +47,22 @@ if "bpy" in locals():
     import importlib
 
     for _module in (native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,  # noqa: F821
-                    operators, simplify, surface, selection_order, match_sources, morph, matching, ui):
+                    operators, simplify, surface, metaballs, selection_order, match_sources, morph,
+                    matching, ui):
         importlib.reload(_module)
     del _module
 
 import bpy
 
 from . import (native, mesh_data, display_nodes, morph_object, reduce, stats, jobs, operators,
-               simplify, surface, selection_order, match_sources, morph, matching, ui)
+               simplify, surface, metaballs, selection_order, match_sources, morph, matching, ui)
 
 _CLASSES = (
     *display_nodes.CLASSES,
     *operators.CLASSES,
     *simplify.CLASSES,
     *surface.CLASSES,
+    *metaballs.CLASSES,
     *morph.CLASSES,
     *matching.CLASSES,
     *ui.CLASSES,

@@ -302,7 +302,7 @@ def new_morph_object(name, morph, collection):
     return obj
 
 
-def _fcurves(obj):
+def fcurves_of(obj):
     """The F-curves of the action of ``obj`` (4.4+ layered actions through its slot)."""
     animation = obj.animation_data
     if animation is None or animation.action is None:
@@ -318,7 +318,7 @@ def _fcurves(obj):
 def factor_fcurve(obj):
     """The F-curve that animates the Factor of ``obj``'s morph modifier, or None."""
     path = factor_data_path(obj)
-    return next((fcurve for fcurve in _fcurves(obj) if fcurve.data_path == path), None)
+    return next((fcurve for fcurve in fcurves_of(obj) if fcurve.data_path == path), None)
 
 
 def keyframe_factor(obj, frame_start, frame_length, easing, frame_current):

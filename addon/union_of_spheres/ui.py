@@ -14,6 +14,7 @@ from .matching import OBJECT_OT_uos_register_to_active, OBJECT_OT_uos_shape_dist
 from .morph import OBJECT_OT_uos_morph
 from .operators import OBJECT_OT_uos_convert
 from .simplify import OBJECT_OT_uos_measure, OBJECT_OT_uos_simplify
+from .metaballs import OBJECT_OT_uos_sphere_set_to_metaballs
 from .surface import OBJECT_OT_uos_mesh_from_spheres
 
 BAR_WIDTH = 20  # characters of the widest histogram bar (Blender 3.x, no layout.progress)
@@ -32,7 +33,8 @@ def draw_object_menu(self, context):
     layout.separator()
     layout.operator(OBJECT_OT_uos_convert.bl_idname, icon='MESH_UVSPHERE')
     layout.operator(OBJECT_OT_uos_simplify.bl_idname, icon='MOD_DECIM')
-    layout.operator(OBJECT_OT_uos_mesh_from_spheres.bl_idname, icon='META_BALL')
+    layout.operator(OBJECT_OT_uos_mesh_from_spheres.bl_idname, icon='MESH_ICOSPHERE')
+    layout.operator(OBJECT_OT_uos_sphere_set_to_metaballs.bl_idname, icon='META_BALL')
     _draw_matching_buttons(layout)
 
 

@@ -20,7 +20,7 @@ def test_enabled_through_addon_utils(addon):
     assert hasattr(bpy.types, "OBJECT_OT_uos_simplify")
     assert hasattr(bpy.types, "OBJECT_OT_uos_measure")
     assert hasattr(bpy.types, "VIEW3D_PT_uos")
-    for name in ("OBJECT_OT_uos_mesh_from_spheres", "OBJECT_OT_uos_morph", "OBJECT_OT_uos_shape_distance",
+    for name in ("OBJECT_OT_uos_mesh_from_spheres", "OBJECT_OT_uos_sphere_set_to_metaballs", "OBJECT_OT_uos_morph", "OBJECT_OT_uos_shape_distance",
                  "OBJECT_OT_uos_register_to_active", "VIEW3D_PT_uos_matching"):
         assert hasattr(bpy.types, name), name
     assert hasattr(bpy.types.Object, "uos_display")
@@ -52,6 +52,7 @@ def test_menu_entry_and_panel(addon):
     menu = RecordingLayout()
     ui.draw_object_menu(SimpleNamespace(layout=menu), bpy.context)
     assert menu.operators == ["object.uos_convert", "object.uos_simplify", "object.uos_mesh_from_spheres",
+                              "object.uos_sphere_set_to_metaballs",
                               "object.uos_morph",
                               "object.uos_shape_distance", "object.uos_register_to_active"]
 
