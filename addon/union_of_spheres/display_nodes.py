@@ -56,7 +56,10 @@ MODIFIER_NAME = "UoS Display"
 DETAIL_INPUT = "Viewport Detail"
 DEFAULT_DETAIL = 1  # Ico Sphere subdivisions in the viewport: 20 triangles per sphere
 MIN_RADIUS_INPUT = "Min Radius"
-GROUP_VERSION = 2  # 1: no "Min Radius" filter (add-on 0.1)
+SMOOTH_INPUT = "Smooth Surface"
+SMOOTH_RESOLUTION_INPUT = "Surface Resolution"
+DEFAULT_SMOOTH_RESOLUTION = 96.0  # voxels along the bounding box (Points to Volume)
+GROUP_VERSION = 3  # 1: no "Min Radius" filter (add-on 0.1); 2: no smooth surface
 
 
 def new_interface_socket(tree, name, in_out, socket_type):
@@ -97,6 +100,8 @@ _INTERFACE = (
     ("Geometry", 'INPUT', "NodeSocketGeometry"),
     (DETAIL_INPUT, 'INPUT', "NodeSocketInt"),
     (MIN_RADIUS_INPUT, 'INPUT', "NodeSocketFloat"),
+    (SMOOTH_INPUT, 'INPUT', "NodeSocketBool"),
+    (SMOOTH_RESOLUTION_INPUT, 'INPUT', "NodeSocketFloat"),
     ("Geometry", 'OUTPUT', "NodeSocketGeometry"),
 )
 
@@ -117,6 +122,16 @@ def _ensure_interface(tree):
             socket.min_value = 0.0
             socket.description = ("Display only spheres whose radius attribute is at least this "
                                   "(object space); the mesh keeps every sphere")
+        elif name == SMOOTH_INPUT:
+            socket.default_value = False
+            socket.description = ("Show one smooth surface around the spheres (a volume of the "
+                                  "spheres meshed at Surface Resolution), in the viewport and "
+                                  "renders; it follows morphs and works at any sphere count")
+        elif name == SMOOTH_RESOLUTION_INPUT:
+            socket.default_value = DEFAULT_SMOOTH_RESOLUTION
+            socket.min_value = 8.0
+            socket.max_value = 1024.0
+            socket.description = "Voxels along the spheres' bounding box for the smooth surface"
 
 
 def _is_current(tree):
@@ -239,7 +254,42 @@ def _build(tree, material):
               find_socket(switch.inputs, "False", 'GEOMETRY'))
     links.new(find_socket(instances.outputs, "Instances", 'GEOMETRY'),
               find_socket(switch.inputs, "True", 'GEOMETRY'))
+    if not hasattr(bpy.types, "GeometryNodePointsToVolume"):  # a Blender without the node
+        links.new(find_socket(switch.outputs, "Output", 'GEOMETRY'),
+                  find_socket(group_out.inputs, "Geometry", 'GEOMETRY'))
+        return
+    # Smooth surface: a fog volume of the spheres (Points to Volume takes each point's
+    # radius, falling off at its rim), meshed at a tenth of the density: within 1% of the
+    # union's volume on the tests' spheres.
+    to_volume = nodes.new("GeometryNodePointsToVolume")
+    to_volume.location = (-150, -650)
+    to_volume.resolution_mode = 'VOXEL_AMOUNT'
+    links.new(find_socket(to_points.outputs, "Points", 'GEOMETRY'),
+              find_socket(to_volume.inputs, "Points", 'GEOMETRY'))
+    links.new(radius_out, find_socket(to_volume.inputs, "Radius", 'VALUE'))
+    links.new(find_socket(group_in.outputs, SMOOTH_RESOLUTION_INPUT, 'VALUE'),
+              find_socket(to_volume.inputs, "Voxel Amount", 'VALUE'))
+    to_mesh = nodes.new("GeometryNodeVolumeToMesh")
+    to_mesh.location = (100, -650)
+    links.new(find_socket(to_volume.outputs, "Volume", 'GEOMETRY'),
+              find_socket(to_mesh.inputs, "Volume", 'GEOMETRY'))
+    find_socket(to_mesh.inputs, "Threshold", 'VALUE').default_value = 0.1
+    surface_material = nodes.new("GeometryNodeSetMaterial")
+    surface_material.location = (300, -650)
+    links.new(find_socket(to_mesh.outputs, "Mesh", 'GEOMETRY'),
+              find_socket(surface_material.inputs, "Geometry", 'GEOMETRY'))
+    find_socket(surface_material.inputs, "Material", 'MATERIAL').default_value = material
+    smooth = nodes.new("GeometryNodeSwitch")
+    smooth.input_type = 'GEOMETRY'
+    smooth.location = (500, -200)
+    links.new(find_socket(group_in.outputs, SMOOTH_INPUT, 'BOOLEAN'),
+              find_socket(smooth.inputs, "Switch", 'BOOLEAN'))
     links.new(find_socket(switch.outputs, "Output", 'GEOMETRY'),
+              find_socket(smooth.inputs, "False", 'GEOMETRY'))
+    links.new(find_socket(surface_material.outputs, "Geometry", 'GEOMETRY'),
+              find_socket(smooth.inputs, "True", 'GEOMETRY'))
+    group_out.location = (750, 0)
+    links.new(find_socket(smooth.outputs, "Output", 'GEOMETRY'),
               find_socket(group_out.inputs, "Geometry", 'GEOMETRY'))
 
 

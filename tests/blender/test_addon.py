@@ -93,20 +93,22 @@ def test_node_group_is_created_once(factory_scene, addon):
     kinds = {node.bl_idname for node in group.nodes}
     assert {"GeometryNodeMeshToPoints", "GeometryNodeInstanceOnPoints", "GeometryNodeMeshIcoSphere",
             "GeometryNodeIsViewport", "GeometryNodeSwitch", "GeometryNodeSetMaterial",
-            "GeometryNodeInputNamedAttribute"} <= kinds
+            "GeometryNodeInputNamedAttribute", "GeometryNodePointsToVolume", "GeometryNodeVolumeToMesh"} <= kinds
     names = [n for n in group.nodes if n.bl_idname == "GeometryNodeInputNamedAttribute"]
     assert names[0].inputs["Name"].default_value == "radius"
     materials = [n.inputs["Material"].default_value for n in group.nodes
                  if n.bl_idname == "GeometryNodeSetMaterial"]
-    assert len(materials) == 2 and all(m and m.name == "UoS Material" for m in materials)
+    assert len(materials) == 3 and all(m and m.name == "UoS Material" for m in materials)
     assert any(n.type == 'BSDF_PRINCIPLED' for n in materials[0].node_tree.nodes)
     # Every link is valid (no link into an unavailable socket of the 3.x Switch).
     assert all(link.is_valid and not link.to_socket.is_unavailable
                and not link.from_socket.is_unavailable for link in group.links)
-    switch = next(n for n in group.nodes if n.bl_idname == "GeometryNodeSwitch")
-    assert switch.input_type == 'GEOMETRY'
-    linked = {s.name for s in switch.inputs if s.is_linked}
-    assert linked == {"Switch", "False", "True"}
+    switches = [n for n in group.nodes if n.bl_idname == "GeometryNodeSwitch"]
+    assert len(switches) == 2  # viewport / render, then spheres / smooth surface
+    for switch in switches:
+        assert switch.input_type == 'GEOMETRY'
+        linked = {s.name for s in switch.inputs if s.is_linked}
+        assert linked == {"Switch", "False", "True"}
 
 
 def test_missing_native_module_is_a_clear_error(factory_scene, addon, monkeypatch):
