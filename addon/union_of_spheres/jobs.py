@@ -137,3 +137,14 @@ def select_results(context, previous, created):
             pass
     if created and created[-1].name in context.view_layer.objects:
         context.view_layer.objects.active = created[-1]
+
+
+def guarded_execute(operator, context, label):
+    """``operator._execute(context)``; an unexpected exception is reported as one error
+    (``label`` failed: ...) and cancels, never raising into Blender."""
+    try:
+        return operator._execute(context)
+    except Exception as ex:  # last line of defence
+        traceback.print_exc()
+        operator.report({'ERROR'}, f"{label} failed: {type(ex).__name__}: {ex}")
+        return {'CANCELLED'}

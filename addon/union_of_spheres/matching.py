@@ -13,8 +13,6 @@ compute everything before changing the scene.
   the object's world matrix becomes M times it (undoable).
 """
 
-import traceback
-
 import bpy
 import mathutils
 from bpy.props import FloatProperty, EnumProperty, IntProperty
@@ -80,12 +78,7 @@ class OBJECT_OT_uos_shape_distance(match_sources.MatchProperties, bpy.types.Oper
         self.draw_sources(layout)
 
     def execute(self, context):
-        try:
-            return self._execute(context)
-        except Exception as ex:  # last line of defence: report, never raise into Blender
-            traceback.print_exc()
-            self.report({'ERROR'}, f"Shape Distance failed: {type(ex).__name__}: {ex}")
-            return {'CANCELLED'}
+        return jobs.guarded_execute(self, context, "Shape Distance")
 
     def _execute(self, context):
         objects = selection_order.ordered_selection(context)
@@ -177,12 +170,7 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
         self.draw_sources(layout)
 
     def execute(self, context):
-        try:
-            return self._execute(context)
-        except Exception as ex:  # last line of defence: report, never raise into Blender
-            traceback.print_exc()
-            self.report({'ERROR'}, f"Register to Active failed: {type(ex).__name__}: {ex}")
-            return {'CANCELLED'}
+        return jobs.guarded_execute(self, context, "Register to Active")
 
     def _execute(self, context):
         target = context.active_object

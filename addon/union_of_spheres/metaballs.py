@@ -9,8 +9,6 @@ about the blend merge. On a morph object the elements are keyframed at every fra
 morph's range from its evaluated geometry, so the blobby morph renders.
 """
 
-import traceback
-
 import bpy
 import numpy as np
 from bpy.props import BoolProperty, FloatProperty
@@ -99,12 +97,7 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(bpy.types.Operator):
             is_sphere_set(obj) or morph_object.is_morph_object(obj) for obj in context.selected_objects)
 
     def execute(self, context):
-        try:
-            return self._execute(context)
-        except Exception as ex:  # last line of defence: report, never raise into Blender
-            traceback.print_exc()
-            self.report({'ERROR'}, f"Sphere Set to Metaballs failed: {type(ex).__name__}: {ex}")
-            return {'CANCELLED'}
+        return jobs.guarded_execute(self, context, "Sphere Set to Metaballs")
 
     def _execute(self, context):
         targets = [obj for obj in context.selected_objects

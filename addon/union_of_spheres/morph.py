@@ -9,8 +9,6 @@ frame range. Everything is computed before the object is made, so a failure leav
 scene as it was.
 """
 
-import traceback
-
 import bpy
 from bpy.props import EnumProperty, IntProperty, StringProperty
 
@@ -90,12 +88,7 @@ class OBJECT_OT_uos_morph(match_sources.MatchProperties, bpy.types.Operator):
         self.draw_sources(layout)
 
     def execute(self, context):
-        try:
-            return self._execute(context)
-        except Exception as ex:  # last line of defence: report, never raise into Blender
-            traceback.print_exc()
-            self.report({'ERROR'}, f"Morph failed: {type(ex).__name__}: {ex}")
-            return {'CANCELLED'}
+        return jobs.guarded_execute(self, context, "Morph")
 
     def _keys(self, context):
         """The key objects, or an error message."""

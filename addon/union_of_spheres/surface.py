@@ -7,8 +7,6 @@ world-space spheres, for every selected sphere set before any object is made; ea
 new mesh object ``<name> Surface`` in world space.
 """
 
-import traceback
-
 import bpy
 from bpy.props import EnumProperty, FloatProperty
 
@@ -61,12 +59,7 @@ class OBJECT_OT_uos_mesh_from_spheres(bpy.types.Operator):
         return context.mode == 'OBJECT' and any(is_sphere_set(obj) for obj in context.selected_objects)
 
     def execute(self, context):
-        try:
-            return self._execute(context)
-        except Exception as ex:  # last line of defence: report, never raise into Blender
-            traceback.print_exc()
-            self.report({'ERROR'}, f"Mesh from Sphere Set failed: {type(ex).__name__}: {ex}")
-            return {'CANCELLED'}
+        return jobs.guarded_execute(self, context, "Mesh from Sphere Set")
 
     def _execute(self, context):
         targets = [obj for obj in context.selected_objects if is_sphere_set(obj)]
