@@ -1,0 +1,74 @@
+"""The Blender examples run headless and write what they say (examples/blobby_bunny.py)."""
+import os
+import struct
+import subprocess
+import zlib
+
+import numpy as np
+
+from conftest import REPO, PYTHON_DIR
+
+
+def read_png(path):
+    """(H, W, C) uint8 pixels of an 8-bit, non-interlaced RGB/RGBA PNG (what Blender writes)."""
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, chunks = 8, {}
+    idat = b""
+    while pos < len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            chunks["IHDR"] = body
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + length
+    width, height, depth, color = struct.unpack(">IIBB", chunks["IHDR"][:10])
+    assert depth == 8 and color in (2, 6), (depth, color)
+    channels = 3 if color == 2 else 4
+    raw = zlib.decompress(idat)
+    stride = width * channels
+    out = np.zeros((height, stride), dtype=np.int32)
+    prev = np.zeros(stride, dtype=np.int32)
+    for y in range(height):
+        kind = raw[y * (stride + 1)]
+        line = np.frombuffer(raw, dtype=np.uint8, count=stride, offset=y * (stride + 1) + 1).astype(np.int32)
+        cur = np.zeros(stride, dtype=np.int32)
+        for x in range(stride):
+            a = cur[x - channels] if x >= channels else 0
+            b = prev[x]
+            c = prev[x - channels] if x >= channels else 0
+            if kind == 0:
+                p = 0
+            elif kind == 1:
+                p = a
+            elif kind == 2:
+                p = b
+            elif kind == 3:
+                p = (a + b) // 2
+            else:
+                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+                p = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+            cur[x] = (line[x] + p) & 0xFF
+        out[y] = cur
+        prev = cur
+    return out.reshape(height, width, channels).astype(np.uint8)
+
+
+def test_blobby_bunny_renders_and_its_silhouette_matches_the_mesh(tmp_path):
+    env = dict(os.environ, UOS_BUILD_DIR=str(PYTHON_DIR.parent))
+    proc = subprocess.run(
+        ["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+         str(REPO / "examples" / "blobby_bunny.py"), "--", "--out", str(tmp_path), "--count", "200",
+         "--samples", "4", "--width", "96", "--height", "72"],
+        capture_output=True, text=True, timeout=600, env=env)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    render = read_png(tmp_path / "bunny_blobby.png")
+    assert render.shape[:2] == (72, 96)
+    assert render[:, :, :3].std() > 5  # not a blank image
+    blobs = read_png(tmp_path / "bunny_blobby_mask.png")[:, :, 3] > 127
+    mesh = read_png(tmp_path / "bunny_mesh_mask.png")[:, :, 3] > 127
+    assert 0.05 < mesh.mean() < 0.9  # the bunny is in the frame
+    iou = (blobs & mesh).sum() / (blobs | mesh).sum()
+    assert iou >= 0.9, iou
+    assert "silhouette IoU" in proc.stdout
