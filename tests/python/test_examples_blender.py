@@ -72,3 +72,40 @@ def test_blobby_bunny_renders_and_its_silhouette_matches_the_mesh(tmp_path):
     iou = (blobs & mesh).sum() / (blobs | mesh).sum()
     assert iou >= 0.9, iou
     assert "silhouette IoU" in proc.stdout
+
+
+def test_morph_example_renders_frames_that_change(tmp_path):
+    env = dict(os.environ, UOS_BUILD_DIR=str(PYTHON_DIR.parent))
+    proc = subprocess.run(
+        ["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+         str(REPO / "examples" / "morph_hand_knot.py"), "--", "--out", str(tmp_path), "--frames", "3",
+         "--budget", "80", "--samples", "2", "--width", "64", "--height", "48"],
+        capture_output=True, text=True, timeout=600, env=env)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    frames = [read_png(tmp_path / f"morph_{k:04d}.png")[:, :, :3].astype(float) for k in range(3)]
+    assert all(f.std() > 5 for f in frames)
+    assert np.abs(frames[0] - frames[2]).mean() > 2  # the hand became something else
+    assert (tmp_path / "morph.blend").is_file()
+    assert "shape distance" in proc.stdout
+
+
+def test_batch_convert_example_converts_every_mesh_and_reports_failures(uos, tmp_path):
+    meshes = tmp_path / "in"
+    meshes.mkdir()
+    v = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    t = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    with open(meshes / "tetra.off", "w") as f:
+        f.write("OFF\n4 4 0\n" + "".join(f"{a} {b} {c}\n" for a, b, c in v)
+                + "".join(f"3 {a} {b} {c}\n" for a, b, c in t))
+    (meshes / "broken.obj").write_text("this is not a mesh\n")
+    env = dict(os.environ, UOS_BUILD_DIR=str(PYTHON_DIR.parent))
+    proc = subprocess.run(
+        ["blender", "-b", "--factory-startup", "--python", str(REPO / "examples" / "batch_convert.py"), "--",
+         str(meshes), str(tmp_path / "out"), "--resolution", "24"],
+        capture_output=True, text=True, timeout=300, env=env)
+    assert proc.returncode == 1, proc.stdout[-2000:] + proc.stderr[-2000:]  # one failure
+    assert "[1/2] broken.obj" in proc.stdout and "FAILED" in proc.stdout
+    assert "done" in proc.stdout  # per-stage progress passed through
+    c, r = uos.read_spheres(str(tmp_path / "out" / "tetra.ply"))[:2]
+    assert len(r) > 10
+    assert not (tmp_path / "out" / "broken.ply").exists()
