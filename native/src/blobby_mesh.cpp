@@ -2,6 +2,10 @@
 #include "uos/blobby_mesh.h"
 
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/Composite.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -29,15 +33,14 @@ TriangleMesh blobby_mesh(const SphereSet& spheres, double blend, const SurfaceMe
     const double voxel = surface_voxel_size(spheres, options);
     openvdb::initialize();
     // The field is stored negated (-F, background 0) so that inside is below the isovalue,
-    // as in a level set, and volumeToMesh's orientation matches the union's.
-    auto grid = openvdb::FloatGrid::create(0.0f);
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
-    auto acc = grid->getAccessor();
+    // as in a level set.
     constexpr double kIso = 0.5;
-    const std::size_t n = spheres.size();
-    const std::size_t step = n / 32 + 1;
-    progress.report("field", 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
+    const auto transform = openvdb::math::Transform::createLinearTransform(voxel);
+    // Each thread sums its spheres' kernels into a grid of its own; the grids are added at
+    // the end (batches in between report progress from this thread).
+    tbb::enumerable_thread_specific<openvdb::FloatGrid::Ptr> partial([] { return openvdb::FloatGrid::create(0.0f); });
+    auto splat = [&](openvdb::FloatGrid& grid, std::size_t i) {
+        auto acc = grid.getAccessor();
         const Vec3 c = spheres.centers.row(Eigen::Index(i)).transpose();
         const double r = spheres.radii[Eigen::Index(i)], big = r + blend;
         const double w = kIso / soft_object_kernel(r / big);
@@ -53,8 +56,24 @@ TriangleMesh blobby_mesh(const SphereSet& spheres, double blend, const SurfaceMe
                     const openvdb::Coord ijk(x, y, z);
                     acc.setValue(ijk, acc.getValue(ijk) - float(w * soft_object_kernel(d / big)));
                 }
-        if ((i + 1) % step == 0) progress.report("field", double(i + 1) / double(n));
+    };
+    const std::size_t n = spheres.size();
+    const std::size_t batches = std::min<std::size_t>(16, std::max<std::size_t>(1, n / 64));
+    progress.report("field", 0.0);
+    for (std::size_t b = 0; b < batches; ++b) {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(n * b / batches, n * (b + 1) / batches, 8),
+                          [&](const auto& range) {
+                              openvdb::FloatGrid& grid = *partial.local();
+                              for (std::size_t i = range.begin(); i != range.end(); ++i) splat(grid, i);
+                          });
+        progress.report("field", double(b + 1) / double(batches));
     }
+    openvdb::FloatGrid::Ptr grid;
+    for (auto& g : partial) {
+        if (!grid) grid = g;
+        else openvdb::tools::compSum(*grid, *g);  // empties g
+    }
+    grid->setTransform(transform);
     progress.report("field", 1.0);
     progress.report("mesh", 0.0);
     TriangleMesh mesh = grid_surface(*grid, -kIso, options.adaptivity);
