@@ -305,13 +305,19 @@ def ensure_node_group():
             tree["uos_version"] = GROUP_VERSION
             _refresh_modifiers(tree)
         return tree
-    tree = bpy.data.node_groups.new(GROUP_NAME, "GeometryNodeTree")
+    return new_node_group(GROUP_NAME, GROUP_VERSION, lambda tree: _build(tree, ensure_material()))
+
+
+def new_node_group(name, version, build):
+    """A new Geometry Nodes modifier group ``name`` filled by ``build(tree)`` and tagged with
+    ``uos_version`` = ``version``; removed again when ``build`` fails."""
+    tree = bpy.data.node_groups.new(name, "GeometryNodeTree")
     try:
-        _build(tree, ensure_material())
+        build(tree)
     except Exception:
         bpy.data.node_groups.remove(tree)
         raise
-    tree["uos_version"] = GROUP_VERSION
+    tree["uos_version"] = version
     if hasattr(tree, "is_modifier"):  # 4.0+
         tree.is_modifier = True
     return tree

@@ -114,10 +114,8 @@ def sphere_models(operator, context, objects, verb):
         except SourceError as ex:
             operator.report({'ERROR'}, f"Cannot {verb} '{obj.name}': {ex}")
             return None
-    try:
-        uos = native.load()
-    except native.NativeMissing as ex:
-        operator.report({'ERROR'}, str(ex))
+    uos = native.load_or_report(operator)
+    if uos is None:
         return None
     depsgraph = context.evaluated_depsgraph_get()
     unique = list(dict.fromkeys(objects))

@@ -128,10 +128,8 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(bpy.types.Operator):
                 return {'CANCELLED'}
             plans.append((obj, (centres, radii)))
         if any(s is not None and len(s[1]) > ELEMENT_LIMIT for _obj, s in plans):
-            try:
-                uos = native.load()
-            except native.NativeMissing as ex:
-                self.report({'ERROR'}, str(ex))
+            uos = native.load_or_report(self)
+            if uos is None:
                 return {'CANCELLED'}
             big = [obj for obj, s in plans if s is not None and len(s[1]) > ELEMENT_LIMIT]
             simplified = jobs.compute_all(

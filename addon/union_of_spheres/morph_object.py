@@ -224,16 +224,7 @@ def ensure_node_group():
             _build(tree)
             tree["uos_version"] = GROUP_VERSION
         return tree
-    tree = bpy.data.node_groups.new(GROUP_NAME, "GeometryNodeTree")
-    try:
-        _build(tree)
-    except Exception:
-        bpy.data.node_groups.remove(tree)
-        raise
-    tree["uos_version"] = GROUP_VERSION
-    if hasattr(tree, "is_modifier"):  # 4.0+
-        tree.is_modifier = True
-    return tree
+    return display_nodes.new_node_group(GROUP_NAME, GROUP_VERSION, _build)
 
 
 def morph_modifier(obj):

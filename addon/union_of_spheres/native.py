@@ -115,3 +115,12 @@ def forget():
     global _module, _last_error
     _module = None
     _last_error = None
+
+
+def load_or_report(operator):
+    """:func:`load`, or None after reporting why on ``operator`` (one clear error)."""
+    try:
+        return load()
+    except NativeMissing as ex:
+        operator.report({'ERROR'}, str(ex))
+        return None

@@ -364,10 +364,8 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
                                    "(sphere sets made by this add-on are skipped)")
             return {'CANCELLED'}
 
-        try:
-            uos = native.load()
-        except native.NativeMissing as ex:
-            self.report({'ERROR'}, str(ex))
+        uos = native.load_or_report(self)
+        if uos is None:
             return {'CANCELLED'}
 
         depsgraph = context.evaluated_depsgraph_get()

@@ -270,10 +270,8 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
         if not targets:
             self.report({'ERROR'}, "Select at least one union-of-spheres object to simplify")
             return {'CANCELLED'}
-        try:
-            uos = native.load()
-        except native.NativeMissing as ex:
-            self.report({'ERROR'}, str(ex))
+        uos = native.load_or_report(self)
+        if uos is None:
             return {'CANCELLED'}
 
         depsgraph = context.evaluated_depsgraph_get()
@@ -323,10 +321,8 @@ class OBJECT_OT_uos_measure(bpy.types.Operator):
         if not targets:
             self.report({'ERROR'}, "Select at least one union-of-spheres object to measure")
             return {'CANCELLED'}
-        try:
-            uos = native.load()
-        except native.NativeMissing as ex:
-            self.report({'ERROR'}, str(ex))
+        uos = native.load_or_report(self)
+        if uos is None:
             return {'CANCELLED'}
 
         def measure(obj, progress):

@@ -66,10 +66,8 @@ class OBJECT_OT_uos_mesh_from_spheres(bpy.types.Operator):
         if not targets:
             self.report({'ERROR'}, "Select at least one union-of-spheres object to mesh")
             return {'CANCELLED'}
-        try:
-            uos = native.load()
-        except native.NativeMissing as ex:
-            self.report({'ERROR'}, str(ex))
+        uos = native.load_or_report(self)
+        if uos is None:
             return {'CANCELLED'}
 
         def surface(obj, progress):
