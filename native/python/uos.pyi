@@ -35,14 +35,26 @@ class ConvertResult:
     warnings: List[str]
     stage_seconds: Dict[str, float]
     boundary_points: npt.NDArray[np.float64]    # (K, 3); empty unless keep_boundary_points
+    # scan and ray-cast routes (thesis 3.3, 3.4); 0 / "none" for the others
+    four_dot_inside: int                        # spheres that passed the four-dot-product test
+    removed_by_sight_lines: int                 # of those, removed by sight lines
+    removed_by_view_rays: int                   # of those, removed by view rays
+    verification: str                           # "view rays", "sight lines", "both" or "none"
+    verification_delta: float                   # delta of the view rays (0 when they did not run)
+    scan_spacing: float                         # the scan's sample spacing (given or estimated)
+    view_count: int                             # views of the scan (ray-cast: directions)
 
 def convert_mesh(
     vertices: npt.ArrayLike,          # (V, 3) float
     triangles: npt.ArrayLike,         # (T, 3) int
     *,
-    source: str = "volume",           # "volume" (level set) or "vertices" (thesis 3.5)
-    voxel_size: float = 0.0,          # 0: longest bounding-box side / resolution
-    resolution: int = 128,
+    source: str = "volume",           # "volume" (level set), "vertices" (thesis 3.5) or
+                                      #  "raycast" (thesis 3.4: any triangles, open or soup)
+    voxel_size: float = 0.0,          # volume: voxel size; raycast: ray spacing;
+                                      #  0: longest bounding-box side / resolution
+    resolution: int = 128,            # voxels (volume) or rays (raycast) along the longest side
+    views: int = 14,                  # raycast: view directions (see view_directions)
+    verification: str = "auto",       # raycast: see convert_scan
     min_radius: float = 0.0,
     memory_limit_gb: float = 8.0,
     keep_boundary_points: bool = False,
@@ -84,6 +96,68 @@ def convert_points(
     progress: Optional[ProgressFn] = None,
 ) -> ConvertResult:
     """Points with view directions, classified by the four-dot-product test."""
+
+class RangeScan:
+    """Boundary points with the direction each was seen from (thesis 3.3).
+
+    A point with view >= 0 was seen along a ray of that view (orthographic direction or
+    scanner position), so the segment towards its viewer is empty; view == -1 means only a
+    direction is known (an outward normal)."""
+    points: npt.NDArray[np.float64]             # (N, 3)
+    directions: npt.NDArray[np.float64]         # (N, 3) unit, from each point towards its viewer
+    view: npt.NDArray[np.int32]                 # (N,) index into the views, or -1
+    view_directions: npt.NDArray[np.float64]    # (K, 3) orthographic views (zero for scanners)
+    view_positions: npt.NDArray[np.float64]     # (K, 3) scanner positions (zero for orthographic)
+    view_has_position: npt.NDArray[np.bool_]    # (K,)
+    spacing: float                              # sample spacing delta; 0 when unknown
+    def __init__(
+        self,
+        points: npt.ArrayLike,                  # (N, 3)
+        directions: Optional[npt.ArrayLike] = None,  # (N, 3); None needs scanner
+        *,
+        scanner: Optional[Sequence[float]] = None,   # one scanner position for every point
+        view: Optional[npt.ArrayLike] = None,        # (N,) int, index into view_directions
+        view_directions: Optional[npt.ArrayLike] = None,  # (K, 3) orthographic views
+        spacing: float = 0.0,
+    ) -> None: ...
+    def __len__(self) -> int: ...
+
+def view_directions(count: int) -> npt.NDArray[np.float64]:
+    """(count, 3) unit directions: cube faces (6), + corners (14), + edges (26), else Fibonacci."""
+
+def ray_cast_mesh(
+    vertices: npt.ArrayLike,          # (V, 3) float, world space
+    triangles: npt.ArrayLike,         # (T, 3) int
+    *,
+    views: int = 14,
+    resolution: int = 128,            # rays along the longest bounding-box side
+    spacing: float = 0.0,             # distance between rays; 0: from resolution
+    progress: Optional[ProgressFn] = None,
+) -> RangeScan:
+    """First hits of parallel rays from each view direction (thesis 3.4), CGAL AABB tree."""
+
+def convert_scan(
+    scan: RangeScan,
+    *,
+    verification: str = "auto",       # "auto", "view rays", "sight lines", "both", "none"
+    delta: float = 0.0,               # view rays: a hit needs a point this close; 0: 2 x spacing
+    tolerance: float = 0.0,           # sight lines: penetration that counts; 0: spacing / 20
+    views: int = 14,                  # view rays for points without views (normals)
+    min_radius: float = 0.0,
+    keep_boundary_points: bool = False,
+    progress: Optional[ProgressFn] = None,
+) -> ConvertResult:
+    """Scan route (thesis 3.3): four-dot-product test, then verification."""
+
+def read_point_cloud(path: str) -> RangeScan:
+    """A point-cloud PLY: x y z with nx ny nz, view_x view_y view_z, or a
+    'comment scanner_position X Y Z' header line; 'comment scan_spacing D' gives delta."""
+
+def write_point_cloud(path: str, scan: RangeScan, *, ascii: bool = False) -> None:
+    """Write a scan as a point-cloud PLY (temporary file, then rename)."""
+
+def is_point_cloud_ply(path: str) -> bool:
+    """True for a PLY with vertices but no faces and no radius property."""
 
 class SimplifyResult:
     """A simplified sphere set and what it guarantees."""

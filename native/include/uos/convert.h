@@ -7,6 +7,9 @@
 
 #include "uos/progress.h"
 #include "uos/radius_histogram.h"
+#include "uos/range_scan.h"
+#include "uos/ray_cast_sampling.h"
+#include "uos/scan_verification.h"
 #include "uos/sphere_set.h"
 #include "uos/triangle_mesh.h"
 #include "uos/volume_grid.h"
@@ -34,6 +37,10 @@ struct ConvertResult {
     std::vector<std::string> warnings;   ///< things the user should know; the result is usable
     std::vector<std::pair<std::string, double>> stage_seconds;
     std::vector<Vec3> boundary_points;   ///< filled when keep_boundary_points
+    // Scan and ray-cast routes (thesis 3.3, 3.4):
+    std::size_t four_dot_inside = 0;     ///< spheres that passed the four-dot-product test
+    VerificationReport verification;     ///< what the verification removed
+    std::size_t view_count = 0;          ///< views of the scan (ray-cast: directions)
 };
 
 /// @brief Volume route (thesis 3.2) on a grid with its inside rule.
@@ -58,6 +65,19 @@ ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
                                       const std::vector<Vec3>& directions,
                                       const ConvertOptions& options,
                                       const Progress& progress = {});
+
+/// @brief Scan route (thesis 3.3): Delaunay spheres of the scan's points, kept when all four
+/// defining points see their outside, then verified (scan_verification.h).
+/// @throws uos::Error for an invalid scan, fewer than 4 distinct points, or no sphere left.
+ConvertResult convert_scan(const RangeScan& scan, const ConvertOptions& options,
+                           const VerificationOptions& verification = {}, const Progress& progress = {});
+
+/// @brief Ray-cast route (thesis 3.4): ray-cast @p mesh (any triangles: open, soup,
+/// self-intersecting, several parts) from @p rays.views directions, then the scan route.
+/// ConvertResult::voxel_size holds the ray spacing.
+ConvertResult convert_mesh_raycast(const TriangleMesh& mesh, const ConvertOptions& options,
+                                   const RayCastOptions& rays = {}, const VerificationOptions& verification = {},
+                                   const Progress& progress = {});
 
 /// @brief The voxel size the mesh route uses for @p mesh under @p options.
 double mesh_voxel_size(const TriangleMesh& mesh, const ConvertOptions& options);

@@ -1,0 +1,43 @@
+/// @file ray_cast_sampling.h
+/// @brief Boundary points of any triangle model by ray casting it from several directions
+/// (thesis 3.4), with CGAL's AABB tree.
+#pragma once
+#include <vector>
+
+#include "uos/progress.h"
+#include "uos/range_scan.h"
+#include "uos/triangle_mesh.h"
+
+namespace uos {
+
+/// @brief How a model is ray-cast.
+struct RayCastOptions {
+    int views = 14;          ///< number of view directions (see view_directions)
+    double spacing = 0.0;    ///< distance between parallel rays; 0 = from @c resolution
+    int resolution = 128;    ///< rays along the longest bounding-box side, when spacing is 0
+    double memory_limit_gb = 8.0;  ///< refuse ray counts estimated to need more than this
+};
+
+/// @brief @p count unit directions spread over the sphere: for 6, 14 and 26 the face,
+/// face + corner and face + corner + edge directions of a cube (so axis-aligned faces are
+/// seen head-on); for any other count a spherical Fibonacci lattice. Deterministic.
+/// @throws uos::Error when @p count is below 2.
+std::vector<Vec3> view_directions(int count);
+
+/// @brief The ray spacing @p options gives for @p mesh.
+/// @throws uos::Error for a resolution below 2, a non-positive spacing or a flat mesh.
+double ray_spacing(const TriangleMesh& mesh, const RayCastOptions& options);
+
+/// @brief Cast parallel rays at @c spacing from each view direction over the whole model and
+/// keep the first hit of each ray: a point seen from that view (thesis 3.4). The mesh may be
+/// open, self-intersecting, a soup, several parts or inconsistently oriented: only first
+/// hits are used, never face orientation. The lattice of each view is shifted by a
+/// different fraction of the spacing, so opposite views do not sample the same points.
+/// @param mesh world-space triangles (validated).
+/// @param progress reports "ray casting".
+/// @returns a scan with one orthographic view per direction and @c spacing set.
+/// @throws uos::Error for an invalid mesh or options, or when no ray hits the model.
+RangeScan ray_cast_mesh(const TriangleMesh& mesh, const RayCastOptions& options,
+                        const Progress& progress = {});
+
+}  // namespace uos
