@@ -12,6 +12,7 @@
 #include "uos/error.h"
 #include "uos/progress.h"
 #include "uos/sphere_set.h"
+#include "uos/triangle_mesh.h"
 
 namespace uos::bindings {
 
@@ -36,6 +37,33 @@ inline SphereSet to_spheres(const DoubleArray& centers, const DoubleArray& radii
     if (radii.ndim() != 1 || radii.shape(0) != static_cast<py::ssize_t>(c.size()))
         throw Error("radii must be a (N,) array matching centers");
     return make_sphere_set(c, std::vector<double>(radii.data(), radii.data() + radii.shape(0)));
+}
+
+/// (V, 3) vertices and (T, 3) indices as a mesh; indices are checked here.
+inline TriangleMesh to_mesh(const DoubleArray& vertices, const IndexArray& triangles) {
+    TriangleMesh m;
+    m.vertices = to_points(vertices, "vertices");
+    if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw Error("triangles must be an (T, 3) integer array");
+    auto t = triangles.unchecked<2>();
+    m.triangles.resize(static_cast<std::size_t>(triangles.shape(0)));
+    for (py::ssize_t i = 0; i < triangles.shape(0); ++i)
+        for (int k = 0; k < 3; ++k) {
+            const auto v = t(i, k);
+            if (v < 0 || v >= static_cast<std::int64_t>(m.vertices.size()))
+                throw Error("triangle " + std::to_string(i) + " uses vertex " + std::to_string(v) +
+                            " but there are only " + std::to_string(m.vertices.size()));
+            m.triangles[std::size_t(i)][std::size_t(k)] = static_cast<std::uint32_t>(v);
+        }
+    return m;
+}
+
+/// Points as an (N, 3) array.
+inline py::array_t<double> points_array(const std::vector<Vec3>& pts) {
+    py::array_t<double> a({static_cast<py::ssize_t>(pts.size()), py::ssize_t(3)});
+    auto w = a.mutable_unchecked<2>();
+    for (std::size_t i = 0; i < pts.size(); ++i)
+        for (int k = 0; k < 3; ++k) w(py::ssize_t(i), k) = pts[i][k];
+    return a;
 }
 
 /// Progress from Python: called only on the thread that entered the module, with the GIL.
@@ -63,6 +91,9 @@ auto without_gil(F&& f) {
 
 /// Register the matching functions (match_bindings.cpp).
 void bind_matching(py::module_& m);
+
+/// Register the range-scan types, ray casting and point-cloud files (scan_bindings.cpp).
+void bind_scans(py::module_& m);
 
 /// Register the surface meshers (surface_bindings.cpp).
 void bind_surfaces(py::module_& m);

@@ -37,24 +37,6 @@ namespace {
 
 
 
-TriangleMesh to_mesh(const DoubleArray& vertices, const IndexArray& triangles) {
-    TriangleMesh m;
-    m.vertices = to_points(vertices, "vertices");
-    if (triangles.ndim() != 2 || triangles.shape(1) != 3) throw Error("triangles must be an (T, 3) integer array");
-    auto t = triangles.unchecked<2>();
-    m.triangles.resize(static_cast<std::size_t>(triangles.shape(0)));
-    for (py::ssize_t i = 0; i < triangles.shape(0); ++i)
-        for (int k = 0; k < 3; ++k) {
-            const auto v = t(i, k);
-            if (v < 0 || v >= static_cast<std::int64_t>(m.vertices.size()))
-                throw Error("triangle " + std::to_string(i) + " uses vertex " + std::to_string(v) +
-                            " but there are only " + std::to_string(m.vertices.size()));
-            m.triangles[std::size_t(i)][std::size_t(k)] = static_cast<std::uint32_t>(v);
-        }
-    return m;
-}
-
-
 InsideRule to_rule(const std::string& s) {
     if (s == "below") return InsideRule::Below;
     if (s == "above") return InsideRule::Above;
@@ -66,15 +48,6 @@ struct PyResult {
     ConvertResult r;
 };
 
-py::array_t<double> points_array(const std::vector<Vec3>& pts) {
-    py::array_t<double> a({static_cast<py::ssize_t>(pts.size()), py::ssize_t(3)});
-    auto w = a.mutable_unchecked<2>();
-    for (std::size_t i = 0; i < pts.size(); ++i)
-        for (int k = 0; k < 3; ++k) w(py::ssize_t(i), k) = pts[i][k];
-    return a;
-}
-
-
 /// SimplifyResult of the .pyi: a simplification or a fit.
 struct PySimplified {
     SphereSet spheres;
@@ -82,6 +55,25 @@ struct PySimplified {
     double sigma = 0, error_bound = 0, hausdorff = std::nan(""), mean_distance = std::nan("");
     std::size_t redundant_removed = 0;
 };
+
+Verification to_verification(const std::string& s) {
+    if (s == "auto") return Verification::Auto;
+    if (s == "view rays") return Verification::ViewRays;
+    if (s == "sight lines") return Verification::SightLines;
+    if (s == "both") return Verification::Both;
+    if (s == "none") return Verification::None;
+    throw Error("verification must be 'auto', 'view rays', 'sight lines', 'both' or 'none', got '" + s + "'");
+}
+
+std::string verification_name(Verification v) {
+    switch (v) {
+        case Verification::ViewRays: return "view rays";
+        case Verification::SightLines: return "sight lines";
+        case Verification::Both: return "both";
+        case Verification::Auto: return "auto";
+        default: return "none";
+    }
+}
 
 ConvertOptions options_for(double min_radius, bool keep) {
     ConvertOptions o;
@@ -129,33 +121,68 @@ PYBIND11_MODULE(uos, m) {
             return d;
         })
         .def_property_readonly("boundary_points", [](const PyResult& p) { return points_array(p.r.boundary_points); })
+        .def_property_readonly("four_dot_inside", [](const PyResult& p) { return p.r.four_dot_inside; })
+        .def_property_readonly("removed_by_sight_lines", [](const PyResult& p) { return p.r.verification.removed_by_sight_lines; })
+        .def_property_readonly("removed_by_view_rays", [](const PyResult& p) { return p.r.verification.removed_by_view_rays; })
+        .def_property_readonly("verification", [](const PyResult& p) { return verification_name(p.r.verification.method); })
+        .def_property_readonly("verification_delta", [](const PyResult& p) { return p.r.verification.delta; })
+        .def_property_readonly("scan_spacing", [](const PyResult& p) { return p.r.verification.spacing; })
+        .def_property_readonly("view_count", [](const PyResult& p) { return p.r.view_count; })
         .def("__len__", [](const PyResult& p) { return p.r.spheres.size(); })
         .def("__repr__", [](const PyResult& p) {
             return "<uos.ConvertResult " + std::to_string(p.r.spheres.size()) + " spheres from " +
                    std::to_string(p.r.boundary_point_count) + " boundary points>";
         });
 
+    bind_scans(m);
+
     m.def("convert_mesh",
           [](const DoubleArray& vertices, const IndexArray& triangles, const std::string& source,
-             double voxel_size, int resolution, double min_radius, double memory_limit_gb,
-             bool keep, const py::object& progress) {
+             double voxel_size, int resolution, int views, const std::string& verification, double min_radius,
+             double memory_limit_gb, bool keep, const py::object& progress) {
               TriangleMesh mesh = to_mesh(vertices, triangles);
               ConvertOptions o = options_for(min_radius, keep);
               o.voxel_size = voxel_size;
               o.resolution = resolution;
               o.memory_limit_gb = memory_limit_gb;
-              if (source != "volume" && source != "vertices")
-                  throw Error("source must be 'volume' or 'vertices', got '" + source + "'");
+              if (source != "volume" && source != "vertices" && source != "raycast")
+                  throw Error("source must be 'volume', 'vertices' or 'raycast', got '" + source + "'");
+              VerificationOptions v;
+              v.method = to_verification(verification);
+              RayCastOptions rays;
+              rays.views = views;
+              rays.resolution = resolution;
+              rays.spacing = voxel_size;
               const Progress p = to_progress(progress);
               return PyResult{without_gil([&] {
+                  if (source == "raycast") return convert_mesh_raycast(mesh, o, rays, v, p);
                   return source == "vertices" ? convert_mesh_vertices(mesh, o, p) : convert_mesh(mesh, o, p);
               })};
           },
           py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("source") = "volume",
-          py::arg("voxel_size") = 0.0, py::arg("resolution") = 128, py::arg("min_radius") = 0.0,
+          py::arg("voxel_size") = 0.0, py::arg("resolution") = 128, py::arg("views") = 14,
+          py::arg("verification") = "auto", py::arg("min_radius") = 0.0,
           py::arg("memory_limit_gb") = 8.0, py::arg("keep_boundary_points") = false,
           py::arg("progress") = py::none(),
-          "Convert a world-space triangle mesh to a union of spheres.");
+          "Convert a world-space triangle mesh to a union of spheres: by a level set ('volume'), its "
+          "vertices ('vertices', thesis 3.5) or ray casting ('raycast', thesis 3.4: open meshes and soups too).");
+
+    m.def("convert_scan",
+          [](const RangeScan& scan, const std::string& verification, double delta, double tolerance, int views,
+             double min_radius, bool keep, const py::object& progress) {
+              VerificationOptions v;
+              v.method = to_verification(verification);
+              v.delta = delta;
+              v.tolerance = tolerance;
+              v.views = views;
+              const ConvertOptions o = options_for(min_radius, keep);
+              const Progress p = to_progress(progress);
+              return PyResult{without_gil([&] { return convert_scan(scan, o, v, p); })};
+          },
+          py::arg("scan"), py::kw_only(), py::arg("verification") = "auto", py::arg("delta") = 0.0,
+          py::arg("tolerance") = 0.0, py::arg("views") = 14, py::arg("min_radius") = 0.0,
+          py::arg("keep_boundary_points") = false, py::arg("progress") = py::none(),
+          "Scan route (thesis 3.3): four-dot-product test, then verification by view rays or sight lines.");
 
     m.def("convert_vdb",
           [](const std::string& path, const std::string& grid, std::optional<double> threshold,

@@ -229,6 +229,44 @@ ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
     return result;
 }
 
+ConvertResult convert_scan(const RangeScan& input, const ConvertOptions& options,
+                           const VerificationOptions& verification, const Progress& progress) {
+    check_options(options);
+    RangeScan scan = input;
+    validate_scan(scan, "scan");
+    ConvertResult result;
+    StageTimer timer(result);
+    result.boundary_point_count = scan.size();
+    result.view_count = scan.views.size();
+    if (scan.size() < 4)
+        throw Error("a scan needs at least 4 points, got " + std::to_string(scan.size()));
+    const auto spheres = delaunay_spheres(scan.points, progress);
+    timer.lap("delaunay");
+    auto inside = classify_by_normals(spheres, scan.points, scan.directions);
+    for (auto f : inside) result.four_dot_inside += f;
+    timer.lap("four-dot test");
+    result.verification = verify_scan_spheres(spheres, inside, scan, verification, progress);
+    timer.lap("verification");
+    finish(result, spheres, inside, options);
+    if (options.keep_boundary_points) result.boundary_points = scan.points;
+    return result;
+}
+
+ConvertResult convert_mesh_raycast(const TriangleMesh& mesh, const ConvertOptions& options,
+                                   const RayCastOptions& rays, const VerificationOptions& verification,
+                                   const Progress& progress) {
+    check_options(options);
+    const auto t0 = std::chrono::steady_clock::now();
+    RayCastOptions ray_options = rays;
+    ray_options.memory_limit_gb = options.memory_limit_gb;
+    const RangeScan scan = ray_cast_mesh(mesh, ray_options, progress);
+    const double t_rays = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ConvertResult result = convert_scan(scan, options, verification, progress);
+    result.stage_seconds.insert(result.stage_seconds.begin(), {"ray casting", t_rays});
+    result.voxel_size = scan.spacing;
+    return result;
+}
+
 ConvertResult convert_mesh_vertices(const TriangleMesh& mesh, const ConvertOptions& options,
                                     const Progress& progress) {
     check_options(options);

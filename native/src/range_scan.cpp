@@ -55,6 +55,7 @@ Vec3 sight_line_end(const RangeScan& scan, std::size_t i, double reach) {
 }
 
 void append_scan(RangeScan& scan, const RangeScan& more) {
+    const bool was_empty = scan.points.empty();
     const auto offset = static_cast<std::int32_t>(scan.views.size());
     if (scan.view.size() != scan.points.size()) scan.view.resize(scan.points.size(), -1);
     scan.points.insert(scan.points.end(), more.points.begin(), more.points.end());
@@ -62,7 +63,8 @@ void append_scan(RangeScan& scan, const RangeScan& more) {
     for (std::size_t i = 0; i < more.points.size(); ++i)
         scan.view.push_back(i < more.view.size() && more.view[i] >= 0 ? more.view[i] + offset : -1);
     scan.views.insert(scan.views.end(), more.views.begin(), more.views.end());
-    scan.spacing = (scan.spacing > 0 && more.spacing > 0) ? std::max(scan.spacing, more.spacing) : 0.0;
+    scan.spacing = was_empty ? more.spacing
+                             : (scan.spacing > 0 && more.spacing > 0) ? std::max(scan.spacing, more.spacing) : 0.0;
 }
 
 }  // namespace uos

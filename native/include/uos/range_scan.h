@@ -43,7 +43,7 @@ void validate_scan(RangeScan& scan, const std::string& what);
 Vec3 sight_line_end(const RangeScan& scan, std::size_t i, double reach);
 
 /// @brief Append the points of @p more to @p scan (views renumbered); the spacing becomes
-/// the larger of the two (unknown when either is unknown).
+/// the larger of the two (unknown when either is unknown; @p more's when @p scan was empty).
 void append_scan(RangeScan& scan, const RangeScan& more);
 
 }  // namespace uos

@@ -1,0 +1,289 @@
+#include "uos/scan_verification.h"
+
+#include <CGAL/Fuzzy_sphere.h>
+#include <CGAL/Kd_tree.h>
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Search_traits_3.h>
+#include <CGAL/Simple_cartesian.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "sphere_ray_tree.h"
+#include "uos/error.h"
+#include "uos/ray_cast_sampling.h"
+
+namespace uos {
+namespace {
+
+using K = CGAL::Simple_cartesian<double>;
+using KdTraits = CGAL::Search_traits_3<K>;
+using KdTree = CGAL::Kd_tree<KdTraits>;
+using NeighbourSearch = CGAL::Orthogonal_k_neighbor_search<KdTraits>;
+using FuzzySphere = CGAL::Fuzzy_sphere<KdTraits>;
+using detail::RaySegment;
+using detail::SphereRayTree;
+
+constexpr std::size_t kMaxRayViews = 64;  // more distinct views than this: rays from view_directions()
+constexpr std::size_t kMaxRounds = 100000;
+
+K::Point_3 to_point(const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); }
+
+std::string fmt(double x) {
+    std::ostringstream s;
+    s.precision(4);
+    s << x;
+    return s.str();
+}
+
+/// The kept spheres, for the ray tree, and their indices into the Delaunay spheres.
+struct KeptSpheres {
+    std::vector<Vec3> centers;
+    std::vector<double> radii;
+    std::vector<std::size_t> index;
+};
+
+KeptSpheres kept_spheres(const std::vector<DelaunaySphere>& spheres, const std::vector<std::uint8_t>& inside) {
+    KeptSpheres k;
+    for (std::size_t i = 0; i < spheres.size(); ++i)
+        if (inside[i]) {
+            k.centers.push_back(spheres[i].center);
+            k.radii.push_back(spheres[i].radius);
+            k.index.push_back(i);
+        }
+    return k;
+}
+
+/// Bounding sphere (centre of the box, half its diagonal) of the kept spheres and the points.
+void bounds(const KeptSpheres& kept, const std::vector<Vec3>& points, Vec3& center, double& radius) {
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (std::size_t i = 0; i < kept.centers.size(); ++i) {
+        lo = lo.cwiseMin(kept.centers[i] - Vec3::Constant(kept.radii[i]));
+        hi = hi.cwiseMax(kept.centers[i] + Vec3::Constant(kept.radii[i]));
+    }
+    for (const auto& p : points) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    center = 0.5 * (lo + hi);
+    radius = 0.5 * (hi - lo).norm();
+}
+
+/// Run @p body(i) for i in [0, n) in parallel, in batches, reporting @p stage between them.
+template <class Body>
+void batched(std::size_t n, const std::string& stage, const Progress& progress, const Body& body) {
+    const std::size_t batch = std::max<std::size_t>(4096, n / 20 + 1);
+    for (std::size_t start = 0; start < n; start += batch) {
+        progress.report(stage, double(start) / double(std::max<std::size_t>(n, 1)));
+        const std::size_t end = std::min(n, start + batch);
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(start, end, 256), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
+        });
+    }
+    progress.report(stage, 1.0);
+}
+
+/// The rays of one view over the disc of radius @p radius about @p center, @p h apart.
+void view_rays(const ScanView& view, std::size_t k, const Vec3& center, double radius, double h,
+               std::vector<RaySegment>& rays) {
+    const Vec3 w = view.has_position ? Vec3(center - view.position) : Vec3(-view.direction);
+    const double distance = view.has_position ? w.norm() : 0.0;
+    if (view.has_position && !(distance > 0)) return;  // a scanner at the centre sees nothing to test
+    const Vec3 dir = w.normalized();
+    const Vec3 helper = std::abs(dir.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+    const Vec3 u = dir.cross(helper).normalized(), v = dir.cross(u);
+    const long long side = static_cast<long long>(std::ceil(2.0 * radius / h)) + 1;
+    const double su = std::fmod(0.25 + 0.7548776662466927 * double(k), 1.0) * h;
+    const double sv = std::fmod(0.25 + 0.5698402909980532 * double(k), 1.0) * h;
+    for (long long i = 0; i < side; ++i)
+        for (long long j = 0; j < side; ++j) {
+            const double x = double(i) * h + su - radius, y = double(j) * h + sv - radius;
+            if (x * x + y * y > (radius + h) * (radius + h)) continue;
+            RaySegment ray;
+            if (view.has_position) {
+                ray.origin = view.position;
+                ray.direction = (center + x * u + y * v - view.position).normalized();
+            } else {
+                ray.origin = center - (radius + 2.0 * h) * dir + x * u + y * v;
+                ray.direction = dir;
+            }
+            rays.push_back(ray);
+        }
+}
+
+}  // namespace
+
+double estimate_point_spacing(const std::vector<Vec3>& points) {
+    if (points.size() < 2) throw Error("at least 2 points are needed to estimate their spacing");
+    std::vector<K::Point_3> pts;
+    pts.reserve(points.size());
+    for (const auto& p : points) pts.push_back(to_point(p));
+    KdTree tree(pts.begin(), pts.end());
+    tree.build();
+    const std::size_t stride = std::max<std::size_t>(1, points.size() / 20000);
+    std::vector<double> d;
+    for (std::size_t i = 0; i < points.size(); i += stride) {
+        NeighbourSearch search(tree, pts[i], 2);
+        for (const auto& [q, d2] : search)
+            if (d2 > 0) {
+                d.push_back(std::sqrt(d2));
+                break;
+            }
+    }
+    if (d.empty()) throw Error("all points coincide: their spacing is zero");
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    return d[d.size() / 2];
+}
+
+std::size_t verify_by_sight_lines(const std::vector<DelaunaySphere>& spheres, std::vector<std::uint8_t>& inside,
+                                  const RangeScan& scan, double tolerance, double spacing,
+                                  const Progress& progress) {
+    if (!(tolerance > 0) || !(spacing > 0)) throw Error("sight lines need a positive tolerance and spacing");
+    const KeptSpheres kept = kept_spheres(spheres, inside);
+    if (kept.centers.empty()) return 0;
+    const SphereRayTree tree(kept.centers, kept.radii);
+    Vec3 center;
+    double radius;
+    bounds(kept, scan.points, center, radius);
+    const double reach = 2.0 * radius + spacing;
+
+    // Points that only have a direction (normals): their sight lines end at the first other
+    // point they pass within half a spacing of, beyond two spacings from where they start.
+    bool any_unviewed = false;
+    for (auto v : scan.view) any_unviewed = any_unviewed || v < 0;
+    std::unique_ptr<SphereRayTree> splats;
+    if (any_unviewed) splats = std::make_unique<SphereRayTree>(scan.points, std::vector<double>(scan.points.size(), 0.5 * spacing));
+
+    tbb::enumerable_thread_specific<std::vector<std::uint32_t>> found;
+    batched(scan.points.size(), "sight lines", progress, [&](std::size_t i) {
+        RaySegment ray;
+        ray.origin = scan.points[i];
+        const Vec3 end = sight_line_end(scan, i, reach);
+        ray.t_max = (end - ray.origin).norm();
+        if (!(ray.t_max > 0)) return;
+        ray.direction = (end - ray.origin) / ray.t_max;
+        if (scan.view[i] < 0) {
+            const Vec3 p = scan.points[i];
+            const double near2 = 4.0 * spacing * spacing;
+            const auto hit = splats->first_hit(ray, [&](std::uint32_t j) {
+                return j == i || (scan.points[j] - p).squaredNorm() < near2;
+            });
+            if (hit.first >= 0) ray.t_max = std::min(ray.t_max, hit.second);
+        }
+        auto& local = found.local();
+        tree.crossed(ray, tolerance, [&](std::uint32_t id) { local.push_back(id); });
+    });
+    std::size_t removed = 0;
+    for (const auto& local : found)
+        for (auto id : local) {
+            auto& flag = inside[kept.index[id]];
+            removed += flag;
+            flag = 0;
+        }
+    return removed;
+}
+
+std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std::vector<std::uint8_t>& inside,
+                                const RangeScan& scan, const std::vector<ScanView>& views, double delta,
+                                double ray_spacing, VerificationReport* report, const Progress& progress) {
+    if (!(delta > 0) || !(ray_spacing > 0)) throw Error("view rays need a positive delta and ray spacing");
+    if (views.empty()) throw Error("view rays need at least one view");
+    const KeptSpheres kept = kept_spheres(spheres, inside);
+    if (kept.centers.empty()) return 0;
+    const SphereRayTree tree(kept.centers, kept.radii);
+    Vec3 center;
+    double radius;
+    bounds(kept, scan.points, center, radius);
+    if (2.0 * radius / ray_spacing > 1 << 16)
+        throw Error("view rays " + fmt(ray_spacing) + " apart over spheres " + fmt(2 * radius) +
+                    " across are too many: a few spheres reach far beyond the points; use sight lines");
+
+    std::vector<K::Point_3> pts;
+    pts.reserve(scan.points.size());
+    for (const auto& p : scan.points) pts.push_back(to_point(p));
+    KdTree points(pts.begin(), pts.end());
+    points.build();
+
+    std::vector<RaySegment> rays;
+    for (std::size_t k = 0; k < views.size(); ++k) view_rays(views[k], k, center, radius, ray_spacing, rays);
+
+    std::vector<std::uint8_t> removed(kept.centers.size(), 0);
+    std::vector<std::uint32_t> active(rays.size());
+    for (std::size_t i = 0; i < rays.size(); ++i) active[i] = static_cast<std::uint32_t>(i);
+    std::size_t rounds = 0, total = 0;
+    const auto skip = [&](std::uint32_t id) { return removed[id] != 0; };
+    while (!active.empty() && rounds < kMaxRounds) {
+        ++rounds;
+        // Each ray in this round sees the removals of the rounds before only.
+        std::vector<std::int64_t> rejected(active.size(), -1);
+        batched(active.size(), "view rays", rounds == 1 ? progress : Progress(), [&](std::size_t a) {
+            const RaySegment& ray = rays[active[a]];
+            const auto hit = tree.first_hit(ray, skip);
+            if (hit.first < 0) return;
+            const Vec3 q = ray.origin + hit.second * ray.direction;
+            if (points.search_any_point(FuzzySphere(to_point(q), delta, 0.0))) return;
+            rejected[a] = hit.first;
+        });
+        std::vector<std::uint32_t> next;
+        for (std::size_t a = 0; a < active.size(); ++a)
+            if (rejected[a] >= 0) {
+                next.push_back(active[a]);
+                if (!removed[std::size_t(rejected[a])]) {
+                    removed[std::size_t(rejected[a])] = 1;
+                    ++total;
+                }
+            }
+        active.swap(next);
+    }
+    for (std::size_t id = 0; id < removed.size(); ++id)
+        if (removed[id]) inside[kept.index[id]] = 0;
+    if (report) {
+        report->rays += rays.size();
+        report->rounds += rounds;
+    }
+    return total;
+}
+
+VerificationReport verify_scan_spheres(const std::vector<DelaunaySphere>& spheres, std::vector<std::uint8_t>& inside,
+                                       const RangeScan& scan, const VerificationOptions& options,
+                                       const Progress& progress) {
+    VerificationReport report;
+    for (double x : {options.delta, options.ray_spacing, options.tolerance})
+        if (!(x >= 0) || !std::isfinite(x))
+            throw Error("delta, ray spacing and tolerance must be finite numbers >= 0 (0 = automatic)");
+    report.method = options.method;
+    if (report.method == Verification::Auto)
+        report.method = scan.spacing > 0 ? Verification::ViewRays : Verification::SightLines;
+    if (report.method == Verification::None) return report;
+    report.spacing = scan.spacing > 0 ? scan.spacing : estimate_point_spacing(scan.points);
+    const bool lines = report.method == Verification::SightLines || report.method == Verification::Both;
+    const bool rays = report.method == Verification::ViewRays || report.method == Verification::Both;
+    if (lines) {
+        const double tolerance = options.tolerance > 0 ? options.tolerance : report.spacing / 20.0;
+        report.removed_by_sight_lines = verify_by_sight_lines(spheres, inside, scan, tolerance, report.spacing, progress);
+    }
+    if (rays) {
+        report.delta = options.delta > 0 ? options.delta : 2.0 * report.spacing;
+        const double ray_spacing = options.ray_spacing > 0 ? options.ray_spacing
+                                   : scan.spacing > 0  ? scan.spacing
+                                                       : 0.5 * report.delta;
+        std::vector<ScanView> views = scan.views;
+        if (views.empty() || views.size() > kMaxRayViews) {
+            views.clear();
+            for (const auto& d : view_directions(options.views)) {
+                ScanView v;
+                v.direction = d;
+                views.push_back(v);
+            }
+        }
+        report.removed_by_view_rays =
+            verify_by_view_rays(spheres, inside, scan, views, report.delta, ray_spacing, &report, progress);
+    }
+    return report;
+}
+
+}  // namespace uos
