@@ -8,7 +8,9 @@
 ///    orthographic (points with exactly equal directions form one view);
 ///  - a header line `comment scanner_position X Y Z`: every point was seen from a scanner
 ///    at that position (one file per scan).
-/// A header line `comment scan_spacing D` gives the sample spacing delta.
+/// When a file says it in more than one way, the scanner position wins over per-point
+/// directions, and view_x/y/z win over nx/ny/nz.
+/// A header line `comment scan_spacing D` (D finite and > 0) gives the sample spacing delta.
 #pragma once
 #include <string>
 
@@ -21,16 +23,33 @@ namespace uos {
 /// @throws uos::Error naming the file when it is missing or not PLY.
 bool is_point_cloud_ply(const std::string& path);
 
-/// @brief Read a point-cloud PLY (ascii or binary) into a scan.
+/// @brief Read a point-cloud PLY (ascii or binary, any property order) into a scan.
+///
+/// x, y, z are read as doubles (all float or all double in the file); normals and view
+/// directions are normalised. Points with bitwise equal view_x/y/z (as read) form one
+/// orthographic view; views are numbered in the order of their first point. With a scanner
+/// position every point is in view 0 and its direction is the unit vector to the scanner.
+/// Other vertex properties and other elements (e.g. a face element) are ignored.
 /// @throws uos::Error naming the file when it is missing, not PLY, holds no points, has
-/// non-finite values or zero directions, or says nothing of where its points were seen from.
+/// non-finite values or zero directions (naming the point, or the line of an ascii file),
+/// has a point at the scanner position, has a bad scanner_position or scan_spacing comment,
+/// or says nothing of where its points were seen from.
 RangeScan read_point_cloud(const std::string& path);
 
 /// @brief Write @p scan as a binary (or ascii) PLY: view_x/y/z per point, or nx/ny/nz when
 /// no point has a view, or a scanner_position comment when it is one perspective view;
 /// the spacing as a comment when known. Written to a temporary file and renamed.
-/// @throws uos::Error naming the file when it cannot be written, or when the scan mixes
-/// scanner positions with other views (write one file per scanner).
+///
+/// Points are stored as double (read back exactly); directions as float (unit, to float
+/// precision); the scanner position and spacing with 17 significant digits. A point in an
+/// orthographic view is written with its view's direction, so orthographic views whose
+/// directions are equal as floats come back as one view; views no point uses are dropped.
+/// @throws uos::Error naming the file, before writing anything, when the scan is not valid
+/// (validate_scan) or empty, mixes scanner positions with other views (write one file per
+/// scanner), mixes points without a view with viewed points, has a point at its scanner's
+/// position or a direction that is not its view's (more than 1e-6 off), or an orthographic
+/// view with a zero direction; and when the file cannot be written (an existing file is
+/// then left untouched).
 void write_point_cloud(const std::string& path, const RangeScan& scan, bool ascii = false);
 
 }  // namespace uos

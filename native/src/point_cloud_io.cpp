@@ -1,0 +1,491 @@
+#include "uos/point_cloud_io.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Point_set_3.h>
+#include <CGAL/Point_set_3/IO.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "uos/error.h"
+
+namespace uos {
+namespace {
+
+using DoublePoint = CGAL::Exact_predicates_inexact_constructions_kernel::Point_3;
+using PointSet = CGAL::Point_set_3<DoublePoint>;
+
+// ---------------------------------------------------------------------------------------
+// The PLY header, read as text (CGAL reads the body; this says what it will find there).
+
+struct PlyProperty {
+    std::string type;  ///< canonical: char uchar short ushort int uint float double, or "list"
+    std::string name;
+};
+
+struct PlyElement {
+    std::string name;
+    unsigned long long count = 0;
+    std::vector<PlyProperty> properties;
+
+    const PlyProperty* property(const std::string& n) const {
+        for (const auto& p : properties)
+            if (p.name == n) return &p;
+        return nullptr;
+    }
+};
+
+struct PlyHeader {
+    std::string format;
+    std::vector<PlyElement> elements;
+    std::vector<std::string> comments;  ///< the text after "comment "
+
+    const PlyElement* element(const char* a, const char* b) const {
+        for (const auto& e : elements)
+            if (e.name == a || e.name == b) return &e;
+        return nullptr;
+    }
+    const PlyElement* vertices() const { return element("vertex", "vertices"); }
+};
+
+std::string canonical_type(const std::string& t) {
+    if (t == "int8") return "char";
+    if (t == "uint8") return "uchar";
+    if (t == "int16") return "short";
+    if (t == "uint16") return "ushort";
+    if (t == "int32") return "int";
+    if (t == "uint32") return "uint";
+    if (t == "float32") return "float";
+    if (t == "float64") return "double";
+    return t;
+}
+
+/// One header line (without its end of line), at most @p cap characters; false at the end
+/// of the file or when the line is longer (a binary file that is not PLY).
+bool header_line(std::istream& is, std::string& line, std::size_t cap) {
+    line.clear();
+    for (;;) {
+        const int c = is.get();
+        if (c == std::char_traits<char>::eof()) return !line.empty();
+        if (c == '\n') break;
+        if (line.size() >= cap) return false;
+        line.push_back(static_cast<char>(c));
+    }
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    return true;
+}
+
+PlyHeader read_header(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
+    if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not a PLY file");
+    std::ifstream is(path, std::ios::binary);
+    if (!is) throw Error(path + ": cannot open");
+    const std::string not_ply = path + ": not a PLY file";
+    std::string line;
+    if (!header_line(is, line, 64)) throw Error(not_ply);
+    {
+        std::istringstream words(line);
+        std::string w, rest;
+        if (!(words >> w) || w != "ply" || (words >> rest)) throw Error(not_ply);
+    }
+    PlyHeader h;
+    std::size_t total = 0;
+    for (std::size_t n = 2;; ++n) {
+        if (!header_line(is, line, 1 << 16) || (total += line.size()) > (1u << 22))
+            throw Error(not_ply + " (the header has no end_header line)");
+        std::istringstream words(line);
+        std::string keyword;
+        if (!(words >> keyword)) continue;
+        const std::string at = path + ": line " + std::to_string(n) + " of the PLY header: ";
+        if (keyword == "end_header") break;
+        if (keyword == "format") {
+            std::string version;
+            if (!(words >> h.format >> version) ||
+                (h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian"))
+                throw Error(at + "unknown format '" + line + "'");
+        } else if (keyword == "comment") {
+            h.comments.push_back(line.size() > 8 ? line.substr(8) : std::string());
+        } else if (keyword == "element") {
+            PlyElement e;
+            std::string count;
+            if (!(words >> e.name >> count) || count.find_first_not_of("0123456789") != std::string::npos)
+                throw Error(at + "'" + line + "' is not 'element NAME COUNT'");
+            e.count = std::strtoull(count.c_str(), nullptr, 10);
+            h.elements.push_back(e);
+        } else if (keyword == "property") {
+            if (h.elements.empty()) throw Error(at + "a property before any element");
+            PlyProperty p;
+            std::string type;
+            if (!(words >> type)) throw Error(at + "'" + line + "' is not 'property TYPE NAME'");
+            if (type == "list") {
+                std::string count_type, item_type;
+                if (!(words >> count_type >> item_type >> p.name))
+                    throw Error(at + "'" + line + "' is not 'property list TYPE TYPE NAME'");
+                p.type = "list";
+            } else {
+                if (!(words >> p.name)) throw Error(at + "'" + line + "' is not 'property TYPE NAME'");
+                p.type = canonical_type(type);
+            }
+            h.elements.back().properties.push_back(p);
+        }
+        // obj_info and other keywords are skipped, as CGAL does.
+    }
+    if (h.format.empty()) throw Error(path + ": the PLY header has no format line");
+    return h;
+}
+
+bool is_real(const PlyProperty* p) { return p && (p->type == "float" || p->type == "double"); }
+
+/// A finite number, or false (strtod alone would accept "nan" and "inf").
+bool parse_finite(const std::string& word, double& value) {
+    if (word.find_first_of("nNiI") != std::string::npos) return false;
+    char* end = nullptr;
+    value = std::strtod(word.c_str(), &end);
+    return end && end != word.c_str() && *end == '\0' && std::isfinite(value);
+}
+
+/// Throws naming the line when an ascii body holds a word that is not a finite number.
+void explain_unreadable(const std::string& path, const PlyHeader& h) {
+    if (h.format == "ascii") {
+        std::ifstream text(path);
+        std::string line;
+        bool body = false;
+        for (std::size_t n = 1; std::getline(text, line); ++n) {
+            if (!line.empty() && line.back() == '\r') line.pop_back();
+            if (!body) {
+                std::istringstream words(line);
+                std::string w;
+                body = (words >> w) && w == "end_header";
+                continue;
+            }
+            std::istringstream words(line);
+            std::string w;
+            double v;
+            while (words >> w)
+                if (!parse_finite(w, v))
+                    throw Error(path + ": line " + std::to_string(n) + ": '" + w + "' is not a finite number");
+        }
+    }
+    throw Error(path + ": not a readable PLY file (truncated, or fewer values than the header declares?)");
+}
+
+/// The values of a float or double vertex property, as doubles.
+std::vector<double> real_property(PointSet& ps, const std::string& name) {
+    std::vector<double> out;
+    out.reserve(ps.size());
+    if (auto f = ps.property_map<float>(name); f.second) {
+        for (auto i : ps) out.push_back(static_cast<double>(f.first[i]));
+    } else if (auto d = ps.property_map<double>(name); d.second) {
+        for (auto i : ps) out.push_back(d.first[i]);
+    }
+    return out;
+}
+
+/// Words of a header comment that starts with @p key, parsed as @p n finite numbers.
+/// Returns false when the comment is about something else.
+bool comment_numbers(const std::string& path, const std::string& comment, const std::string& key, std::size_t n,
+                     std::vector<double>& values) {
+    std::istringstream words(comment);
+    std::string w;
+    if (!(words >> w) || w != key) return false;
+    values.clear();
+    double v;
+    while (words >> w) {
+        if (!parse_finite(w, v))
+            throw Error(path + ": 'comment " + comment + "': '" + w + "' is not a finite number");
+        values.push_back(v);
+    }
+    if (values.size() != n)
+        throw Error(path + ": 'comment " + comment + "' should give " + std::to_string(n) +
+                    (n == 1 ? " number" : " numbers"));
+    return true;
+}
+
+std::string point_name(std::size_t i) { return "point " + std::to_string(i); }
+
+std::string g17(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+}  // namespace
+
+bool is_point_cloud_ply(const std::string& path) {
+    const PlyHeader h = read_header(path);
+    const PlyElement* v = h.vertices();
+    if (!v || v->count == 0) return false;
+    const PlyElement* f = h.element("face", "faces");
+    if (f && f->count > 0) return false;
+    return v->property("radius") == nullptr;
+}
+
+RangeScan read_point_cloud(const std::string& path) {
+    const PlyHeader h = read_header(path);
+    const PlyElement* vertex = h.vertices();
+    if (!vertex || vertex->count == 0) throw Error(path + ": holds no points (no vertices in the PLY header)");
+
+    // CGAL reads x y z and nx ny nz as float when any of x y z is float and as double
+    // otherwise, and would misread (or crash on) other mixes: check the types first.
+    const PlyProperty* xyz[3] = {vertex->property("x"), vertex->property("y"), vertex->property("z")};
+    if (!is_real(xyz[0]) || !is_real(xyz[1]) || !is_real(xyz[2]))
+        throw Error(path + ": the vertices need float or double properties x, y and z");
+    const bool floats = xyz[0]->type == "float";
+    if (xyz[1]->type != xyz[0]->type || xyz[2]->type != xyz[0]->type)
+        throw Error(path + ": the vertex properties x, y and z should have one type (all float or all double)");
+    auto triple = [&](const char* a, const char* b, const char* c) {
+        const PlyProperty* p[3] = {vertex->property(a), vertex->property(b), vertex->property(c)};
+        const int present = (p[0] != nullptr) + (p[1] != nullptr) + (p[2] != nullptr);
+        if (present == 0) return false;
+        const std::string names = std::string(a) + ", " + b + " and " + c;
+        if (present != 3) throw Error(path + ": the vertices have some but not all of " + names);
+        for (const PlyProperty* q : p)
+            if (!is_real(q)) throw Error(path + ": the vertex properties " + names + " should be float or double");
+        return true;
+    };
+    const bool has_normals = triple("nx", "ny", "nz");
+    const bool has_views = triple("view_x", "view_y", "view_z");
+    if (has_normals && floats)
+        for (const char* n : {"nx", "ny", "nz"})
+            if (vertex->property(n)->type != "float")
+                throw Error(path + ": the normals nx, ny, nz should be float when x, y, z are");
+
+    // The header comments: the scanner position and the spacing.
+    bool has_scanner = false, has_spacing = false;
+    Vec3 scanner = Vec3::Zero();
+    double spacing = 0.0;
+    std::vector<double> numbers;
+    for (const std::string& c : h.comments) {
+        if (comment_numbers(path, c, "scanner_position", 3, numbers)) {
+            if (has_scanner)
+                throw Error(path + ": two scanner_position comments (a file holds one scan: one file per scanner)");
+            has_scanner = true;
+            scanner = Vec3(numbers[0], numbers[1], numbers[2]);
+        } else if (comment_numbers(path, c, "scan_spacing", 1, numbers)) {
+            if (has_spacing) throw Error(path + ": two scan_spacing comments");
+            if (!(numbers[0] > 0.0))
+                throw Error(path + ": 'comment " + c + "': the spacing should be greater than 0");
+            has_spacing = true;
+            spacing = numbers[0];
+        }
+    }
+    if (!has_scanner && !has_views && !has_normals)
+        throw Error(path +
+                    ": the points say nothing of where they were seen from: give nx ny nz normals, view_x view_y "
+                    "view_z directions or a 'comment scanner_position X Y Z' header line");
+
+    PointSet ps;
+    {
+        std::ifstream is(path, std::ios::binary);
+        if (!is) throw Error(path + ": cannot open");
+        bool ok = false;
+        try {
+            ok = CGAL::IO::read_PLY(is, ps);
+        } catch (const std::exception& e) {
+            throw Error(path + ": not a readable PLY file: " + e.what());
+        }
+        if (!ok) explain_unreadable(path, h);
+    }
+    const std::size_t n = ps.size();
+    if (n == 0) throw Error(path + ": holds no points");
+
+    RangeScan scan;
+    scan.spacing = spacing;
+    scan.points.reserve(n);
+    for (auto i : ps) {
+        const auto& p = ps.point(i);
+        scan.points.emplace_back(p.x(), p.y(), p.z());
+        if (!scan.points.back().allFinite())
+            throw Error(path + ": " + point_name(scan.points.size() - 1) + " has a NaN or infinite coordinate");
+    }
+    scan.directions.resize(n);
+    scan.view.assign(n, -1);
+
+    if (has_scanner) {
+        // A scanner position wins over per-point directions (they would only restate it).
+        ScanView v;
+        v.has_position = true;
+        v.position = scanner;
+        scan.views.push_back(v);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3 d = scanner - scan.points[i];
+            const double len = d.norm();
+            if (!(len > 0.0)) throw Error(path + ": " + point_name(i) + " is at the scanner position");
+            scan.directions[i] = d / len;
+            scan.view[i] = 0;
+        }
+    } else if (has_views) {
+        // View directions win over normals; equal directions (bit for bit) are one view.
+        const std::vector<double> dx = real_property(ps, "view_x"), dy = real_property(ps, "view_y"),
+                                  dz = real_property(ps, "view_z");
+        if (dx.size() != n || dy.size() != n || dz.size() != n)
+            throw Error(path + ": cannot read the view_x, view_y, view_z properties");
+        std::map<std::array<std::uint64_t, 3>, std::int32_t> index;
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3 d(dx[i], dy[i], dz[i]);
+            if (!d.allFinite())
+                throw Error(path + ": the view direction of " + point_name(i) + " has a NaN or infinite value");
+            const double len = d.norm();
+            if (!(len > 0.0)) throw Error(path + ": the view direction of " + point_name(i) + " is zero");
+            std::array<std::uint64_t, 3> key;
+            std::memcpy(&key[0], &dx[i], 8);
+            std::memcpy(&key[1], &dy[i], 8);
+            std::memcpy(&key[2], &dz[i], 8);
+            auto [it, added] = index.emplace(key, static_cast<std::int32_t>(scan.views.size()));
+            if (added) {
+                ScanView v;
+                v.direction = d / len;
+                scan.views.push_back(v);
+            }
+            scan.view[i] = it->second;
+            scan.directions[i] = scan.views[static_cast<std::size_t>(it->second)].direction;
+        }
+    } else {
+        if (!ps.has_normal_map()) throw Error(path + ": cannot read the nx, ny, nz normals");
+        std::size_t i = 0;
+        for (auto k : ps) {
+            const auto& m = ps.normal(k);
+            const Vec3 d(m.x(), m.y(), m.z());
+            if (!d.allFinite()) throw Error(path + ": the normal of " + point_name(i) + " has a NaN or infinite value");
+            const double len = d.norm();
+            if (!(len > 0.0)) throw Error(path + ": the normal of " + point_name(i) + " is zero");
+            scan.directions[i++] = d / len;
+        }
+    }
+    // Everything validate_scan checks has been checked (calling it would normalise the unit
+    // directions again, which can move their last bit away from their view's direction).
+    return scan;
+}
+
+void write_point_cloud(const std::string& path, const RangeScan& input, bool ascii) {
+    namespace fs = std::filesystem;
+    const std::string nothing = "; nothing written";
+    RangeScan scan = input;
+    validate_scan(scan, path);
+    const std::size_t n = scan.size();
+    if (n == 0) throw Error(path + ": the scan holds no points" + nothing);
+    if (!std::isfinite(scan.spacing)) throw Error(path + ": the spacing is not finite" + nothing);
+
+    // What the file can say: normals only, orthographic views, or one scanner.
+    std::vector<char> used(scan.views.size(), 0);
+    std::size_t free_points = 0, first_free = 0, first_viewed = 0, used_count = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (scan.view[i] < 0) {
+            if (free_points++ == 0) first_free = i;
+        } else {
+            if (used_count++ == 0) first_viewed = i;
+            used[static_cast<std::size_t>(scan.view[i])] = 1;
+        }
+    }
+    std::size_t used_views = 0, used_scanners = 0, scanner = 0;
+    for (std::size_t k = 0; k < used.size(); ++k)
+        if (used[k]) {
+            ++used_views;
+            if (scan.views[k].has_position) {
+                ++used_scanners;
+                scanner = k;
+            }
+        }
+    enum class Kind { normals, orthographic, scanner } kind;
+    if (free_points == n) {
+        kind = Kind::normals;
+    } else if (free_points > 0) {
+        throw Error(path + ": " + point_name(first_free) + " has no view but " + point_name(first_viewed) +
+                    " has one: a point-cloud PLY holds either normals (no views) or views, so write the points "
+                    "without a view to a separate file" + nothing);
+    } else if (used_scanners > 0) {
+        if (used_scanners > 1)
+            throw Error(path + ": the scan has " + std::to_string(used_scanners) +
+                        " scanner positions: a PLY file holds one scanner, so write one file per scanner" + nothing);
+        if (used_views > 1)
+            throw Error(path + ": the scan mixes a scanner position with " + std::to_string(used_views - 1) +
+                        " orthographic view(s): a PLY file holds one scanner and nothing else, so write one file "
+                        "per scanner" + nothing);
+        kind = Kind::scanner;
+    } else {
+        kind = Kind::orthographic;
+    }
+
+    // The directions the file will give back must be the scan's.
+    std::vector<Vec3> unit(scan.views.size(), Vec3::Zero());
+    if (kind == Kind::orthographic) {
+        for (std::size_t k = 0; k < used.size(); ++k) {
+            if (!used[k]) continue;
+            const double len = scan.views[k].direction.norm();
+            if (!(len > 0.0)) throw Error(path + ": orthographic view " + std::to_string(k) + " has a zero direction" + nothing);
+            unit[k] = scan.views[k].direction / len;
+        }
+    }
+    const Vec3 position = kind == Kind::scanner ? scan.views[scanner].position : Vec3::Zero();
+    for (std::size_t i = 0; i < n && kind != Kind::normals; ++i) {
+        Vec3 expected;
+        if (kind == Kind::scanner) {
+            const Vec3 d = position - scan.points[i];
+            if (!(d.norm() > 0.0)) throw Error(path + ": " + point_name(i) + " is at the scanner position" + nothing);
+            expected = d.normalized();
+        } else {
+            expected = unit[static_cast<std::size_t>(scan.view[i])];
+        }
+        if ((scan.directions[i] - expected).norm() > 1e-6)
+            throw Error(path + ": the direction of " + point_name(i) + " is not the direction towards its " +
+                        (kind == Kind::scanner ? "scanner" : "view") + " " + std::to_string(scan.view[i]) + nothing);
+    }
+
+    PointSet ps;
+    ps.reserve(n);
+    std::string comments;
+    std::array<PointSet::Property_map<float>, 3> dir;
+    if (kind != Kind::scanner) {
+        const char* names[2][3] = {{"nx", "ny", "nz"}, {"view_x", "view_y", "view_z"}};
+        for (int c = 0; c < 3; ++c) dir[std::size_t(c)] = ps.add_property_map<float>(names[kind == Kind::orthographic][c], 0.f).first;
+    } else {
+        comments += "scanner_position " + g17(position.x()) + " " + g17(position.y()) + " " + g17(position.z()) + "\n";
+    }
+    if (scan.spacing > 0.0) comments += "scan_spacing " + g17(scan.spacing) + "\n";
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3& p = scan.points[i];
+        auto it = ps.insert(DoublePoint(p.x(), p.y(), p.z()));
+        if (kind == Kind::scanner) continue;
+        const Vec3& d = kind == Kind::orthographic ? unit[static_cast<std::size_t>(scan.view[i])] : scan.directions[i];
+        for (int c = 0; c < 3; ++c) dir[std::size_t(c)][*it] = static_cast<float>(d[c]);
+    }
+
+    const fs::path target(path);
+    const fs::path tmp = target.string() + ".part";
+    bool ok = false;
+    {
+        std::ofstream os(tmp, std::ios::binary);
+        if (!os) throw Error(path + ": cannot write (does the folder exist and is it writable?)");
+        if (ascii) {
+            CGAL::IO::set_ascii_mode(os);
+            ok = CGAL::IO::write_PLY(os, ps, comments, CGAL::parameters::stream_precision(17));
+        } else {
+            CGAL::IO::set_binary_mode(os);
+            ok = CGAL::IO::write_PLY(os, ps, comments);
+        }
+        ok = ok && static_cast<bool>(os.flush());
+    }
+    std::error_code ec;
+    if (!ok) {
+        fs::remove(tmp, ec);
+        throw Error(path + ": writing the point-cloud file failed (disk full?)");
+    }
+    fs::rename(tmp, target, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw Error(path + ": cannot replace the file: " + ec.message());
+    }
+}
+
+}  // namespace uos
