@@ -89,17 +89,19 @@ void bind_scans(py::module_& m) {
 
     m.def("ray_cast_mesh",
           [](const DoubleArray& vertices, const IndexArray& triangles, int views, int resolution, double spacing,
-             const py::object& progress) {
+             double shell_thickness, const py::object& progress) {
               const TriangleMesh mesh = to_mesh(vertices, triangles);
               RayCastOptions o;
               o.views = views;
               o.resolution = resolution;
               o.spacing = spacing;
+              o.shell_thickness = shell_thickness;
               const Progress p = to_progress(progress);
               return without_gil([&] { return ray_cast_mesh(mesh, o, p); });
           },
           py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("views") = 14,
-          py::arg("resolution") = 128, py::arg("spacing") = 0.0, py::arg("progress") = py::none(),
+          py::arg("resolution") = 128, py::arg("spacing") = 0.0, py::arg("shell_thickness") = 0.0,
+          py::arg("progress") = py::none(),
           "First hits of parallel rays from each view direction (thesis 3.4), with CGAL's AABB tree.");
 
     m.def("read_point_cloud", &read_point_cloud, py::arg("path"), py::call_guard<py::gil_scoped_release>(),

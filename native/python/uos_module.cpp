@@ -138,7 +138,8 @@ PYBIND11_MODULE(uos, m) {
 
     m.def("convert_mesh",
           [](const DoubleArray& vertices, const IndexArray& triangles, const std::string& source,
-             double voxel_size, int resolution, int views, const std::string& verification, double min_radius,
+             double voxel_size, int resolution, int views, const std::string& verification,
+             double shell_thickness, double min_radius,
              double memory_limit_gb, bool keep, const py::object& progress) {
               TriangleMesh mesh = to_mesh(vertices, triangles);
               ConvertOptions o = options_for(min_radius, keep);
@@ -153,6 +154,7 @@ PYBIND11_MODULE(uos, m) {
               rays.views = views;
               rays.resolution = resolution;
               rays.spacing = voxel_size;
+              rays.shell_thickness = shell_thickness;
               const Progress p = to_progress(progress);
               return PyResult{without_gil([&] {
                   if (source == "raycast") return convert_mesh_raycast(mesh, o, rays, v, p);
@@ -161,7 +163,7 @@ PYBIND11_MODULE(uos, m) {
           },
           py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("source") = "volume",
           py::arg("voxel_size") = 0.0, py::arg("resolution") = 128, py::arg("views") = 14,
-          py::arg("verification") = "auto", py::arg("min_radius") = 0.0,
+          py::arg("verification") = "auto", py::arg("shell_thickness") = 0.0, py::arg("min_radius") = 0.0,
           py::arg("memory_limit_gb") = 8.0, py::arg("keep_boundary_points") = false,
           py::arg("progress") = py::none(),
           "Convert a world-space triangle mesh to a union of spheres: by a level set ('volume'), its "

@@ -3,6 +3,12 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Fuzzy_sphere.h>
+#include <CGAL/Kd_tree.h>
+#include <CGAL/Search_traits_3.h>
+#include <CGAL/Search_traits_adapter.h>
+#include <CGAL/boost/iterator/counting_iterator.hpp>
+#include <CGAL/property_map.h>
 #include <CGAL/Simple_cartesian.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -90,6 +96,54 @@ double ray_spacing(const TriangleMesh& mesh, const RayCastOptions& options) {
     return longest / options.resolution;
 }
 
+std::size_t thicken_two_sided(RangeScan& scan, const std::vector<Vec3>& surface_normals, double thickness,
+                              double spacing) {
+    if (surface_normals.size() != scan.points.size())
+        throw Error("thicken_two_sided: one surface normal per point is needed");
+    if (!(thickness > 0) || !(spacing > 0) || scan.points.size() < 2) return 0;
+    using Point = K::Point_3;
+    std::vector<Point> pts;
+    pts.reserve(scan.points.size());
+    for (const auto& p : scan.points) pts.emplace_back(p.x(), p.y(), p.z());
+    using Map = CGAL::Pointer_property_map<Point>::type;
+    using Traits = CGAL::Search_traits_adapter<std::size_t, Map, CGAL::Search_traits_3<K>>;
+    using Tree = CGAL::Kd_tree<Traits>;
+    using Sphere = CGAL::Fuzzy_sphere<Traits>;
+    const Map map = CGAL::make_property_map(pts);
+    Tree tree(boost::counting_iterator<std::size_t>(0), boost::counting_iterator<std::size_t>(pts.size()),
+              typename Tree::Splitter(), Traits(map));
+    tree.build();
+    std::vector<std::uint8_t> two_sided(pts.size(), 0);
+    const double plane = 0.5 * spacing;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 1024), [&](const auto& range) {
+        std::vector<std::size_t> near;
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            near.clear();
+            tree.search(std::back_inserter(near), Sphere(pts[i], 1.5 * spacing, 0.0, Traits(map)));
+            const Vec3 &p = scan.points[i], &n = surface_normals[i];
+            const double side = n.dot(scan.directions[i]);
+            for (std::size_t j : near) {
+                const Vec3& q = scan.points[j];
+                const Vec3& m = surface_normals[j];
+                const double align = n.dot(m);  // > 0: the two normals point the same way
+                // Each point's side is judged by its own triangle (reliable at grazing views).
+                if (std::abs(align) > 0.7071 && std::abs((q - p).dot(n)) <= plane &&
+                    side * (align > 0 ? 1.0 : -1.0) * m.dot(scan.directions[j]) < 0) {
+                    two_sided[i] = 1;
+                    break;
+                }
+            }
+        }
+    });
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+        if (two_sided[i]) {
+            scan.points[i] += 0.5 * thickness * scan.directions[i];
+            ++moved;
+        }
+    return moved;
+}
+
 RangeScan ray_cast_mesh(const TriangleMesh& mesh, const RayCastOptions& options, const Progress& progress) {
     validate_mesh(mesh, "mesh");
     if (!(options.memory_limit_gb > 0))
@@ -123,6 +177,7 @@ RangeScan ray_cast_mesh(const TriangleMesh& mesh, const RayCastOptions& options,
 
     RangeScan scan;
     scan.spacing = h;
+    std::vector<Vec3> normals;  // of the triangle each point lies on
     const double start = radius + 2.0 * h;
     for (std::size_t k = 0; k < directions.size(); ++k) {
         progress.report("ray casting", double(k) / double(directions.size()));
@@ -135,9 +190,11 @@ RangeScan ray_cast_mesh(const TriangleMesh& mesh, const RayCastOptions& options,
         const double sv = std::fmod(0.5 + 0.5698402909980532 * double(k), 1.0) * h;
         const Vec3 corner = center + start * d - radius * u - radius * v;
         std::vector<std::vector<Vec3>> rows(static_cast<std::size_t>(side));
+        std::vector<std::vector<Vec3>> row_normals(static_cast<std::size_t>(side));
         tbb::parallel_for(tbb::blocked_range<long long>(0, side, 8), [&](const auto& range) {
             for (long long i = range.begin(); i != range.end(); ++i) {
                 auto& hits = rows[std::size_t(i)];
+                auto& hit_normals = row_normals[std::size_t(i)];
                 for (long long j = 0; j < side; ++j) {
                     const double x = double(i) * h + su - radius, y = double(j) * h + sv - radius;
                     if (x * x + y * y > (radius + h) * (radius + h)) continue;
@@ -145,19 +202,26 @@ RangeScan ray_cast_mesh(const TriangleMesh& mesh, const RayCastOptions& options,
                     const K::Ray_3 ray(K::Point_3(o.x(), o.y(), o.z()), K::Vector_3(-d.x(), -d.y(), -d.z()));
                     const auto hit = tree.first_intersection(ray);
                     if (!hit) continue;
+                    const Triangle& tri = *hit->second;
+                    const K::Vector_3 nv = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
+                    const Vec3 normal = Vec3(nv.x(), nv.y(), nv.z()).normalized();
                     if (const auto* p = boost::get<K::Point_3>(&hit->first)) {
                         hits.emplace_back(p->x(), p->y(), p->z());
+                        hit_normals.push_back(normal);
                     } else if (const auto* s = boost::get<K::Segment_3>(&hit->first)) {
                         // The ray runs inside a triangle's plane: take the end it meets first.
                         const Vec3 a(s->source().x(), s->source().y(), s->source().z());
                         const Vec3 b(s->target().x(), s->target().y(), s->target().z());
                         hits.push_back((a - o).squaredNorm() <= (b - o).squaredNorm() ? a : b);
+                        hit_normals.push_back(normal);
                     }
                 }
             }
         });
-        for (const auto& row : rows)
-            for (const auto& p : row) {
+        for (std::size_t r = 0; r < rows.size(); ++r)
+            for (std::size_t c = 0; c < rows[r].size(); ++c) {
+                const Vec3& p = rows[r][c];
+                normals.push_back(row_normals[r][c]);
                 scan.points.push_back(p);
                 scan.directions.push_back(d);
                 scan.view.push_back(static_cast<std::int32_t>(k));
@@ -170,6 +234,8 @@ RangeScan ray_cast_mesh(const TriangleMesh& mesh, const RayCastOptions& options,
     if (scan.points.size() < 4)
         throw Error("the rays hit the model " + std::to_string(scan.points.size()) +
                     " times: use a smaller ray spacing (higher resolution)");
+    if (options.shell_thickness >= 0)
+        thicken_two_sided(scan, normals, options.shell_thickness > 0 ? options.shell_thickness : 2.0 * h, h);
     return scan;
 }
 

@@ -90,7 +90,7 @@ public:
     std::size_t size() const { return tree_.size(); }
 
     /// The sphere the ray enters first (entry parameter clamped to 0 for spheres holding the
-    /// origin) among those @p skip(id) does not reject; returns (id, t) or (-1, inf).
+    /// origin) among those @p skip(id) does not reject; returns (id, t), or (-1, DBL_MAX) for none.
     template <class Skip>
     std::pair<std::int64_t, double> first_hit(const RaySegment& ray, const Skip& skip) const {
         FirstHit<Skip> traits{ray, skip};
@@ -113,7 +113,7 @@ private:
         const RaySegment& ray;
         const Skip& skip;
         std::int64_t best_id = -1;
-        double best_t = std::numeric_limits<double>::infinity();
+        double best_t = std::numeric_limits<double>::max();  // finite: a missed box (+inf) never ties with it
         bool go_further() const { return true; }
         void intersection(const RaySegment&, const Primitive& p) {
             double t_in, t_out;
@@ -127,7 +127,7 @@ private:
             }
         }
         template <class Node>
-        bool do_intersect(const RaySegment&, const Node& n) const { return box_entry(ray, n.bbox()) <= best_t; }
+        bool do_intersect(const RaySegment&, const Node& n) const { return box_entry(ray, n.bbox()) <= best_t; }  // misses are +inf
         template <class Node>
         std::pair<bool, Priority> do_intersect_with_priority(const RaySegment&, const Node& n) const {
             const double t = box_entry(ray, n.bbox());
