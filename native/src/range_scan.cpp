@@ -36,14 +36,19 @@ void validate_scan(RangeScan& scan, const std::string& what) {
             throw Error(what + ": point " + std::to_string(i) + " has view " + std::to_string(v) + " but there are " +
                         std::to_string(scan.views.size()) + " views");
         Vec3& d = scan.directions[i];
-        if (v >= 0 && scan.views[std::size_t(v)].has_position) d = scan.views[std::size_t(v)].position - scan.points[i];
+        if (!d.allFinite()) throw Error(what + ": point " + std::to_string(i) + " has a NaN or infinite direction");
+        if (v >= 0 && scan.views[std::size_t(v)].has_position) {
+            // Seen from a scanner: the direction is towards it (a zero direction is filled in).
+            const Vec3 to_scanner = scan.views[std::size_t(v)].position - scan.points[i];
+            const double dist = to_scanner.norm();
+            if (!(dist > 0)) throw Error(what + ": point " + std::to_string(i) + " lies at its scanner position");
+            if (d.squaredNorm() > 0 && (d.normalized() - to_scanner / dist).norm() > 1e-6)
+                throw Error(what + ": point " + std::to_string(i) + "'s direction does not point at its scanner");
+            d = to_scanner / dist;
+            continue;
+        }
         const double len = d.norm();
-        if (!std::isfinite(len))
-            throw Error(what + ": point " + std::to_string(i) + " has a NaN or infinite direction");
-        if (!(len > 0))
-            throw Error(what + ": point " + std::to_string(i) +
-                        (v >= 0 && scan.views[std::size_t(v)].has_position ? " lies at its scanner's position"
-                                                                           : " has a zero direction"));
+        if (!(len > 0)) throw Error(what + ": point " + std::to_string(i) + " has a zero direction");
         d /= len;
     }
 }

@@ -35,7 +35,9 @@ struct RangeScan {
 
 /// @brief Throws uos::Error (starting with @p what) when the arrays differ in length, a
 /// point or direction is not finite, a direction is zero, a view index is out of range, a
-/// view is not finite or the spacing is negative. Directions are normalised in place.
+/// view is not finite, the spacing is negative, or a point seen from a scanner lies at it or
+/// has a direction not towards it. Directions are normalised in place (zero directions of
+/// points seen from a scanner are set towards it).
 void validate_scan(RangeScan& scan, const std::string& what);
 
 /// @brief The point where the sight line of point @p i ends: its scanner's position, or
