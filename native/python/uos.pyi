@@ -139,7 +139,8 @@ def ray_cast_mesh(
 def convert_scan(
     scan: RangeScan,
     *,
-    verification: str = "auto",       # "auto", "view rays", "sight lines", "both", "none"
+    verification: str = "auto",       # "auto" (sight lines, + view rays when spacing is known),
+                                      #  "view rays", "sight lines", "both", "none"
     delta: float = 0.0,               # view rays: a hit needs a point this close; 0: 2 x spacing
     tolerance: float = 0.0,           # sight lines: penetration that counts; 0: spacing / 20
     views: int = 14,                  # view rays for points without views (normals)
@@ -220,12 +221,16 @@ class SurfaceDistance:
     union_to_mesh: float
     mesh_to_union: float
     accuracy: float                             # each value is within about this of the exact one
+    far_spheres: npt.NDArray[np.uint32]         # with far_distance > 0: the stray spheres
 
 def surface_distance(centers: npt.ArrayLike, radii: npt.ArrayLike, vertices: npt.ArrayLike,
-                     triangles: npt.ArrayLike, *, spacing: float = 0.0) -> SurfaceDistance:
+                     triangles: npt.ArrayLike, *, spacing: float = 0.0,
+                     far_distance: float = 0.0) -> SurfaceDistance:
     """Two-sided Hausdorff and mean distance between the union's surface and a mesh, by
     sampling both at `spacing` (0: 1/500 of the mesh's bounding-box diagonal, coarser when the
-    spheres' total area would need over ~4 million samples; `.accuracy` is the spacing used)."""
+    spheres' total area would need over ~4 million samples; `.accuracy` is the spacing used).
+    With far_distance > 0, `.far_spheres` lists the spheres (stray spheres) whose part of the
+    union's surface reaches farther than far_distance from the mesh."""
 
 class VolumeOverlap:
     mesh_volume: float

@@ -351,28 +351,34 @@ PYBIND11_MODULE(uos, m) {
         .def_readonly("mean", &SurfaceDistance::mean)
         .def_readonly("union_to_mesh", &SurfaceDistance::union_to_mesh)
         .def_readonly("mesh_to_union", &SurfaceDistance::mesh_to_union)
-        .def_readonly("accuracy", &SurfaceDistance::accuracy);
+        .def_readonly("accuracy", &SurfaceDistance::accuracy)
+        .def_property_readonly("far_spheres", [](const SurfaceDistance& d) {
+            return py::array_t<std::uint32_t>(py::ssize_t(d.far_spheres.size()), d.far_spheres.data());
+        });
 
     m.def("surface_distance",
           [](const DoubleArray& centers, const DoubleArray& radii, const DoubleArray& vertices,
-             const IndexArray& triangles, double spacing) {
+             const IndexArray& triangles, double spacing, double far_distance) {
               const SphereSet s = to_spheres(centers, radii);
+              if (!(far_distance >= 0)) throw Error("surface distance: far_distance must be >= 0");
               const TriangleMesh mesh = to_mesh(vertices, triangles);
               return without_gil([&] {
                   if (spacing == 0.0) {
                       Vec3 lo, hi;
                       mesh_bounds(mesh, lo, hi);
-                      return union_mesh_distance(s, mesh, default_distance_spacing(s, mesh), (hi - lo).norm() / 500.0);
+                      return union_mesh_distance(s, mesh, default_distance_spacing(s, mesh), (hi - lo).norm() / 500.0,
+                                                 far_distance);
                   }
                   const double h = spacing;
                   if (!(h > 0)) throw Error("surface distance: spacing must be positive");
-                  return union_mesh_distance(s, mesh, h);
+                  return union_mesh_distance(s, mesh, h, 0.0, far_distance);
               });
           },
           py::arg("centers"), py::arg("radii"), py::arg("vertices"), py::arg("triangles"), py::kw_only(),
-          py::arg("spacing") = 0.0,
+          py::arg("spacing") = 0.0, py::arg("far_distance") = 0.0,
           "Two-sided Hausdorff and mean distance between the union's surface and a mesh (sampled at `spacing`; "
-          "0 = 1/500 of the mesh's bounding-box diagonal, coarser for dense sets: see .accuracy).");
+          "0 = 1/500 of the mesh's bounding-box diagonal, coarser for dense sets: see .accuracy). With "
+          "far_distance > 0, .far_spheres lists the spheres whose surface reaches farther than that from the mesh.");
 
     py::class_<VolumeOverlap>(m, "VolumeOverlap", "Volumes of a mesh's solid, a union and their intersection.")
         .def_readonly("mesh_volume", &VolumeOverlap::mesh_volume)

@@ -41,9 +41,8 @@ std::string fmt(double x) {
 
 /// Keep the spheres marked inside, apply the radius filter, sort, histogram.
 void finish(ConvertResult& result, const std::vector<DelaunaySphere>& spheres,
-            const std::vector<std::uint8_t>& inside, const ConvertOptions& options) {
-    std::vector<Vec3> centers;
-    std::vector<double> radii;
+            const std::vector<std::uint8_t>& inside, const ConvertOptions& options,
+            std::vector<Vec3> centers = {}, std::vector<double> radii = {}) {
     for (std::size_t k = 0; k < spheres.size(); ++k)
         if (inside[k]) {
             centers.push_back(spheres[k].center);
@@ -247,7 +246,27 @@ ConvertResult convert_scan(const RangeScan& input, const ConvertOptions& options
     timer.lap("four-dot test");
     result.verification = verify_scan_spheres(spheres, inside, scan, verification, progress);
     timer.lap("verification");
-    finish(result, spheres, inside, options);
+    // Points no kept sphere touches (a sheet seen from one side only, or all their spheres
+    // removed) get a skin sphere just behind them, so every point lies on the union's surface.
+    std::vector<Vec3> skin_centers;
+    std::vector<double> skin_radii;
+    if (verification.skin_radius >= 0) {
+        const double spacing = result.verification.spacing > 0 ? result.verification.spacing
+                                                                : estimate_point_spacing(scan.points);
+        const double r = verification.skin_radius > 0 ? verification.skin_radius : spacing;
+        std::vector<std::uint8_t> touched(scan.size(), 0);
+        for (std::size_t k = 0; k < spheres.size(); ++k)
+            if (inside[k])
+                for (auto v : spheres[k].vertices) touched[v] = 1;
+        const auto unique = distinct_point_indices(scan.points);
+        for (std::size_t i : unique)
+            if (!touched[i]) {
+                skin_centers.push_back(scan.points[i] - r * scan.directions[i]);
+                skin_radii.push_back(r);
+            }
+        result.skin_spheres = skin_radii.size();
+    }
+    finish(result, spheres, inside, options, std::move(skin_centers), std::move(skin_radii));
     if (options.keep_boundary_points) result.boundary_points = scan.points;
     return result;
 }

@@ -23,8 +23,9 @@ using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag>;
 using Delaunay = CGAL::Delaunay_triangulation_3<K, Tds>;
 using Point = K::Point_3;
 
-/// Indices of the distinct points, the smallest index of each group of equal points.
-std::vector<std::uint32_t> distinct_points(const std::vector<Vec3>& points) {
+}  // namespace
+
+std::vector<std::uint32_t> distinct_point_indices(const std::vector<Vec3>& points) {
     std::vector<std::uint32_t> order(points.size());
     std::iota(order.begin(), order.end(), 0u);
     auto key = [&](std::uint32_t i) {
@@ -40,13 +41,11 @@ std::vector<std::uint32_t> distinct_points(const std::vector<Vec3>& points) {
     return keep;
 }
 
-}  // namespace
-
 std::vector<DelaunaySphere> delaunay_spheres(const std::vector<Vec3>& points, const Progress& progress) {
     if (points.size() >= std::numeric_limits<std::uint32_t>::max())
         throw Error("delaunay: too many points (" + std::to_string(points.size()) + ")");
     progress.report("delaunay", 0.0);
-    const auto keep = distinct_points(points);
+    const auto keep = distinct_point_indices(points);
     if (keep.size() < 4)
         throw Error("delaunay: needs at least 4 distinct boundary points, got " + std::to_string(keep.size()));
 

@@ -257,7 +257,7 @@ VerificationReport verify_scan_spheres(const std::vector<DelaunaySphere>& sphere
             throw Error("delta, ray spacing and tolerance must be finite numbers >= 0 (0 = automatic)");
     report.method = options.method;
     if (report.method == Verification::Auto)
-        report.method = scan.spacing > 0 ? Verification::ViewRays : Verification::SightLines;
+        report.method = scan.spacing > 0 ? Verification::Both : Verification::SightLines;
     if (report.method == Verification::None) return report;
     report.spacing = scan.spacing > 0 ? scan.spacing : estimate_point_spacing(scan.points);
     const bool lines = report.method == Verification::SightLines || report.method == Verification::Both;

@@ -1,5 +1,7 @@
 #include "uos/surface_distance.h"
 
+#include <algorithm>
+
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
@@ -31,7 +33,7 @@ using Search = CGAL::Orthogonal_k_neighbor_search<KdTraits>;
 }  // namespace
 
 SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing,
-                                    double mesh_spacing) {
+                                    double mesh_spacing, double far_distance) {
     validate_mesh(mesh, "mesh");
     if (spheres.empty()) throw Error("surface distance: the sphere set is empty");
     SurfaceDistance d;
@@ -47,7 +49,8 @@ SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh
     Tree tree(triangles.begin(), triangles.end());
     tree.accelerate_distance_queries();
 
-    const auto union_samples = sample_union_surface(spheres, spacing);
+    std::vector<std::uint32_t> owners;
+    const auto union_samples = sample_union_surface(spheres, spacing, &owners);
     d.union_samples = union_samples.size();
     if (union_samples.empty()) throw Error("surface distance: the union has no surface samples");
     std::vector<double> du(union_samples.size());
@@ -64,7 +67,7 @@ SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh
     std::vector<Point> mesh_samples;
     CGAL::Polygon_mesh_processing::sample_triangle_soup(
         mesh_points, faces, std::back_inserter(mesh_samples),
-        CGAL::parameters::use_grid_sampling(true).grid_spacing(mesh_spacing));
+        CGAL::parameters::use_grid_sampling(true).grid_spacing(mesh_spacing).do_sample_vertices(false));
     std::vector<char> used(mesh_points.size(), 0);
     for (const auto& t : mesh.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
     for (std::size_t i = 0; i < mesh_points.size(); ++i)
@@ -86,6 +89,12 @@ SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh
     for (double x : du) { d.union_to_mesh = std::max(d.union_to_mesh, x); sum += x; }
     for (double x : dm) { d.mesh_to_union = std::max(d.mesh_to_union, x); sum += x; }
     d.hausdorff = std::max(d.union_to_mesh, d.mesh_to_union);
+    if (far_distance > 0) {
+        for (std::size_t i = 0; i < du.size(); ++i)
+            if (du[i] > far_distance) d.far_spheres.push_back(owners[i]);
+        std::sort(d.far_spheres.begin(), d.far_spheres.end());
+        d.far_spheres.erase(std::unique(d.far_spheres.begin(), d.far_spheres.end()), d.far_spheres.end());
+    }
     d.mean = sum / double(du.size() + dm.size());
     return d;
 }

@@ -40,6 +40,7 @@ struct ConvertResult {
     // Scan and ray-cast routes (thesis 3.3, 3.4):
     std::size_t four_dot_inside = 0;     ///< spheres that passed the four-dot-product test
     VerificationReport verification;     ///< what the verification removed
+    std::size_t skin_spheres = 0;        ///< spheres added behind points no kept sphere touched
     std::size_t view_count = 0;          ///< views of the scan (ray-cast: directions)
 };
 
@@ -67,7 +68,8 @@ ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
                                       const Progress& progress = {});
 
 /// @brief Scan route (thesis 3.3): Delaunay spheres of the scan's points, kept when all four
-/// defining points see their outside, then verified (scan_verification.h).
+/// defining points see their outside, then verified (scan_verification.h); points that no
+/// kept sphere touches then get a skin sphere (VerificationOptions::skin_radius).
 /// @throws uos::Error for an invalid scan, fewer than 4 distinct points, or no sphere left.
 ConvertResult convert_scan(const RangeScan& scan, const ConvertOptions& options,
                            const VerificationOptions& verification = {}, const Progress& progress = {});

@@ -17,6 +17,10 @@ struct DelaunaySphere {
     std::array<std::uint32_t, 4> vertices;  ///< indices into the input points, ascending
 };
 
+/// @brief Indices (ascending) of the distinct points: the smallest index of each group of
+/// equal points. The others never appear as Delaunay vertices.
+std::vector<std::uint32_t> distinct_point_indices(const std::vector<Vec3>& points);
+
 /// @brief Delaunay-tetrahedralize @p points with CGAL (in parallel with TBB) and return the
 /// circumsphere of every finite tetrahedron, ordered by vertex indices (deterministic).
 /// Duplicate points are merged (the smallest index wins).

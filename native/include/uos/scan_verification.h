@@ -14,7 +14,7 @@ namespace uos {
 
 /// @brief Which verification runs after the four-dot-product test.
 enum class Verification {
-    Auto,        ///< view rays when the sample spacing delta is known, else sight lines
+    Auto,        ///< sight lines, then view rays too when the scan's spacing delta is known
     ViewRays,    ///< ray-cast the spheres from the views; a first hit with no point within delta removes the sphere
     SightLines,  ///< remove every sphere a segment from a point towards its viewer crosses (delta unknown)
     Both,        ///< sight lines, then view rays
@@ -29,6 +29,9 @@ struct VerificationOptions {
     double tolerance = 0.0;    ///< sight lines: a sphere is crossed when a segment passes deeper than
                                ///< this inside it; 0 = 1/20 of the (estimated) spacing
     int views = 14;            ///< view rays for points without views (normals): this many directions
+    /// Points that no kept sphere touches get a sphere of this radius just behind them (on
+    /// the side away from their viewer); 0 = the spacing; negative = none.
+    double skin_radius = 0.0;
 };
 
 /// @brief What the verification did.

@@ -1,6 +1,9 @@
 /// @file surface_distance.h
 /// @brief Two-sided Hausdorff and mean distance between a union of spheres and a mesh.
 #pragma once
+#include <cstdint>
+#include <vector>
+
 #include "uos/sphere_set.h"
 #include "uos/triangle_mesh.h"
 
@@ -14,6 +17,9 @@ struct SurfaceDistance {
     double mean = 0;            ///< mean of both directions' sample distances
     double accuracy = 0;        ///< the sampling spacing: each value is within about this of the exact one
     std::size_t union_samples = 0, mesh_samples = 0;
+    /// With a far distance > 0: the spheres (indices, ascending) whose part of the union's
+    /// surface reaches farther than it from the mesh (stray spheres).
+    std::vector<std::uint32_t> far_spheres;
 };
 
 /// @brief Sample both surfaces at @p spacing; union samples are measured to the mesh with
@@ -21,8 +27,9 @@ struct SurfaceDistance {
 /// with CGAL's kd-tree.
 /// @param mesh_spacing the mesh's sampling spacing when it differs (0: @p spacing); the
 /// stated accuracy is the larger of the two.
+/// @param far_distance when > 0, list the spheres with a union-surface sample farther than this.
 SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing,
-                                    double mesh_spacing = 0.0);
+                                    double mesh_spacing = 0.0, double far_distance = 0.0);
 
 /// @brief A union sampling spacing for union_mesh_distance: 1/500 of the mesh's bounding-box
 /// diagonal, coarser when the spheres' total area would need more than about 4 million
