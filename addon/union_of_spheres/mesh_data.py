@@ -11,6 +11,14 @@ import bpy
 import numpy as np
 
 RADIUS_ATTRIBUTE = "radius"
+NORMAL_ATTRIBUTE = "normal"  # FLOAT_VECTOR POINT attribute: directions of a point cloud
+# Blender 3.x reserves "normal" on meshes (mesh.attributes.new returns None), so there a
+# mesh's point normals may be stored under this name instead.
+NORMAL_FALLBACK_ATTRIBUTE = "uos_normal"
+
+
+class AttributeKindError(ValueError):
+    """An attribute has the right name but the wrong domain or data type."""
 
 
 def matrix_to_numpy(matrix):
@@ -62,6 +70,88 @@ def evaluated_world_triangles(obj, depsgraph):
     if np.linalg.det(matrix[:3, :3]) < 0.0:
         triangles = triangles[:, [0, 2, 1]]
     return vertices, np.ascontiguousarray(triangles)
+
+
+def transform_directions(matrix, directions):
+    """Normals (N, 3) through a 4x4 matrix: by the inverse-transpose of its 3x3, then
+    normalised; zero (or non-finite) rows come out as zero rows.
+
+    :raises numpy.linalg.LinAlgError: a singular matrix (zero scale).
+    """
+    m = matrix_to_numpy(matrix) if not isinstance(matrix, np.ndarray) else matrix
+    directions = np.asarray(directions, dtype=np.float64).reshape(-1, 3)
+    # d @ (inv(L)^T)^T == d @ inv(L)
+    transformed = directions @ np.linalg.inv(m[:3, :3])
+    lengths = np.linalg.norm(transformed, axis=1)
+    good = np.isfinite(lengths) & (lengths > 0.0)
+    result = np.zeros_like(transformed)
+    result[good] = transformed[good] / lengths[good, None]
+    return result
+
+
+def _normal_attribute(attributes, count):
+    """(name, (count, 3) values) of the FLOAT_VECTOR POINT attribute ``normal`` (else
+    ``uos_normal``), or (None, None).
+
+    :raises AttributeKindError: such an attribute of another domain or type.
+    """
+    for name in (NORMAL_ATTRIBUTE, NORMAL_FALLBACK_ATTRIBUTE):
+        attribute = attributes.get(name)
+        if attribute is None:
+            continue
+        if attribute.domain != 'POINT' or attribute.data_type != 'FLOAT_VECTOR':
+            raise AttributeKindError(
+                f"its '{name}' attribute is {attribute.data_type} on the "
+                f"{attribute.domain} domain; it must be a FLOAT_VECTOR point attribute")
+        values = np.empty(count * 3, dtype=np.float32)
+        attribute.data.foreach_get("vector", values)
+        return name, values.reshape(-1, 3).astype(np.float64)
+    return None, None
+
+
+def evaluated_world_points(obj, depsgraph):
+    """Points of a mesh or point-cloud object as shown (modifiers applied), in world space,
+    with their normals.
+
+    Normals come from the FLOAT_VECTOR POINT attribute ``normal`` (or ``uos_normal``) when
+    there is one, else (a mesh with faces) from the vertex normals; they are transformed as normals
+    (:func:`transform_directions`).
+
+    :returns: (points (N, 3) float64, normals (N, 3) float64 or None, where the normals
+        came from: ``"attribute 'normal'"``, ``"attribute 'uos_normal'"``, ``"vertex
+        normals"`` or None).
+    :raises AttributeKindError: a ``normal`` attribute of the wrong kind.
+    """
+    evaluated = obj.evaluated_get(depsgraph)
+    matrix = matrix_to_numpy(evaluated.matrix_world)
+    normals, origin = None, None
+    if obj.type == 'MESH':
+        mesh = evaluated.to_mesh()
+        try:
+            count = len(mesh.vertices)
+            coords = np.empty(count * 3, dtype=np.float32)
+            mesh.vertices.foreach_get("co", coords)
+            name, normals = _normal_attribute(mesh.attributes, count)
+            if normals is not None:
+                origin = f"attribute '{name}'"
+            elif len(mesh.polygons):
+                values = np.empty(count * 3, dtype=np.float32)
+                mesh.vertices.foreach_get("normal", values)
+                normals, origin = values.reshape(-1, 3).astype(np.float64), "vertex normals"
+        finally:
+            evaluated.to_mesh_clear()
+    else:  # POINTCLOUD
+        cloud = evaluated.data
+        count = len(cloud.points)
+        coords = np.empty(count * 3, dtype=np.float32)
+        cloud.points.foreach_get("co", coords)
+        name, normals = _normal_attribute(cloud.attributes, count)
+        if normals is not None:
+            origin = f"attribute '{name}'"
+    points = transform_points(matrix, coords.reshape(-1, 3))
+    if normals is not None:
+        normals = transform_directions(matrix, normals)
+    return points, normals, origin
 
 
 def new_mesh_object(name, vertices, triangles, collection):

@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The "Convert to Union of Spheres" operator (and helpers the other operators share).
 
-Every selected mesh (evaluated, with modifiers, in world space) and every
-selected volume (its .vdb file) is converted by the native ``uos`` module,
+Every selected mesh (evaluated, with modifiers, in world space), point cloud and
+volume (its .vdb file) is converted by the native ``uos`` module,
 optionally simplified or fitted in the same step (:mod:`.reduce`) and measured
 for the panel (:mod:`.stats`). All conversions are computed first; objects are
 created only when every one succeeded, so a failure leaves the scene as it was.
@@ -15,11 +15,25 @@ from dataclasses import dataclass, field
 from typing import List, Optional
 
 import bpy
+import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from . import display_nodes, jobs, mesh_data, native, reduce, stats
 
-CONVERTIBLE_TYPES = {'MESH', 'VOLUME'}
+# Point-cloud objects exist in Blender 3.x (3.4 included) and 4.x; they take the point route.
+# (bpy.data is restricted while add-ons register, so the RNA of BlendData is asked instead.)
+HAS_POINT_CLOUDS = (hasattr(bpy.types, "PointCloud")
+                    and "pointclouds" in bpy.types.BlendData.bl_rna.properties.keys())
+CONVERTIBLE_TYPES = {'MESH', 'VOLUME'} | ({'POINTCLOUD'} if HAS_POINT_CLOUDS else set())
+
+# uos_method of the objects made, per route.
+METHODS = {'VOLUME': "level set", 'VERTICES': "mesh vertices", 'RAYCAST': "ray casting",
+           'POINTS': "point cloud"}
+# Why the Auto source chose a route (for the report).
+_AUTO_REASONS = {'VOLUME': "closed mesh", 'RAYCAST': "mesh not closed", 'POINTS': "mesh without faces"}
+# The operator's verification items as uos spells them.
+VERIFICATIONS = {'AUTO': "auto", 'VIEW_RAYS': "view rays", 'SIGHT_LINES': "sight lines",
+                 'BOTH': "both", 'NONE': "none"}
 
 
 AUTO_MEASURE_LIMIT = 20000  # spheres measured during Convert without being asked
@@ -37,16 +51,30 @@ class Conversion:
     centers: object  # (N, 3) float64, world space
     radii: object  # (N,) float64, world units
     boundary_points: int
-    voxel_size: float  # world units; 0 for the vertex route
+    voxel_size: float  # world units (ray casting: the ray spacing); 0 for the vertex and point routes
     method: str
     seconds: float
     warnings: List[str] = field(default_factory=list)
     reduction: Optional[reduce.Reduction] = None  # when simplified or fitted in the same step
     measurements: Optional[stats.Measurements] = None
+    route_note: str = ""  # e.g. "auto: mesh not closed"
+    verification: str = ""  # scan routes: what verified the spheres ("view rays", ...)
 
 
-# Stages uos reports, per route (only used to spread the progress bar).
-_STAGES = {'VOLUME': 5, 'VERTICES': 2, 'VDB': 4}
+# Stages uos reports, per route (only used to spread the progress bar): volume "mesh to
+# level set", "boundary points", "delaunay", "circumspheres", "classify"; .vdb the last four;
+# vertices "delaunay", "circumspheres"; ray casting "ray casting", "delaunay",
+# "circumspheres"; points "delaunay", "circumspheres"; the two scan routes then add their
+# verification stages (_VERIFICATION_STAGES: "sight lines" and/or "view rays"; Auto runs
+# both for ray casting, whose spacing is known, and sight lines alone for point clouds).
+_STAGES = {'VOLUME': 5, 'VERTICES': 2, 'VDB': 4, 'RAYCAST': 3, 'POINTS': 2}
+_VERIFICATION_STAGES = {'VIEW_RAYS': 1, 'SIGHT_LINES': 1, 'BOTH': 2, 'NONE': 0}
+
+
+def _verification_stages(route, verification):
+    if verification == 'AUTO':
+        return 2 if route == 'RAYCAST' else 1
+    return _VERIFICATION_STAGES[verification]
 
 
 def is_sphere_set(obj):
@@ -95,37 +123,103 @@ class ConvertOptions:
     """The conversion properties of the Convert operator, for converting without it
     (the functions below take the operator itself or one of these)."""
 
-    source: str = 'VOLUME'
+    source: str = 'VOLUME'  # the operator's default is 'AUTO'; callers here keep the level set
     size_mode: str = 'RESOLUTION'
     resolution: int = 128
     voxel_size: float = 0.02
+    views: int = 14
+    verification: str = 'AUTO'
+    shell_thickness: float = 0.0
     min_radius: float = 0.0
     grid_name: str = ""
     use_default_threshold: bool = True
     threshold: float = 0.0
 
 
-def convert_mesh_object(uos, obj, depsgraph, options, progress):
-    """Convert the evaluated world-space mesh of ``obj`` (no scene changes).
+def mesh_route(uos, source, vertices, triangles):
+    """The route a mesh takes for ``source``: ``source`` itself unless it is 'AUTO', which
+    picks 'POINTS' for a mesh without faces, 'VOLUME' for a closed mesh and 'RAYCAST' for one
+    that is not closed (``uos.mesh_topology``)."""
+    if source != 'AUTO':
+        return source
+    if len(triangles) == 0:
+        return 'POINTS'
+    return 'VOLUME' if uos.mesh_topology(vertices, triangles)["closed"] else 'RAYCAST'
 
-    :returns: (centers, radii, voxel size, method, ``uos.ConvertResult``, warnings,
-        (vertices, triangles)), all in world space.
-    :raises ConversionError: a mesh without faces.
+
+def _world_points(obj, depsgraph):
+    """(points, unit normals) of ``obj`` in world space for the point route.
+
+    :raises ConversionError: no points, no normals, zero normals or zero scale.
+    """
+    matrix = mesh_data.matrix_to_numpy(obj.evaluated_get(depsgraph).matrix_world)
+    if abs(float(np.linalg.det(matrix[:3, :3]))) <= 1e-30:
+        raise ConversionError("its object matrix has zero scale")
+    try:
+        points, normals, origin = mesh_data.evaluated_world_points(obj, depsgraph)
+    except mesh_data.AttributeKindError as ex:
+        raise ConversionError(str(ex)) from ex
+    if len(points) == 0:
+        raise ConversionError("it has no points")
+    if normals is None:
+        faces = "no faces and " if obj.type == 'MESH' else ""
+        raise ConversionError(
+            f"it has {faces}no normals for its points: add a FLOAT_VECTOR point attribute "
+            f"'{mesh_data.NORMAL_ATTRIBUTE}' with the outward directions (on meshes in Blender "
+            f"versions that reserve that name, e.g. 3.4: '{mesh_data.NORMAL_FALLBACK_ATTRIBUTE}')")
+    zero = int((~np.any(normals != 0.0, axis=1)).sum())
+    if zero:
+        raise ConversionError(f"{zero} of its {len(points)} points have a zero or invalid normal ({origin})")
+    return points, normals
+
+
+def convert_points(uos, obj, depsgraph, options, progress):
+    """Convert the points of a mesh or point-cloud object with their normals (the scan
+    route, thesis 3.3; no scene changes).
+
+    :returns: as :func:`convert_mesh_object`, with ``None`` for the mesh.
+    """
+    points, normals = _world_points(obj, depsgraph)
+    scan = uos.RangeScan(points, normals)
+    result = uos.convert_scan(
+        scan,
+        verification=VERIFICATIONS[options.verification],
+        views=options.views,
+        min_radius=options.min_radius,
+        progress=progress,
+    )
+    return result.centers, result.radii, 0.0, METHODS['POINTS'], result, [], None
+
+
+def convert_mesh_object(uos, obj, depsgraph, options, progress):
+    """Convert the evaluated world-space mesh of ``obj`` (no scene changes) by the route
+    ``options.source`` gives (:func:`mesh_route`).
+
+    :returns: (centers, radii, voxel size (ray casting: ray spacing), method,
+        ``uos.ConvertResult``, warnings, (vertices, triangles) or None), all in world space.
+    :raises ConversionError: a mesh without faces (point route: without normals).
     """
     vertices, triangles = mesh_data.evaluated_world_triangles(obj, depsgraph)
+    route = mesh_route(uos, options.source, vertices, triangles)
+    if route == 'POINTS':
+        centers, radii, voxel, method, result, warnings, _ = convert_points(uos, obj, depsgraph, options, progress)
+        mesh = (vertices, triangles) if len(triangles) else None
+        return centers, radii, voxel, method, result, warnings, mesh
     if len(triangles) == 0:
         raise ConversionError("its evaluated mesh has no faces")
     voxel_size = options.voxel_size if options.size_mode == 'VOXEL_SIZE' else 0.0
     result = uos.convert_mesh(
         vertices, triangles,
-        source=options.source.lower(),
+        source=route.lower(),
         voxel_size=voxel_size,
         resolution=options.resolution,
+        views=options.views,
+        verification=VERIFICATIONS[options.verification],
+        shell_thickness=options.shell_thickness,
         min_radius=options.min_radius,
         progress=progress,
     )
-    method = "level set" if options.source == 'VOLUME' else "mesh vertices"
-    return result.centers, result.radii, result.voxel_size, method, result, [], (vertices, triangles)
+    return result.centers, result.radii, result.voxel_size, METHODS[route], result, [], (vertices, triangles)
 
 
 def convert_volume_object(uos, obj, depsgraph, options, progress):
@@ -163,17 +257,26 @@ def convert_volume_object(uos, obj, depsgraph, options, progress):
 
 
 def conversion_stages(obj, options):
-    """How many progress stages ``uos`` reports when converting ``obj`` with ``options``."""
-    return _STAGES['VDB'] if obj.type == 'VOLUME' else _STAGES[options.source]
+    """How many progress stages ``uos`` reports when converting ``obj`` with ``options``
+    (for 'AUTO', which is decided later, the most a mesh route reports)."""
+    if obj.type == 'VOLUME':
+        return _STAGES['VDB']
+    if obj.type != 'MESH':
+        return _STAGES['POINTS'] + _verification_stages('POINTS', options.verification)
+    if options.source == 'AUTO':
+        return max(_STAGES['VOLUME'], _STAGES['RAYCAST'] + _verification_stages('RAYCAST', options.verification))
+    if options.source in ('RAYCAST', 'POINTS'):
+        return _STAGES[options.source] + _verification_stages(options.source, options.verification)
+    return _STAGES[options.source]
 
 
 class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
-    """Convert the selected meshes and volumes into new union-of-spheres objects."""
+    """Convert the selected meshes, point clouds and volumes into new union-of-spheres objects."""
 
     bl_idname = "object.uos_convert"
     bl_label = "Convert to Union of Spheres"
     bl_description = (
-        "Make a new object approximating each selected mesh or volume by a union of "
+        "Make a new object approximating each selected mesh, point cloud or volume by a union of "
         "spheres (Delaunay spheres of boundary points, Ranjan 1996), optionally simplified or "
         "fitted in the same step. The originals are kept"
     )
@@ -181,33 +284,83 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
 
     source: EnumProperty(
         name="Source",
-        description="Where the boundary points of a mesh come from",
+        description="Where the boundary points of a mesh come from (point-cloud objects always "
+                    "use their points)",
         items=(
+            ('AUTO', "Automatic",
+             "Volume (level set) for closed meshes, ray casting for meshes that are not closed, "
+             "point cloud for meshes without faces"),
             ('VOLUME', "Volume (Level Set)",
-             "Voxelise the mesh into a level set and use its boundary voxels (robust, any mesh)"),
+             "Voxelise the mesh into a level set and use its boundary voxels (needs a closed mesh)"),
             ('VERTICES', "Mesh Vertices",
              "Use the mesh vertices themselves (thesis section 3.5; needs a fine, closed mesh)"),
+            ('RAYCAST', "Ray Casting",
+             "Cast parallel rays from several view directions and use their first hits (thesis "
+             "section 3.4): works on open meshes, meshes with holes, triangle soups and several parts"),
+            ('POINTS', "Point Cloud",
+             "Use the points with their normals: a FLOAT_VECTOR point attribute 'normal' (or "
+             "'uos_normal'), else the vertex normals of a mesh with faces (thesis section 3.3)"),
         ),
-        default='VOLUME',
+        default='AUTO',
     )
     size_mode: EnumProperty(
         name="Size",
-        description="How the voxel size of the level set is chosen",
+        description="How the voxel size of the level set (Volume) or the ray spacing (Ray "
+                    "Casting) is chosen",
         items=(
-            ('RESOLUTION', "Resolution", "Voxels along the longest side of the bounding box"),
-            ('VOXEL_SIZE', "Voxel Size", "Voxel edge length in world units"),
+            ('RESOLUTION', "Resolution",
+             "Voxels or rays along the longest side of the bounding box"),
+            ('VOXEL_SIZE', "Voxel Size",
+             "Voxel edge length or distance between rays, in world units"),
         ),
         default='RESOLUTION',
     )
     resolution: IntProperty(
         name="Resolution",
-        description="Voxels along the longest side of the object's world bounding box",
+        description="Voxels (Volume) or rays (Ray Casting) along the longest side of the "
+                    "object's world bounding box",
         default=128, min=8, max=1024,
     )
     voxel_size: FloatProperty(
         name="Voxel Size",
-        description="Voxel edge length in world units",
+        description="Voxel edge length (Volume) or distance between parallel rays (Ray Casting), "
+                    "in world units",
         default=0.02, min=1e-6, soft_min=1e-4, soft_max=10.0,
+        precision=4, subtype='DISTANCE', unit='LENGTH',
+    )
+    views: IntProperty(
+        name="Views",
+        description="View directions ray casting uses: 6 = cube faces, 14 = faces and corners, "
+                    "26 = faces, corners and edges, other counts a Fibonacci lattice (point "
+                    "clouds: the directions of the View Rays verification)",
+        default=14, min=2, max=1000, soft_max=100,
+    )
+    verification: EnumProperty(
+        name="Verification",
+        description="How the spheres that passed the four-dot-product test are checked against "
+                    "what was seen, to remove outside spheres it cannot detect (Ray Casting and "
+                    "Point Cloud)",
+        items=(
+            ('AUTO', "Automatic",
+             "Sight lines, then view rays too when the sample spacing is known (ray casting); "
+             "sight lines alone for point clouds"),
+            ('VIEW_RAYS', "View Rays",
+             "Ray-cast the spheres from the views; a sphere hit first where no point lies within "
+             "2 x the spacing is removed (point clouds: estimated spacing)"),
+            ('SIGHT_LINES', "Sight Lines",
+             "Remove every sphere crossed by the segment from a point towards where it was seen "
+             "from (along its normal for point clouds)"),
+            ('BOTH', "Both", "Sight lines, then view rays"),
+            ('NONE', "None",
+             "The four-dot-product test alone (fastest; may keep outside spheres)"),
+        ),
+        default='AUTO',
+    )
+    shell_thickness: FloatProperty(
+        name="Shell Thickness",
+        description="Ray casting: surfaces seen from both sides, such as sheets or walls seen "
+                    "through holes, become shells this thick (0: 2 x the ray spacing)",
+        default=0.0, min=0.0, soft_max=1.0,
         precision=4, subtype='DISTANCE', unit='LENGTH',
     )
     min_radius: FloatProperty(
@@ -258,12 +411,20 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         column = layout.column(heading="Meshes")
         column.prop(self, "source")
         sizing = column.column()
-        sizing.active = self.source == 'VOLUME'
+        sizing.active = self.source in ('AUTO', 'VOLUME', 'RAYCAST')
         sizing.prop(self, "size_mode")
         if self.size_mode == 'RESOLUTION':
             sizing.prop(self, "resolution")
         else:
             sizing.prop(self, "voxel_size")
+        scan = column.column()
+        scan.active = (self.source in ('AUTO', 'RAYCAST', 'POINTS')
+                       or any(obj.type == 'POINTCLOUD' for obj in context.selected_objects))
+        scan.prop(self, "views")
+        scan.prop(self, "verification")
+        shell = column.row()
+        shell.active = self.source in ('AUTO', 'RAYCAST')
+        shell.prop(self, "shell_thickness")
 
         column = layout.column(heading="Volumes")
         column.prop(self, "grid_name")
@@ -286,8 +447,13 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         start = time.perf_counter()
         if self.simplify in reduce.FIT_MODES and obj.type != 'MESH':
             raise ConversionError("Fit needs a mesh, but it is a volume; choose another Simplify mode")
-        convert = convert_mesh_object if obj.type == 'MESH' else convert_volume_object
+        convert = {'MESH': convert_mesh_object, 'VOLUME': convert_volume_object}.get(obj.type, convert_points)
         centers, radii, voxel, method, result, warnings, mesh = convert(uos, obj, depsgraph, self, progress)
+        route = {name: key for key, name in METHODS.items()}.get(method, "")
+        route_note = f"auto: {_AUTO_REASONS[route]}" if obj.type == 'MESH' and self.source == 'AUTO' else ""
+        if self.simplify in reduce.FIT_MODES and mesh is None:
+            raise ConversionError("Fit needs a mesh with faces, but it was converted as a point cloud; "
+                                  "choose another Simplify mode")
         if len(radii) == 0:
             raise ConversionError("no spheres were made (is Min Radius too large, or the object empty?)")
         warnings.extend(f"{obj.name}: {w}" for w in result.warnings)
@@ -312,7 +478,8 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
             source=obj, centers=centers, radii=radii,
             boundary_points=int(result.boundary_point_count), voxel_size=float(voxel),
             method=method, seconds=time.perf_counter() - start, warnings=warnings,
-            reduction=reduction, measurements=measurements,
+            reduction=reduction, measurements=measurements, route_note=route_note,
+            verification=str(result.verification) if route in ('RAYCAST', 'POINTS') else "",
         )
 
     # -- object creation -----------------------------------------------------------
@@ -353,8 +520,9 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         sources = []
         for obj in context.selected_objects:
             if obj.type not in CONVERTIBLE_TYPES:
+                kinds = "meshes, point clouds and volumes" if HAS_POINT_CLOUDS else "meshes and volumes"
                 self.report({'WARNING'}, f"Skipped '{obj.name}' ({obj.type.lower()}): "
-                                         "only meshes and volumes are converted")
+                                         f"only {kinds} are converted")
             elif is_sphere_set(obj):
                 self.report({'WARNING'}, f"Skipped '{obj.name}': it already is a union of spheres")
             else:
@@ -389,12 +557,20 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
             for warning in conversion.warnings:
                 self.report({'WARNING'}, warning)
         for conversion, obj in zip(conversions, created):
-            voxel = (f"voxel size {conversion.voxel_size:.4g}" if conversion.voxel_size > 0
-                     else "no voxels (vertex route)")
+            if conversion.method == METHODS['RAYCAST']:
+                voxel = f"ray spacing {conversion.voxel_size:.4g}"
+            elif conversion.voxel_size > 0:
+                voxel = f"voxel size {conversion.voxel_size:.4g}"
+            elif conversion.method == METHODS['POINTS']:
+                voxel = "no voxels (point route)"
+            else:
+                voxel = "no voxels (vertex route)"
+            route = conversion.method + (f" ({conversion.route_note})" if conversion.route_note else "")
+            verified = f", verified by {conversion.verification}" if conversion.verification else ""
             simplified = "" if conversion.reduction is None else f", {reduce.describe(conversion.reduction)}"
             self.report({'INFO'}, (
-                f"'{obj.name}': {len(conversion.radii)} spheres from "
-                f"{conversion.boundary_points} boundary points, {voxel}{simplified}, "
+                f"'{obj.name}': {len(conversion.radii)} spheres by {route} from "
+                f"{conversion.boundary_points} boundary points, {voxel}{verified}{simplified}, "
                 f"{conversion.seconds:.2f} s"))
         if len(created) > 1:
             self.report({'INFO'}, (

@@ -162,9 +162,18 @@ class VIEW3D_PT_uos(bpy.types.Panel):
         column.label(text=f"Spheres: {len(obj.data.vertices)}")
         if "uos_boundary_points" in obj:
             column.label(text=f"Boundary points: {obj['uos_boundary_points']}")
+        method = str(obj.get("uos_method", ""))
+        if method:
+            column.label(text=f"Method: {method}")
         if "uos_voxel_size" in obj:
             voxel = float(obj["uos_voxel_size"])
-            column.label(text=f"Voxel size: {voxel:.4g}" if voxel > 0 else "Voxel size: none (vertices)")
+            if method == "ray casting":
+                column.label(text=f"Ray spacing: {voxel:.4g}")
+            elif voxel > 0:
+                column.label(text=f"Voxel size: {voxel:.4g}")
+            else:
+                column.label(text="Voxel size: none (points)" if method == "point cloud"
+                             else "Voxel size: none (vertices)")
         source = obj.get("uos_source")
         if isinstance(source, bpy.types.ID):
             column.label(text=f"Source: {source.name}")

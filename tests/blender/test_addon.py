@@ -32,8 +32,9 @@ def test_operator_metadata(addon):
     assert op.bl_label == "Convert to Union of Spheres"
     assert set(op.bl_options) >= {'REGISTER', 'UNDO'}
     props = bpy.ops.object.uos_convert.get_rna_type().properties
-    assert props["source"].default == 'VOLUME'
-    assert {item.identifier for item in props["source"].enum_items} == {'VOLUME', 'VERTICES'}
+    assert props["source"].default == 'AUTO'
+    assert {item.identifier for item in props["source"].enum_items} == {
+        'AUTO', 'VOLUME', 'VERTICES', 'RAYCAST', 'POINTS'}
     assert props["size_mode"].default == 'RESOLUTION'
     assert props["resolution"].default == 128
     assert (props["resolution"].hard_min, props["resolution"].hard_max) == (8, 1024)

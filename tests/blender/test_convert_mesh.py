@@ -112,7 +112,9 @@ def test_array_modifier_is_evaluated(factory_scene, uos):
     array.relative_offset_displace = (1.0, 0.0, 0.0)
     array.use_merge_vertices = True
     select_only(cube)
-    convert()
+    # Merging drops the two coincident inner faces, leaving a mesh that is not closed, which
+    # the Automatic source would ray-cast; the bounds below are those of the level set.
+    convert(source='VOLUME')
     obj = bpy.data.objects["Cube UoS"]
     centres, radii = spheres_of(obj)
     voxel = float(obj["uos_voxel_size"])
