@@ -242,6 +242,16 @@ ConvertResult convert_scan(const RangeScan& input, const ConvertOptions& options
     const auto spheres = delaunay_spheres(scan.points, progress);
     timer.lap("delaunay");
     auto inside = classify_by_normals(spheres, scan.points, scan.directions);
+    // A sphere larger than the points' bounding sphere cannot lie inside what they bound:
+    // such spheres come from flat (degenerate) tetrahedra of coplanar points.
+    Vec3 lo = scan.points[0], hi = scan.points[0];
+    for (const auto& p : scan.points) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    const double bounding_radius = 0.5 * (hi - lo).norm();
+    for (std::size_t k = 0; k < spheres.size(); ++k)
+        if (inside[k] && !(spheres[k].radius <= bounding_radius)) inside[k] = 0;
     for (auto f : inside) result.four_dot_inside += f;
     timer.lap("four-dot test");
     result.verification = verify_scan_spheres(spheres, inside, scan, verification, progress);

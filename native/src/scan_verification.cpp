@@ -198,9 +198,11 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
     Vec3 center;
     double radius;
     bounds(kept, scan.points, center, radius);
-    if (2.0 * radius / ray_spacing > 1 << 16)
-        throw Error("view rays " + fmt(ray_spacing) + " apart over spheres " + fmt(2 * radius) +
-                    " across are too many: a few spheres reach far beyond the points; use sight lines");
+    const double side = 2.0 * radius / ray_spacing;
+    if (double(views.size()) * side * side > 5e7)
+        throw Error("view rays " + fmt(ray_spacing) + " apart from " + std::to_string(views.size()) +
+                    " views over spheres " + fmt(2 * radius) + " across would be over 50 million rays: "
+                    "use fewer views, a larger delta or sight lines");
 
     std::vector<K::Point_3> pts;
     pts.reserve(scan.points.size());

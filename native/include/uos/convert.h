@@ -38,7 +38,7 @@ struct ConvertResult {
     std::vector<std::pair<std::string, double>> stage_seconds;
     std::vector<Vec3> boundary_points;   ///< filled when keep_boundary_points
     // Scan and ray-cast routes (thesis 3.3, 3.4):
-    std::size_t four_dot_inside = 0;     ///< spheres that passed the four-dot-product test
+    std::size_t four_dot_inside = 0;     ///< spheres that passed the four-dot-product test (and the size check)
     VerificationReport verification;     ///< what the verification removed
     std::size_t skin_spheres = 0;        ///< spheres added behind points no kept sphere touched
     std::size_t view_count = 0;          ///< views of the scan (ray-cast: directions)
@@ -68,7 +68,8 @@ ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
                                       const Progress& progress = {});
 
 /// @brief Scan route (thesis 3.3): Delaunay spheres of the scan's points, kept when all four
-/// defining points see their outside, then verified (scan_verification.h); points that no
+/// defining points see their outside (and the sphere is no larger than the points' bounding
+/// sphere: larger ones come from flat tetrahedra), then verified (scan_verification.h); points that no
 /// kept sphere touches then get a skin sphere (VerificationOptions::skin_radius).
 /// @throws uos::Error for an invalid scan, fewer than 4 distinct points, or no sphere left.
 ConvertResult convert_scan(const RangeScan& scan, const ConvertOptions& options,
