@@ -3,11 +3,14 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "match_commands.h"
 #include "mesh_command.h"
@@ -15,6 +18,8 @@
 #include "uos/error.h"
 #include "uos/mesh_io.h"
 #include "uos/mesh_topology.h"
+#include "uos/point_cloud_io.h"
+#include "uos/range_scan.h"
 #include "uos/fit_spheres.h"
 #include "uos/radius_histogram.h"
 #include "uos/simplify.h"
@@ -46,75 +51,265 @@ uos::Progress stderr_progress(bool quiet) {
 }
 
 struct ConvertArgs {
-    std::string input, output;
+    std::vector<std::string> inputs;
+    std::string output;
     std::optional<double> voxel_size;
     std::optional<int> resolution;
     double min_radius = 0.0;
     std::string grid;
     std::optional<double> threshold;
     std::string inside;
-    std::string source = "volume";
-    double memory_limit_gb = 8.0;
+    std::optional<std::string> source;  ///< none: volume for meshes and grids, scan for point clouds
+    std::optional<double> memory_limit_gb;
+    std::optional<int> views;
+    std::optional<double> shell_thickness;
+    std::optional<std::string> verification;
+    std::optional<double> delta;
     bool ascii = false;
     bool quiet = false;
 };
 
+uos::Verification parse_verification(const std::string& s) {
+    if (s == "view-rays") return uos::Verification::ViewRays;
+    if (s == "sight-lines") return uos::Verification::SightLines;
+    if (s == "both") return uos::Verification::Both;
+    if (s == "none") return uos::Verification::None;
+    return uos::Verification::Auto;
+}
+
+const char* verification_name(uos::Verification v) {
+    switch (v) {
+        case uos::Verification::ViewRays: return "view rays";
+        case uos::Verification::SightLines: return "sight lines";
+        case uos::Verification::Both: return "sight lines and view rays";
+        case uos::Verification::Auto: return "auto";
+        default: return "none";
+    }
+}
+
+/// Prefix @p what with @p path unless it already names it.
+std::string naming(const std::string& path, const std::string& what) {
+    return what.find(path) == std::string::npos ? path + ": " + what : what;
+}
+
+/// The options given on the command line that @p route does not use, as "--a, --b".
+std::string inapplicable(const ConvertArgs& a, const std::string& route) {
+    const bool vdb = route == "vdb", volume = route == "volume",
+               raycast = route == "raycast", scan = route == "scan";
+    std::vector<std::string> bad;
+    if (!vdb && !a.grid.empty()) bad.push_back("--grid");
+    if (!vdb && a.threshold) bad.push_back("--threshold");
+    if (!vdb && !a.inside.empty()) bad.push_back("--inside");
+    if (!(volume || raycast) && a.voxel_size) bad.push_back("--voxel-size");
+    if (!(volume || raycast) && a.resolution) bad.push_back("--resolution");
+    if (!(volume || raycast) && a.memory_limit_gb) bad.push_back("--memory-limit");
+    if (!(raycast || scan) && a.views) bad.push_back("--views");
+    if (!raycast && a.shell_thickness) bad.push_back("--shell-thickness");
+    if (!(raycast || scan) && a.verification) bad.push_back("--verification");
+    if (!(raycast || scan) && a.delta) bad.push_back("--delta");
+    std::string s;
+    for (const auto& b : bad) s += (s.empty() ? "" : ", ") + b;
+    return s;
+}
+
+/// What each route uses, for the error message.
+const char* route_options(const std::string& route) {
+    if (route == "vdb") return "a .vdb grid takes --grid, --threshold, --inside and --min-radius";
+    if (route == "volume") return "--source volume takes --voxel-size or --resolution and --memory-limit";
+    if (route == "vertices") return "--source vertices uses the mesh's own vertices (only --min-radius applies)";
+    if (route == "raycast")
+        return "--source raycast takes --voxel-size (ray spacing) or --resolution, --views, --shell-thickness, "
+               "--verification, --delta and --memory-limit";
+    return "--source scan takes --views (view rays for points with normals only), --verification and --delta";
+}
+
+std::string describe_views(const uos::RangeScan& scan) {
+    if (scan.views.empty()) return "normals only";
+    if (scan.views.size() == 1 && scan.views[0].has_position) {
+        const auto& p = scan.views[0].position;
+        char buf[120];
+        std::snprintf(buf, sizeof buf, "scanner at (%g, %g, %g)", p.x(), p.y(), p.z());
+        return buf;
+    }
+    return std::to_string(scan.views.size()) + (scan.views.size() == 1 ? " view" : " views");
+}
+
+std::string out_of_memory(const std::string& route) {
+    if (route == "raycast") return "out of memory; use a larger --voxel-size or --verification sight-lines";
+    if (route == "scan") return "out of memory; try --verification sight-lines";
+    if (route == "volume") return "out of memory; use a larger --voxel-size";
+    return "out of memory";
+}
+
 int run_convert(const ConvertArgs& a) {
+    const std::string& input = a.inputs.front();
+    const std::string ext = lower_extension(input);
+
+    // Pick the route: a .vdb grid, a point-cloud PLY (scan) or a mesh (volume by default).
+    std::string route;
+    if (ext == ".vdb") {
+        if (a.source && *a.source != "volume")
+            throw uos::Error(input + ": a .vdb file takes --source volume only");
+        route = "vdb";
+    } else {
+        const bool point_cloud = ext == ".ply" && uos::is_point_cloud_ply(input);
+        if (point_cloud) {
+            if (a.source && *a.source != "scan")
+                throw uos::Error(input + ": a point-cloud PLY (vertices, no faces) takes --source scan only, not --source " +
+                                 *a.source);
+            route = "scan";
+        } else {
+            route = a.source.value_or("volume");
+            if (route == "scan")
+                throw uos::Error(input + ": --source scan reads point-cloud PLY files (x y z with normals, view "
+                                         "directions or a scanner position, no faces); this is not one");
+        }
+    }
+    if (a.inputs.size() > 1 && route != "scan")
+        throw uos::Error(input + ": several INPUT files are only for --source scan (one point-cloud PLY per scanner "
+                                 "position)");
+    if (const std::string bad = inapplicable(a, route); !bad.empty())
+        throw uos::Error(input + ": " + bad + " do" + (bad.find(',') == std::string::npos ? "es" : "") +
+                         " not apply here; " + route_options(route));
+    for (std::size_t i = 1; i < a.inputs.size(); ++i)
+        if (lower_extension(a.inputs[i]) != ".ply" || !uos::is_point_cloud_ply(a.inputs[i]))
+            throw uos::Error(a.inputs[i] + ": not a point-cloud PLY (x y z with normals, view directions or a "
+                                           "scanner position, no faces); --source scan reads only those");
+
     uos::ConvertOptions options;
     options.min_radius = a.min_radius;
-    options.memory_limit_gb = a.memory_limit_gb;
+    if (a.memory_limit_gb) options.memory_limit_gb = *a.memory_limit_gb;
     if (a.voxel_size) {
-        if (!(*a.voxel_size > 0)) throw uos::Error("--voxel-size must be positive");
+        if (!(*a.voxel_size > 0))
+            throw uos::Error(input + ": --voxel-size must be positive");
         options.voxel_size = *a.voxel_size;
     }
     if (a.resolution) options.resolution = *a.resolution;
+    uos::VerificationOptions verification;
+    if (a.verification) verification.method = parse_verification(*a.verification);
+    if (a.delta) {
+        if (!(std::isfinite(*a.delta) && *a.delta >= 0))
+            throw uos::Error(input + ": --delta must be a finite number >= 0 (0 = 2 x the spacing)");
+        if (verification.method == uos::Verification::SightLines || verification.method == uos::Verification::None)
+            throw uos::Error(input + ": --delta is for view-ray verification, not --verification " + *a.verification);
+        verification.delta = *a.delta;
+    }
+    if (a.views) {
+        if (*a.views < 2) throw uos::Error(input + ": --views must be at least 2");
+        verification.views = *a.views;
+    }
+    if (a.shell_thickness && !std::isfinite(*a.shell_thickness))
+        throw uos::Error(input + ": --shell-thickness must be a finite number");
+
     const auto progress = stderr_progress(a.quiet);
-    const std::string ext = lower_extension(a.input);
     uos::ConvertResult result;
-    if (ext == ".vdb") {
-        if (a.source != "volume") throw uos::Error(a.input + ": a .vdb file takes --source volume only");
-        if (a.voxel_size || a.resolution)
-            throw uos::Error(a.input + ": --voxel-size and --resolution are for meshes; a grid has its own voxels");
-        auto grid = uos::read_vdb_grid(a.input, a.grid);
+    double scan_spacing = 0.0;  // scan route: the spacing the files give (0: unknown)
+    std::string what = input;   // names the input(s) in errors of the conversion
+    if (route == "vdb") {
+        auto grid = uos::read_vdb_grid(input, a.grid);
         uos::VolumeGrid volume = uos::default_volume(grid);
         if (a.threshold) volume.threshold = static_cast<float>(*a.threshold);
         if (a.inside == "below") volume.rule = uos::InsideRule::Below;
         if (a.inside == "above") volume.rule = uos::InsideRule::Above;
         if (!a.quiet)
-            std::fprintf(stderr, "%s: grid '%s', inside %s %g\n", a.input.c_str(), grid->getName().c_str(),
+            std::fprintf(stderr, "%s: grid '%s', inside %s %g\n", input.c_str(), grid->getName().c_str(),
                          volume.rule == uos::InsideRule::Below ? "below" : "above", volume.threshold);
         try {
             result = uos::convert_volume(volume, options, progress);
         } catch (const uos::Cancelled&) {
             throw;
         } catch (const uos::Error& e) {
-            throw uos::Error(a.input + ": " + e.what());
+            throw uos::Error(input + ": " + e.what());
+        } catch (const std::bad_alloc&) {
+            throw uos::Error(input + ": " + out_of_memory(route));
         }
-    } else {
-        if (!a.grid.empty() || a.threshold || !a.inside.empty())
-            throw uos::Error(a.input + ": --grid, --threshold and --inside are for .vdb files");
-        auto mesh = uos::read_mesh(a.input);
-        if (!a.quiet)
-            std::fprintf(stderr, "%s: %zu vertices, %zu triangles\n", a.input.c_str(), mesh.vertices.size(),
-                         mesh.triangles.size());
+    } else if (route == "scan") {
+        uos::RangeScan scan;
+        for (const auto& path : a.inputs) {
+            uos::RangeScan part;
+            try {
+                part = uos::read_point_cloud(path);
+            } catch (const uos::Error& e) {
+                throw uos::Error(naming(path, e.what()));
+            }
+            if (!a.quiet) {
+                std::fprintf(stderr, "%s: %zu points, %s", path.c_str(), part.size(), describe_views(part).c_str());
+                if (part.spacing > 0) std::fprintf(stderr, ", spacing %g", part.spacing);
+                std::fprintf(stderr, "\n");
+            }
+            uos::append_scan(scan, part);
+        }
+        scan_spacing = scan.spacing;
+        if (a.inputs.size() > 1) {
+            what.clear();
+            for (const auto& path : a.inputs) what += (what.empty() ? "" : ", ") + path;
+            if (!a.quiet)
+                std::fprintf(stderr, "merged scan: %zu points from %zu files, %s\n", scan.size(), a.inputs.size(),
+                             describe_views(scan).c_str());
+        }
         try {
-            result = a.source == "vertices" ? uos::convert_mesh_vertices(mesh, options, progress)
-                                            : uos::convert_mesh(mesh, options, progress);
+            result = uos::convert_scan(scan, options, verification, progress);
         } catch (const uos::Cancelled&) {
             throw;
         } catch (const uos::Error& e) {
-            throw uos::Error(a.input + ": " + e.what());
+            throw uos::Error(what + ": " + e.what());
+        } catch (const std::bad_alloc&) {
+            throw uos::Error(what + ": " + out_of_memory(route));
+        }
+    } else {
+        auto mesh = uos::read_mesh(input);
+        if (!a.quiet)
+            std::fprintf(stderr, "%s: %zu vertices, %zu triangles\n", input.c_str(), mesh.vertices.size(),
+                         mesh.triangles.size());
+        try {
+            if (route == "raycast") {
+                uos::RayCastOptions rays;
+                rays.views = a.views.value_or(14);
+                rays.spacing = options.voxel_size;
+                rays.resolution = options.resolution;
+                rays.shell_thickness = a.shell_thickness.value_or(0.0);
+                result = uos::convert_mesh_raycast(mesh, options, rays, verification, progress);
+            } else if (route == "vertices") {
+                result = uos::convert_mesh_vertices(mesh, options, progress);
+            } else {
+                result = uos::convert_mesh(mesh, options, progress);
+            }
+        } catch (const uos::Cancelled&) {
+            throw;
+        } catch (const uos::Error& e) {
+            throw uos::Error(input + ": " + e.what());
+        } catch (const std::bad_alloc&) {
+            throw uos::Error(input + ": " + out_of_memory(route));
         }
     }
     uos::write_spheres(a.output, result.spheres, a.ascii);
-    for (const auto& w : result.warnings) std::fprintf(stderr, "warning: %s: %s\n", a.input.c_str(), w.c_str());
+    for (const auto& w : result.warnings) std::fprintf(stderr, "warning: %s: %s\n", what.c_str(), w.c_str());
     if (!a.quiet) {
         double total = 0;
         for (const auto& [stage, s] : result.stage_seconds)
             if (stage.find("(concurrent)") == std::string::npos) total += s;
+        if (route == "raycast" || route == "scan") {
+            const auto& v = result.verification;
+            std::fprintf(stderr, "%zu of %zu Delaunay spheres passed the four-dot-product test; verification: %s",
+                         result.four_dot_inside, result.delaunay_sphere_count, verification_name(v.method));
+            if (v.method == uos::Verification::SightLines || v.method == uos::Verification::Both)
+                std::fprintf(stderr, ", %zu removed by sight lines", v.removed_by_sight_lines);
+            if (v.method == uos::Verification::ViewRays || v.method == uos::Verification::Both)
+                std::fprintf(stderr, ", %zu removed by view rays (delta %g)", v.removed_by_view_rays, v.delta);
+            std::fprintf(stderr, "\n");
+        }
         std::fprintf(stderr, "%zu boundary points -> %zu spheres", result.boundary_point_count,
                      result.spheres.size());
-        if (result.voxel_size > 0) std::fprintf(stderr, " at voxel size %g", result.voxel_size);
+        if (route == "raycast") {
+            std::fprintf(stderr, " at ray spacing %g (%zu views)", result.voxel_size, result.view_count);
+        } else if (route == "scan") {
+            if (scan_spacing > 0)
+                std::fprintf(stderr, " at scan spacing %g", scan_spacing);
+            else if (result.verification.spacing > 0)
+                std::fprintf(stderr, " at estimated point spacing %g", result.verification.spacing);
+        } else if (result.voxel_size > 0) {
+            std::fprintf(stderr, " at voxel size %g", result.voxel_size);
+        }
         if (result.removed_small) std::fprintf(stderr, " (%zu below min radius dropped)", result.removed_small);
         std::fprintf(stderr, " in %.2f s\nwrote %s\n", total, a.output.c_str());
     }
@@ -268,14 +463,30 @@ int main(int argc, char** argv) {
     ConvertArgs c;
     auto* conv = app.add_subcommand(
         "convert",
-        "Convert a mesh (.obj .off .ply .stl) or a .vdb grid to a union of spheres and write it as a PLY\n"
-        "point cloud with float x y z radius per sphere. Meshes become a narrow-band level set first\n"
-        "(--source volume, the default) or use their vertices and normals (--source vertices).");
-    conv->add_option("INPUT", c.input, "mesh (.obj .off .ply .stl) or .vdb file")->required();
+        "Convert a mesh (.obj .off .ply .stl), a .vdb grid or range scans (point-cloud PLY files) to a\n"
+        "union of spheres and write it as a PLY point cloud with float x y z radius per sphere.\n"
+        "Routes (--source):\n"
+        "  volume    meshes (default): a narrow-band level set, then its inside (thesis 3.2); a .vdb\n"
+        "            grid always takes this route. Needs a closed mesh.\n"
+        "  vertices  meshes: Delaunay of the vertices, kept by the four-dot-product test with the\n"
+        "            outward vertex normals (thesis 3.5).\n"
+        "  raycast   meshes: ray-cast the triangles from --views directions at a ray spacing (any\n"
+        "            triangles: open, soups, several parts; thesis 3.4), then the scan route.\n"
+        "  scan      point-cloud PLY files (default for them): x y z with nx ny nz normals, view_x\n"
+        "            view_y view_z directions or a 'comment scanner_position X Y Z' header line\n"
+        "            ('comment scan_spacing D' gives the sample spacing). Several INPUT files (one per\n"
+        "            scanner position) are merged into one scan. Delaunay spheres whose four points\n"
+        "            see their outside are kept (thesis 3.3), then verified (--verification).\n"
+        "Options a route does not use are errors.");
+    conv->add_option("INPUT", c.inputs,
+                     "mesh (.obj .off .ply .stl), .vdb file, or point-cloud PLY file(s) (several only for scans)")
+        ->required();
     conv->add_option("-o,--output", c.output, "sphere file to write (.ply)")->required();
-    auto* vs = conv->add_option("--voxel-size", c.voxel_size, "mesh voxel size in model units");
+    auto* vs = conv->add_option("--voxel-size", c.voxel_size,
+                                "volume: voxel size in model units; raycast: the ray spacing");
     conv->add_option("--resolution", c.resolution,
-                     "mesh voxels along the longest bounding-box side (default 128)")->excludes(vs);
+                     "volume: voxels, raycast: rays along the longest bounding-box side (default 128)")
+        ->excludes(vs);
     conv->add_option("--min-radius", c.min_radius, "drop spheres smaller than this (default 0)");
     conv->add_option("--grid", c.grid, ".vdb: grid name (default: the first float/double grid)");
     conv->add_option("--threshold", c.threshold,
@@ -283,10 +494,25 @@ int main(int argc, char** argv) {
     conv->add_option("--inside", c.inside, ".vdb: inside is 'below' or 'above' the threshold "
                                            "(default: below for level sets, above otherwise)")
         ->check(CLI::IsMember({"below", "above"}));
-    conv->add_option("--source", c.source, "mesh route: 'volume' (level set, default) or 'vertices' (thesis 3.5)")
-        ->check(CLI::IsMember({"volume", "vertices"}));
+    conv->add_option("--source", c.source,
+                     "'volume', 'vertices' or 'raycast' for meshes (default volume); 'scan' for point-cloud "
+                     "PLY files (their default and only route); .vdb: volume only")
+        ->check(CLI::IsMember({"volume", "vertices", "raycast", "scan"}));
+    conv->add_option("--views", c.views,
+                     "raycast: view directions (default 14; 6, 14, 26 are cube faces, + corners, + edges); "
+                     "raycast and scan: view-ray directions for points that have only normals");
+    conv->add_option("--shell-thickness", c.shell_thickness,
+                     "raycast: surfaces seen from both sides (sheets, walls seen through holes) become shells "
+                     "this thick (default 0 = 2 x the ray spacing; negative = off: they vanish)");
+    conv->add_option("--verification", c.verification,
+                     "raycast, scan: check of the four-dot-product survivors: 'view-rays', 'sight-lines', "
+                     "'both', 'none' or 'auto' (default: view rays when the spacing is known, else sight lines)")
+        ->check(CLI::IsMember({"auto", "view-rays", "sight-lines", "both", "none"}));
+    conv->add_option("--delta", c.delta,
+                     "raycast, scan: a view ray's hit needs a point this close (default 0 = 2 x the spacing)");
     conv->add_option("--memory-limit", c.memory_limit_gb,
-                     "refuse a voxel size estimated to need more memory than this, in GB (default 8)");
+                     "volume, raycast: refuse a voxel size or ray count estimated to need more memory than "
+                     "this, in GB (default 8)");
     conv->add_flag("--ascii", c.ascii, "write an ascii PLY instead of binary little-endian");
     conv->add_flag("-q,--quiet", c.quiet, "no progress on stderr");
     conv->callback([&] {});
