@@ -43,6 +43,7 @@ class ConvertResult:
     verification_delta: float                   # delta of the view rays (0 when they did not run)
     scan_spacing: float                         # the scan's sample spacing (given or estimated)
     view_count: int                             # views of the scan (ray-cast: directions)
+    skin_spheres: int                           # spheres added behind points no kept sphere touched
 
 def convert_mesh(
     vertices: npt.ArrayLike,          # (V, 3) float

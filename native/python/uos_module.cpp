@@ -128,6 +128,7 @@ PYBIND11_MODULE(uos, m) {
         .def_property_readonly("verification_delta", [](const PyResult& p) { return p.r.verification.delta; })
         .def_property_readonly("scan_spacing", [](const PyResult& p) { return p.r.verification.spacing; })
         .def_property_readonly("view_count", [](const PyResult& p) { return p.r.view_count; })
+        .def_property_readonly("skin_spheres", [](const PyResult& p) { return p.r.skin_spheres; })
         .def("__len__", [](const PyResult& p) { return p.r.spheres.size(); })
         .def("__repr__", [](const PyResult& p) {
             return "<uos.ConvertResult " + std::to_string(p.r.spheres.size()) + " spheres from " +

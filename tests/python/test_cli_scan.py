@@ -80,7 +80,7 @@ def meshes(uos, cgal_meshes):
 
 MESH_CASES = {  # mesh: (CLI verification args, module verification, name printed)
     "cube-ouvert.off": (["--verification", "sight-lines"], "sight lines", "sight lines"),
-    "holes.off": ([], "auto", "view rays"),
+    "holes.off": ([], "auto", "sight lines and view rays"),
 }
 
 
@@ -119,17 +119,15 @@ def test_raycast_open_mesh(uos, cli, meshes, tmp_path, name):
     four_dot = int(re.search(r"^(\d+) of \d+ Delaunay spheres passed", err, re.M).group(1))
     assert four_dot == ref.four_dot_inside
     removed = ref.removed_by_view_rays + ref.removed_by_sight_lines
-    assert removed > 0 and four_dot - removed - ref.removed_small == len(ref.radii)
-    if printed == "view rays":
+    assert removed > 0 and four_dot - removed - ref.removed_small + ref.skin_spheres == len(ref.radii)
+    if printed == "sight lines and view rays":
+        assert f"{ref.removed_by_sight_lines} removed by sight lines, " in err
         assert f"{ref.removed_by_view_rays} removed by view rays (delta {ref.verification_delta:g})" in err
-        assert "sight lines" not in err
     else:
         assert f"{ref.removed_by_sight_lines} removed by sight lines\n" in err
         assert "view rays" not in err
 
 
-@pytest.mark.xfail(strict=True, reason="library: view-ray verification refuses the huge four-dot survivors "
-                                       "of the open cube's flat faces ('view rays ... are too many')")
 def test_raycast_open_cube_with_defaults(uos, cli, meshes, tmp_path):
     path, v, f = meshes["cube-ouvert.off"]
     out = tmp_path / "open.ply"
@@ -206,7 +204,7 @@ def test_shell_thickness_and_verification_reach_the_library(uos, cli, meshes, tm
     assert proc.returncode == 0, proc.stderr
     ref = uos.convert_mesh(v, f, source="raycast", resolution=RES, verification="none")
     assert "verification: none\n" in proc.stderr
-    assert summary(proc.stderr)[1] == len(ref.radii) == ref.four_dot_inside - ref.removed_small
+    assert summary(proc.stderr)[1] == len(ref.radii) == ref.four_dot_inside - ref.removed_small + ref.skin_spheres
 
 
 # ---------------------------------------------------------------------------------------
@@ -227,7 +225,7 @@ def test_point_cloud_converts_by_default_as_a_scan(uos, cli, bunny, bunny_scan, 
     assert proc.returncode == 0, proc.stderr
     err = proc.stderr
     assert f"{path}: {len(scan)} points, 14 views, spacing {scan.spacing:g}" in err
-    assert "verification: view rays" in err
+    assert "verification: sight lines and view rays" in err  # auto: the spacing is known
     assert "voxel size" not in err and "ray spacing" not in err
     assert f"at scan spacing {scan.spacing:g}" in err
     centers, radii = uos.read_spheres(str(out))
