@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "file_replace.h"
 #include "uos/error.h"
 
 namespace uos {
@@ -369,7 +370,6 @@ RangeScan read_point_cloud(const std::string& path) {
 }
 
 void write_point_cloud(const std::string& path, const RangeScan& input, bool ascii) {
-    namespace fs = std::filesystem;
     const std::string nothing = "; nothing written";
     RangeScan scan = input;
     validate_scan(scan, path);
@@ -461,31 +461,14 @@ void write_point_cloud(const std::string& path, const RangeScan& input, bool asc
         for (int c = 0; c < 3; ++c) dir[std::size_t(c)][*it] = static_cast<float>(d[c]);
     }
 
-    const fs::path target(path);
-    const fs::path tmp = target.string() + ".part";
-    bool ok = false;
-    {
-        std::ofstream os(tmp, std::ios::binary);
-        if (!os) throw Error(path + ": cannot write (does the folder exist and is it writable?)");
+    detail::replace_file(path, "point-cloud file", [&](std::ofstream& os) {
         if (ascii) {
             CGAL::IO::set_ascii_mode(os);
-            ok = CGAL::IO::write_PLY(os, ps, comments, CGAL::parameters::stream_precision(17));
-        } else {
-            CGAL::IO::set_binary_mode(os);
-            ok = CGAL::IO::write_PLY(os, ps, comments);
+            return CGAL::IO::write_PLY(os, ps, comments, CGAL::parameters::stream_precision(17));
         }
-        ok = ok && static_cast<bool>(os.flush());
-    }
-    std::error_code ec;
-    if (!ok) {
-        fs::remove(tmp, ec);
-        throw Error(path + ": writing the point-cloud file failed (disk full?)");
-    }
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw Error(path + ": cannot replace the file: " + ec.message());
-    }
+        CGAL::IO::set_binary_mode(os);
+        return CGAL::IO::write_PLY(os, ps, comments);
+    });
 }
 
 }  // namespace uos

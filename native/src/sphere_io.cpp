@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "file_replace.h"
 #include "uos/error.h"
 
 namespace uos {
@@ -23,7 +24,6 @@ using DoublePoint = CGAL::Exact_predicates_inexact_constructions_kernel::Point_3
 }  // namespace
 
 void write_spheres(const std::string& path, const SphereSet& spheres, bool ascii) {
-    namespace fs = std::filesystem;
     for (Eigen::Index i = 0; i < spheres.radii.size(); ++i) {
         if (!spheres.centers.row(i).allFinite() || !std::isfinite(spheres.radii[i]))
             throw Error(path + ": sphere " + std::to_string(i) + " has a NaN or infinite value; nothing written");
@@ -38,31 +38,14 @@ void write_spheres(const std::string& path, const SphereSet& spheres, bool ascii
         auto it = ps.insert(FloatPoint(float(row(0)), float(row(1)), float(row(2))));
         radius[*it] = static_cast<float>(spheres.radii[static_cast<Eigen::Index>(i)]);
     }
-    const fs::path target(path);
-    const fs::path tmp = target.string() + ".part";
-    bool ok = false;
-    {
-        std::ofstream os(tmp, std::ios::binary);
-        if (!os) throw Error(path + ": cannot write (does the folder exist and is it writable?)");
+    detail::replace_file(path, "sphere file", [&](std::ofstream& os) {
         if (ascii) {
             CGAL::IO::set_ascii_mode(os);
-            ok = CGAL::IO::write_PLY(os, ps, CGAL::parameters::stream_precision(9));
-        } else {
-            CGAL::IO::set_binary_mode(os);
-            ok = CGAL::IO::write_PLY(os, ps);
+            return CGAL::IO::write_PLY(os, ps, CGAL::parameters::stream_precision(9));
         }
-        ok = ok && static_cast<bool>(os.flush());
-    }
-    std::error_code ec;
-    if (!ok) {
-        fs::remove(tmp, ec);
-        throw Error(path + ": writing the sphere file failed (disk full?)");
-    }
-    fs::rename(tmp, target, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw Error(path + ": cannot replace the file: " + ec.message());
-    }
+        CGAL::IO::set_binary_mode(os);
+        return CGAL::IO::write_PLY(os, ps);
+    });
 }
 
 SphereSet read_spheres(const std::string& path) {
