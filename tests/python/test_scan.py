@@ -98,3 +98,18 @@ def test_bad_mesh_for_ray_casting(uos):
         uos.ray_cast_mesh(v, np.array([[0, 1, 2]]), resolution=1)
     with pytest.raises(uos.UosError, match="degenerate"):
         uos.ray_cast_mesh(np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0]], float), np.array([[0, 1, 2]]))
+
+
+def test_open_meshes_example_runs_and_reports_every_model():
+    import subprocess
+    import sys
+    from pathlib import Path
+    repo = Path(__file__).resolve().parents[2]
+    proc = subprocess.run([sys.executable, str(repo / "examples" / "open_meshes.py"), "--resolution", "24"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert len(lines) == 4 and all("Hausdorff" in line for line in lines)
+    for line in lines:
+        hausdorff = float(line.split("Hausdorff ")[1].split()[0])
+        assert hausdorff < 8.0, line  # a few ray spacings at this coarse resolution
