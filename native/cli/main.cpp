@@ -297,6 +297,9 @@ int run_convert(const ConvertArgs& a) {
             if (v.method == uos::Verification::ViewRays || v.method == uos::Verification::Both)
                 std::fprintf(stderr, ", %zu removed by view rays (delta %g)", v.removed_by_view_rays, v.delta);
             std::fprintf(stderr, "\n");
+            if (result.skin_spheres)
+                std::fprintf(stderr, "%zu skin spheres added behind points no kept sphere touched\n",
+                             result.skin_spheres);
         }
         std::fprintf(stderr, "%zu boundary points -> %zu spheres", result.boundary_point_count,
                      result.spheres.size());
@@ -506,7 +509,7 @@ int main(int argc, char** argv) {
                      "this thick (default 0 = 2 x the ray spacing; negative = off: they vanish)");
     conv->add_option("--verification", c.verification,
                      "raycast, scan: check of the four-dot-product survivors: 'view-rays', 'sight-lines', "
-                     "'both', 'none' or 'auto' (default: view rays when the spacing is known, else sight lines)")
+                     "'both', 'none' or 'auto' (default: sight lines, plus view rays when the spacing is known)")
         ->check(CLI::IsMember({"auto", "view-rays", "sight-lines", "both", "none"}));
     conv->add_option("--delta", c.delta,
                      "raycast, scan: a view ray's hit needs a point this close (default 0 = 2 x the spacing)");
