@@ -10,3 +10,6 @@ set_target_properties(uos_bench_fit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_
 add_executable(uos_bench_match bench_match.cpp)
 target_link_libraries(uos_bench_match PRIVATE uos_core)
 set_target_properties(uos_bench_match PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(uos_bench_scan bench_scan.cpp)
+target_link_libraries(uos_bench_scan PRIVATE uos_core)
+set_target_properties(uos_bench_scan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

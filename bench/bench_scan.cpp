@@ -1,0 +1,244 @@
+// Bench of the ray-cast and scan routes (issue 6): counts, seconds per stage, peak memory and
+// the quality (two-sided Hausdorff in ray spacings h, stray spheres beyond 3 h) of one
+// conversion, printed as one Markdown table row.
+// Usage:
+//   uos_bench_scan --header                       the table header
+//   uos_bench_scan raycast MESH RESOLUTION VIEWS [--measure UNION_H [MESH_H]]
+//   uos_bench_scan scan MESH DIVISIONS VIEWS [--measure UNION_H [MESH_H]]
+//       (a simulated range scan from VIEWS scanner positions at spacing = longest side / DIVISIONS)
+//   --measure: the quality's sampling spacings of the union and the mesh in h (default 0.5 0.5)
+//   --budget N: sample the union coarser when its spheres would need more than N samples
+//               (4e6; 0 = never); --no-quality: skip the measurement
+// One conversion per process: peak RSS (VmHWM) is monotone over a process.
+// The quality measurement runs after the timing and is not part of any timing column.
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "uos/convert.h"
+#include "uos/mesh_io.h"
+#include "uos/ray_cast_sampling.h"
+#include "uos/surface_distance.h"
+
+namespace {
+
+using namespace uos;
+using K = CGAL::Simple_cartesian<double>;
+
+/// A simulated range scanner (copied from tests/cpp/test_scan_route.cpp): @p scanners
+/// positions, each casting rays (first hits) through a square grid of @p spacing on the plane
+/// through the model's centre facing it. @p rays gets the number of rays cast.
+RangeScan simulated_scan(const TriangleMesh& mesh, const std::vector<Vec3>& scanners, double spacing,
+                         std::size_t& rays) {
+    using Tri = K::Triangle_3;
+    using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, std::vector<Tri>::const_iterator>>>;
+    std::vector<Tri> tris;
+    for (const auto& t : mesh.triangles) {
+        const auto p = [&](int k) {
+            const Vec3& v = mesh.vertices[t[std::size_t(k)]];
+            return K::Point_3(v.x(), v.y(), v.z());
+        };
+        tris.emplace_back(p(0), p(1), p(2));
+    }
+    Tree tree(tris.begin(), tris.end());
+    tree.build();
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const Vec3 c = 0.5 * (lo + hi);
+    const double R = 0.5 * (hi - lo).norm();
+    RangeScan scan;
+    rays = 0;
+    for (std::size_t k = 0; k < scanners.size(); ++k) {
+        ScanView view;
+        view.has_position = true;
+        view.position = scanners[k];
+        scan.views.push_back(view);
+        const Vec3 w = (c - scanners[k]).normalized();
+        const Vec3 u = w.cross(std::abs(w.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).normalized();
+        const Vec3 v = w.cross(u);
+        const int n = int(std::ceil(R / spacing));
+        for (int i = -n; i <= n; ++i)
+            for (int j = -n; j <= n; ++j) {
+                ++rays;
+                const Vec3 target = c + (i + 0.37 * double(k % 3)) * spacing * u + (j + 0.61 * double(k % 5) / 5) * spacing * v;
+                const Vec3 d = (target - scanners[k]).normalized();
+                const K::Ray_3 ray(K::Point_3(scanners[k].x(), scanners[k].y(), scanners[k].z()),
+                                   K::Vector_3(d.x(), d.y(), d.z()));
+                const auto hit = tree.first_intersection(ray);
+                if (!hit) continue;
+                const auto* p = boost::get<K::Point_3>(&hit->first);
+                if (!p) continue;
+                scan.points.emplace_back(p->x(), p->y(), p->z());
+                scan.directions.push_back((scanners[k] - scan.points.back()).normalized());
+                scan.view.push_back(std::int32_t(k));
+            }
+    }
+    return scan;
+}
+
+/// Scanners at 3 x the model's radius along view_directions(count) (copied from the tests).
+std::vector<Vec3> scanner_ring(const TriangleMesh& mesh, int count) {
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const Vec3 c = 0.5 * (lo + hi);
+    const double R = 0.5 * (hi - lo).norm();
+    std::vector<Vec3> out;
+    for (const auto& d : view_directions(count)) out.push_back(c + 3.0 * R * d);
+    return out;
+}
+
+/// The rays ray_cast_mesh casts: per view, the lattice points (with that view's shift) inside
+/// the disc of radius (bounding radius + h); the same loop, without the casting.
+std::size_t raycast_ray_count(const TriangleMesh& mesh, const RayCastOptions& options) {
+    const double h = ray_spacing(mesh, options);
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const double radius = 0.5 * (hi - lo).norm();
+    const long long side = static_cast<long long>(std::ceil(2.0 * radius / h)) + 1;
+    std::size_t rays = 0;
+    for (int k = 0; k < options.views; ++k) {
+        const double su = std::fmod(0.5 + 0.7548776662466927 * double(k), 1.0) * h;
+        const double sv = std::fmod(0.5 + 0.5698402909980532 * double(k), 1.0) * h;
+        for (long long i = 0; i < side; ++i)
+            for (long long j = 0; j < side; ++j) {
+                const double x = double(i) * h + su - radius, y = double(j) * h + sv - radius;
+                if (x * x + y * y <= (radius + h) * (radius + h)) ++rays;
+            }
+    }
+    return rays;
+}
+
+/// VmHWM of this process in MB (peak resident set).
+double peak_rss_mb() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
+    return -1;
+}
+
+double stage(const ConvertResult& r, const std::string& name) {
+    for (const auto& [s, t] : r.stage_seconds)
+        if (s == name) return t;
+    return 0;
+}
+
+std::string file_name(const std::string& path) {
+    const auto slash = path.find_last_of('/');
+    return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc >= 2 && std::strcmp(argv[1], "--header") == 0) {
+        std::printf("| model | route | K | rays cast | boundary points | Delaunay spheres | four-dot | "
+                    "-sight lines | -view rays | +skin | final spheres | s ray cast | s delaunay | s four-dot | "
+                    "s verification | s total | peak RSS MB | Hausdorff/h | union->mesh/h | mesh->union/h | "
+                    "spheres > 3h | largest far r/h | measured at |\n");
+        std::printf("|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|---|\n");
+        return 0;
+    }
+    if (argc < 5) {
+        std::fprintf(stderr,
+                     "usage: %s --header | raycast MESH RESOLUTION VIEWS [--measure UNION_H [MESH_H]] | "
+                     "scan MESH DIVISIONS VIEWS [--measure UNION_H [MESH_H]]\n",
+                     argv[0]);
+        return 2;
+    }
+    try {
+        const std::string route = argv[1];
+        const TriangleMesh mesh = read_mesh(argv[2]);
+        const int n = std::stoi(argv[3]);
+        const int views = std::stoi(argv[4]);
+        // Sampling spacings of the quality measurement, in h: union and mesh (default 0.5
+        // 0.5); the union coarser when it would test more than `budget` samples on the spheres.
+        double union_h = 0.5, mesh_h = 0.5, budget = 4e6;
+        bool quality = true;
+        for (int a = 5; a < argc; ++a) {
+            if (std::strcmp(argv[a], "--measure") == 0 && a + 1 < argc) {
+                union_h = std::stod(argv[a + 1]);
+                mesh_h = a + 2 < argc && argv[a + 2][0] != '-' ? std::stod(argv[a + 2]) : union_h;
+            }
+            if (std::strcmp(argv[a], "--budget") == 0 && a + 1 < argc) budget = std::stod(argv[a + 1]);
+            if (std::strcmp(argv[a], "--no-quality") == 0) quality = false;
+        }
+        ConvertResult r;
+        std::size_t rays = 0;
+        double h = 0, t_rays = 0, wall = 0;
+        std::string route_label;
+        if (route == "raycast") {
+            RayCastOptions o;
+            o.resolution = n;
+            o.views = views;
+            rays = raycast_ray_count(mesh, o);  // not timed
+            const auto t0 = std::chrono::steady_clock::now();
+            r = convert_mesh_raycast(mesh, ConvertOptions{}, o);
+            wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            h = r.voxel_size;
+            t_rays = stage(r, "ray casting");
+            route_label = "raycast " + std::to_string(n);
+        } else if (route == "scan") {
+            Vec3 lo, hi;
+            mesh_bounds(mesh, lo, hi);
+            h = (hi - lo).maxCoeff() / n;
+            const auto t0 = std::chrono::steady_clock::now();
+            const RangeScan scan = simulated_scan(mesh, scanner_ring(mesh, views), h, rays);
+            t_rays = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            r = convert_scan(scan, ConvertOptions{});  // spacing unknown: sight lines
+            wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            route_label = "sim. scan side/" + std::to_string(n);
+        } else {
+            std::fprintf(stderr, "unknown route %s\n", route.c_str());
+            return 2;
+        }
+        const double peak = peak_rss_mb();  // before measuring, so it is the conversion's peak
+        // Quality (not timed): the union sampled at union_h x h, the mesh at mesh_h x h, stray
+        // spheres beyond 3 h.
+        const auto tq = std::chrono::steady_clock::now();
+        const double sphere_area = 4.0 * M_PI * r.spheres.radii.squaredNorm();
+        if (budget > 0) union_h = std::max(union_h, std::sqrt(sphere_area / budget) / h);
+        if (!quality) {
+            std::printf("| %s | %s | %d | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | "
+                        "%.2f | %.0f | - | - | - | - | - | not measured |\n",
+                        file_name(argv[2]).c_str(), route_label.c_str(), views, rays, r.boundary_point_count,
+                        r.delaunay_sphere_count, r.four_dot_inside, r.verification.removed_by_sight_lines,
+                        r.verification.removed_by_view_rays, r.skin_spheres, r.spheres.size(), t_rays,
+                        stage(r, "delaunay"), stage(r, "four-dot test"), stage(r, "verification"), wall, peak);
+            return 0;
+        }
+        const SurfaceDistance d = union_mesh_distance(r.spheres, mesh, union_h * h, mesh_h * h, 3.0 * h);
+        std::fprintf(stderr, "  (%s %s K=%d: measuring took %.1f s, %.3g sphere samples tested, %zu union samples, %zu mesh samples)\n",
+                     file_name(argv[2]).c_str(), route_label.c_str(), views,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - tq).count(),
+                     sphere_area / (union_h * h * union_h * h), d.union_samples,
+                     d.mesh_samples);
+        char measured[64];
+        std::snprintf(measured, sizeof measured, "union %.2gh, mesh %.2gh", union_h, mesh_h);
+        double largest_far = 0;
+        for (auto i : d.far_spheres) largest_far = std::max(largest_far, r.spheres.radii[Eigen::Index(i)]);
+        std::printf("| %s | %s | %d | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %zu | %.2f | %.2f | %.2f | %.2f | "
+                    "%.2f | %.0f | %.2f | %.2f | %.2f | %zu | %.2f | %s |\n",
+                    file_name(argv[2]).c_str(), route_label.c_str(), views, rays, r.boundary_point_count,
+                    r.delaunay_sphere_count, r.four_dot_inside, r.verification.removed_by_sight_lines,
+                    r.verification.removed_by_view_rays, r.skin_spheres, r.spheres.size(), t_rays,
+                    stage(r, "delaunay"), stage(r, "four-dot test"), stage(r, "verification"), wall, peak,
+                    d.hausdorff / h, d.union_to_mesh / h, d.mesh_to_union / h, d.far_spheres.size(),
+                    largest_far / h, measured);
+        std::fflush(stdout);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
