@@ -17,21 +17,27 @@ void replace_file(const std::string& path, const std::string& what, Write&& writ
     namespace fs = std::filesystem;
     const fs::path target(path);
     const fs::path tmp = target.string() + ".part";
+    std::error_code ec;
     bool ok = false;
-    {
+    try {
         std::ofstream os(tmp, std::ios::binary);
         if (!os) throw Error(path + ": cannot write (does the folder exist and is it writable?)");
         ok = write(os) && static_cast<bool>(os.flush());
+        os.close();
+        ok = ok && !os.fail();
+    } catch (...) {
+        fs::remove(tmp, ec);
+        throw;
     }
-    std::error_code ec;
     if (!ok) {
         fs::remove(tmp, ec);
         throw Error(path + ": writing the " + what + " failed (disk full?)");
     }
     fs::rename(tmp, target, ec);
     if (ec) {
+        const std::string why = ec.message();
         fs::remove(tmp, ec);
-        throw Error(path + ": cannot replace the file: " + ec.message());
+        throw Error(path + ": cannot replace the file: " + why);
     }
 }
 

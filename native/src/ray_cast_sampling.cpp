@@ -98,8 +98,8 @@ double ray_spacing(const TriangleMesh& mesh, const RayCastOptions& options) {
 
 std::size_t thicken_two_sided(RangeScan& scan, const std::vector<Vec3>& surface_normals, double thickness,
                               double spacing) {
-    if (surface_normals.size() != scan.points.size())
-        throw Error("thicken_two_sided: one surface normal per point is needed");
+    if (surface_normals.size() != scan.points.size() || scan.directions.size() != scan.points.size())
+        throw Error("thicken_two_sided: one surface normal and one direction per point are needed");
     if (!(thickness > 0) || !(spacing > 0) || scan.points.size() < 2) return 0;
     using Point = K::Point_3;
     std::vector<Point> pts;
@@ -148,6 +148,8 @@ RangeScan ray_cast_mesh(const TriangleMesh& mesh, const RayCastOptions& options,
     validate_mesh(mesh, "mesh");
     if (!(options.memory_limit_gb > 0))
         throw Error("memory limit must be a positive number of GB, got " + fmt(options.memory_limit_gb));
+    if (!std::isfinite(options.shell_thickness))
+        throw Error("shell thickness must be a finite number, got " + fmt(options.shell_thickness));
     const auto directions = view_directions(options.views);
     const double h = ray_spacing(mesh, options);
     Vec3 lo, hi;

@@ -119,14 +119,14 @@ void view_rays(const ScanView& view, std::size_t k, const Vec3& center, double r
 
 double estimate_point_spacing(const std::vector<Vec3>& points) {
     if (points.size() < 2) throw Error("at least 2 points are needed to estimate their spacing");
-    std::vector<K::Point_3> pts;
-    pts.reserve(points.size());
-    for (const auto& p : points) pts.push_back(to_point(p));
+    std::vector<K::Point_3> pts;  // distinct points only: a duplicate is no neighbour
+    for (auto i : distinct_point_indices(points)) pts.push_back(to_point(points[i]));
     KdTree tree(pts.begin(), pts.end());
     tree.build();
-    const std::size_t stride = std::max<std::size_t>(1, points.size() / 20000);
+    if (pts.size() < 2) throw Error("all points coincide: their spacing is zero");
+    const std::size_t stride = std::max<std::size_t>(1, pts.size() / 20000);
     std::vector<double> d;
-    for (std::size_t i = 0; i < points.size(); i += stride) {
+    for (std::size_t i = 0; i < pts.size(); i += stride) {
         NeighbourSearch search(tree, pts[i], 2);
         for (const auto& [q, d2] : search)
             if (d2 > 0) {

@@ -113,3 +113,11 @@ def test_open_meshes_example_runs_and_reports_every_model():
     for line in lines:
         hausdorff = float(line.split("Hausdorff ")[1].split()[0])
         assert hausdorff < 8.0, line  # a few ray spacings at this coarse resolution
+
+
+def test_duplicated_points_do_not_change_the_estimated_spacing(uos):
+    q = sphere_points(800, seed=2)
+    once = uos.convert_scan(uos.RangeScan(q, q))
+    twice = uos.convert_scan(uos.RangeScan(np.vstack([q, q]), np.vstack([q, q])))
+    assert twice.scan_spacing == pytest.approx(once.scan_spacing)
+    assert len(twice) == len(once)

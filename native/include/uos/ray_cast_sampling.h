@@ -25,7 +25,7 @@ struct RayCastOptions {
 /// @brief @p count unit directions spread over the sphere: for 6, 14 and 26 the face,
 /// face + corner and face + corner + edge directions of a cube (so axis-aligned faces are
 /// seen head-on); for any other count a spherical Fibonacci lattice. Deterministic.
-/// @throws uos::Error when @p count is below 2.
+/// @throws uos::Error when @p count is below 2 or above 1000.
 std::vector<Vec3> view_directions(int count);
 
 /// @brief The ray spacing @p options gives for @p mesh.
@@ -53,7 +53,8 @@ std::size_t thicken_two_sided(RangeScan& scan, const std::vector<Vec3>& surface_
 /// @param progress reports "ray casting".
 /// Points on surfaces seen from both sides are then moved apart (thicken_two_sided).
 /// @returns a scan with one orthographic view per direction and @c spacing set.
-/// @throws uos::Error for an invalid mesh or options, or when no ray hits the model.
+/// @throws uos::Error for an invalid mesh or options (fewer than 2 or more than 1000 views, a
+/// non-finite shell thickness, a ray count over the memory limit), or when no ray hits the model.
 RangeScan ray_cast_mesh(const TriangleMesh& mesh, const RayCastOptions& options,
                         const Progress& progress = {});
 

@@ -28,7 +28,7 @@ struct VerificationOptions {
     double ray_spacing = 0.0;  ///< view rays: distance between rays; 0 = the scan spacing (else delta / 2)
     double tolerance = 0.0;    ///< sight lines: a sphere is crossed when a segment passes deeper than
                                ///< this inside it; 0 = 1/20 of the (estimated) spacing
-    int views = 14;            ///< view rays for points without views (normals): this many directions
+    int views = 14;            ///< view rays for scans without views (normals) or with over 64: this many directions
     /// Points that no kept sphere touches get a sphere of this radius just behind them (on
     /// the side away from their viewer); 0 = the spacing; negative = none.
     double skin_radius = 0.0;
@@ -62,7 +62,8 @@ std::size_t verify_by_sight_lines(const std::vector<DelaunaySphere>& spheres, st
 /// @brief Ray-cast the kept spheres from @p views at @p ray_spacing; where a ray's first hit
 /// has no point of @p scan within @p delta, remove that sphere and follow the ray on, until
 /// a hit is confirmed or the ray leaves. Runs in rounds (each round re-casts only the rays
-/// whose first sphere was removed) so the result does not depend on thread timing.
+/// whose first sphere was removed; at most 100,000 rounds) so the result does not depend on
+/// thread timing.
 /// @returns the number of spheres removed; @p report (when given) gets rays and rounds.
 std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std::vector<std::uint8_t>& inside,
                                 const RangeScan& scan, const std::vector<ScanView>& views, double delta,
