@@ -13,3 +13,6 @@ set_target_properties(uos_bench_match PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAK
 add_executable(uos_bench_scan bench_scan.cpp)
 target_link_libraries(uos_bench_scan PRIVATE uos_core)
 set_target_properties(uos_bench_scan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_executable(uos_bench_winding bench_winding.cpp)
+target_link_libraries(uos_bench_winding PRIVATE uos_core)
+set_target_properties(uos_bench_winding PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

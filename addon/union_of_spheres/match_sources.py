@@ -88,8 +88,9 @@ def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
             raise SourceError(str(ex)) from ex
     else:
         convert = convert_mesh_object if obj.type == 'MESH' else convert_volume_object
-        centers, radii, _voxel, _method, result, warnings, _mesh = convert(
-            uos, obj, depsgraph, ConvertOptions(resolution=resolution), progress)
+        converted = convert(uos, obj, depsgraph, ConvertOptions(resolution=resolution), progress)
+        centers, radii, result = converted.centers, converted.radii, converted.result
+        warnings = converted.warnings
         warnings.extend(f"{obj.name}: {w}" for w in result.warnings)
         if len(radii) == 0:
             raise SourceError("no spheres were made (is the object empty?)")

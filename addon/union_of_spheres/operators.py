@@ -12,7 +12,7 @@ import os
 import time
 import traceback
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import List, NamedTuple, Optional
 
 import bpy
 import numpy as np
@@ -27,12 +27,17 @@ HAS_POINT_CLOUDS = (hasattr(bpy.types, "PointCloud")
 CONVERTIBLE_TYPES = {'MESH', 'VOLUME'} | ({'POINTCLOUD'} if HAS_POINT_CLOUDS else set())
 
 # uos_method of the objects made, per route.
-METHODS = {'VOLUME': "level set", 'VERTICES': "mesh vertices", 'RAYCAST': "ray casting",
-           'POINTS': "point cloud"}
-# Why the Auto source chose a route (for the report).
-_AUTO_REASONS = {'VOLUME': "closed mesh", 'RAYCAST': "mesh not closed", 'POINTS': "mesh without faces"}
-# The operator's verification items as uos spells them.
-VERIFICATIONS = {'AUTO': "auto", 'VIEW_RAYS': "view rays", 'SIGHT_LINES': "sight lines",
+METHODS = {'VOLUME': "level set", 'WINDING': "winding number", 'VERTICES': "mesh vertices",
+           'RAYCAST': "ray casting", 'POINTS': "point cloud"}
+# The Source items that are uos mesh routes, by their uos names (uos.routes()); the route
+# choice of 'AUTO' is the library's (uos.choose_mesh_route). 'POINTS' is the add-on's own:
+# the points of a mesh or point cloud with normals, by the scan route.
+MESH_ROUTES = {"auto": 'AUTO', "volume": 'VOLUME', "winding": 'WINDING', "vertices": 'VERTICES',
+               "raycast": 'RAYCAST'}
+# Why Automatic took the point route (the library decides every other case).
+_NO_FACES_REASON = "mesh without faces"
+# The operator's verification items as uos spells them (uos.convert_scan).
+VERIFICATIONS = {'AUTO': "auto", 'VIEW_RAYS': "view-rays", 'SIGHT_LINES': "sight-lines",
                  'BOTH': "both", 'NONE': "none"}
 
 
@@ -57,17 +62,33 @@ class Conversion:
     warnings: List[str] = field(default_factory=list)
     reduction: Optional[reduce.Reduction] = None  # when simplified or fitted in the same step
     measurements: Optional[stats.Measurements] = None
-    route_note: str = ""  # e.g. "auto: mesh not closed"
-    verification: str = ""  # scan routes: what verified the spheres ("view rays", ...)
+    route_note: str = ""  # e.g. "auto: mesh not closed (12 border edges)"
+    verification: str = ""  # scan routes: what verified the spheres ("view-rays", ...)
+
+
+class Converted(NamedTuple):
+    """What :func:`convert_mesh_object`, :func:`convert_points` and
+    :func:`convert_volume_object` return, all in world space."""
+
+    centers: object
+    radii: object
+    voxel_size: float  # ray casting: the ray spacing; 0 for the vertex and point routes
+    method: str  # METHODS value, or "vdb"
+    result: object  # uos.ConvertResult
+    warnings: List[str]
+    mesh: Optional[tuple]  # (vertices, triangles) of a mesh with faces, else None
+    route: str = ""  # the route taken: a Source item ('VOLUME', 'WINDING', ...) or 'VDB'
+    route_reason: str = ""  # why Automatic took it (the library's reason for meshes with faces)
 
 
 # Stages uos reports, per route (only used to spread the progress bar): volume "mesh to
 # level set", "boundary points", "delaunay", "circumspheres", "classify"; .vdb the last four;
-# vertices "delaunay", "circumspheres"; ray casting "ray casting", "delaunay",
-# "circumspheres"; points "delaunay", "circumspheres"; the two scan routes then add their
-# verification stages (_VERIFICATION_STAGES: "sight lines" and/or "view rays"; Auto runs
-# both for ray casting, whose spacing is known, and sight lines alone for point clouds).
-_STAGES = {'VOLUME': 5, 'VERTICES': 2, 'VDB': 4, 'RAYCAST': 3, 'POINTS': 2}
+# winding number "orient", "distance band", "winding number", "shells", then the volume
+# route's last four; vertices "delaunay", "circumspheres"; ray casting "ray casting",
+# "delaunay", "circumspheres"; points "delaunay", "circumspheres"; the two scan routes then
+# add their verification stages (_VERIFICATION_STAGES: "sight lines" and/or "view rays"; Auto
+# runs both for ray casting, whose spacing is known, and sight lines alone for point clouds).
+_STAGES = {'VOLUME': 5, 'WINDING': 8, 'VERTICES': 2, 'VDB': 4, 'RAYCAST': 3, 'POINTS': 2}
 _VERIFICATION_STAGES = {'VIEW_RAYS': 1, 'SIGHT_LINES': 1, 'BOTH': 2, 'NONE': 0}
 
 
@@ -137,14 +158,21 @@ class ConvertOptions:
 
 
 def mesh_route(uos, source, vertices, triangles):
-    """The route a mesh takes for ``source``: ``source`` itself unless it is 'AUTO', which
-    picks 'POINTS' for a mesh without faces, 'VOLUME' for a closed mesh and 'RAYCAST' for one
-    that is not closed (``uos.mesh_topology``)."""
-    if source != 'AUTO':
-        return source
+    """(route, reason) a mesh takes for the Source item ``source``: 'POINTS' as asked, and for
+    'AUTO' when the mesh has no faces (reason "mesh without faces"); every other case is the
+    library's choice (``uos.choose_mesh_route``): 'AUTO' gives 'VOLUME' for a closed mesh and
+    'WINDING' otherwise, with the library's reason; an explicit route comes back with "".
+
+    :raises ConversionError: a mesh route asked for a mesh without faces.
+    """
+    if source == 'POINTS':
+        return 'POINTS', ""
     if len(triangles) == 0:
-        return 'POINTS'
-    return 'VOLUME' if uos.mesh_topology(vertices, triangles)["closed"] else 'RAYCAST'
+        if source == 'AUTO':
+            return 'POINTS', _NO_FACES_REASON
+        raise ConversionError("its evaluated mesh has no faces")
+    name, reason = uos.choose_mesh_route(vertices, triangles, source=source.lower())
+    return MESH_ROUTES[name], reason
 
 
 def _world_points(obj, depsgraph):
@@ -177,7 +205,7 @@ def convert_points(uos, obj, depsgraph, options, progress):
     """Convert the points of a mesh or point-cloud object with their normals (the scan
     route, thesis 3.3; no scene changes).
 
-    :returns: as :func:`convert_mesh_object`, with ``None`` for the mesh.
+    :returns: :class:`Converted`, with ``None`` for the mesh.
     """
     points, normals = _world_points(obj, depsgraph)
     scan = uos.RangeScan(points, normals)
@@ -188,29 +216,26 @@ def convert_points(uos, obj, depsgraph, options, progress):
         min_radius=options.min_radius,
         progress=progress,
     )
-    return result.centers, result.radii, 0.0, METHODS['POINTS'], result, [], None
+    return Converted(result.centers, result.radii, 0.0, METHODS['POINTS'], result, [], None, 'POINTS')
 
 
 def convert_mesh_object(uos, obj, depsgraph, options, progress):
     """Convert the evaluated world-space mesh of ``obj`` (no scene changes) by the route
-    ``options.source`` gives (:func:`mesh_route`).
+    :func:`mesh_route` gives for ``options.source`` (the library's choice for a mesh with faces).
 
-    :returns: (centers, radii, voxel size (ray casting: ray spacing), method,
-        ``uos.ConvertResult``, warnings, (vertices, triangles) or None), all in world space.
+    :returns: :class:`Converted` (``route_reason`` set for 'AUTO').
     :raises ConversionError: a mesh without faces (point route: without normals).
     """
     vertices, triangles = mesh_data.evaluated_world_triangles(obj, depsgraph)
-    route = mesh_route(uos, options.source, vertices, triangles)
+    route, reason = mesh_route(uos, options.source, vertices, triangles)
     if route == 'POINTS':
-        centers, radii, voxel, method, result, warnings, _ = convert_points(uos, obj, depsgraph, options, progress)
+        converted = convert_points(uos, obj, depsgraph, options, progress)
         mesh = (vertices, triangles) if len(triangles) else None
-        return centers, radii, voxel, method, result, warnings, mesh
-    if len(triangles) == 0:
-        raise ConversionError("its evaluated mesh has no faces")
+        return converted._replace(mesh=mesh, route_reason=reason)
     voxel_size = options.voxel_size if options.size_mode == 'VOXEL_SIZE' else 0.0
     result = uos.convert_mesh(
         vertices, triangles,
-        source=route.lower(),
+        source=route.lower(),  # the uos name of the route chosen (MESH_ROUTES)
         voxel_size=voxel_size,
         resolution=options.resolution,
         views=options.views,
@@ -219,13 +244,14 @@ def convert_mesh_object(uos, obj, depsgraph, options, progress):
         min_radius=options.min_radius,
         progress=progress,
     )
-    return result.centers, result.radii, result.voxel_size, METHODS[route], result, [], (vertices, triangles)
+    return Converted(result.centers, result.radii, result.voxel_size, METHODS[route], result, [],
+                     (vertices, triangles), route, reason)
 
 
 def convert_volume_object(uos, obj, depsgraph, options, progress):
     """Convert the .vdb file of volume ``obj`` into world space (no scene changes).
 
-    :returns: as :func:`convert_mesh_object`, with ``None`` for the mesh.
+    :returns: :class:`Converted`, with ``None`` for the mesh.
     :raises ConversionError: a missing or packed file, zero scale, or a bad grid.
     """
     path = _volume_path(obj.data)
@@ -253,18 +279,19 @@ def convert_volume_object(uos, obj, depsgraph, options, progress):
         raise ConversionError(f"{ex}{_grid_list(uos, path)}") from ex
     centers = mesh_data.transform_points(matrix, result.centers)
     radii = result.radii * scale
-    return centers, radii, result.voxel_size * scale, "vdb", result, warnings, None
+    return Converted(centers, radii, result.voxel_size * scale, "vdb", result, warnings, None, 'VDB')
 
 
 def conversion_stages(obj, options):
     """How many progress stages ``uos`` reports when converting ``obj`` with ``options``
-    (for 'AUTO', which is decided later, the most a mesh route reports)."""
+    (for 'AUTO', which is decided later, the most of the routes it can take: volume or
+    winding number)."""
     if obj.type == 'VOLUME':
         return _STAGES['VDB']
     if obj.type != 'MESH':
         return _STAGES['POINTS'] + _verification_stages('POINTS', options.verification)
     if options.source == 'AUTO':
-        return max(_STAGES['VOLUME'], _STAGES['RAYCAST'] + _verification_stages('RAYCAST', options.verification))
+        return max(_STAGES['VOLUME'], _STAGES['WINDING'])
     if options.source in ('RAYCAST', 'POINTS'):
         return _STAGES[options.source] + _verification_stages(options.source, options.verification)
     return _STAGES[options.source]
@@ -288,10 +315,15 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
                     "use their points)",
         items=(
             ('AUTO', "Automatic",
-             "Volume (level set) for closed meshes, ray casting for meshes that are not closed, "
-             "point cloud for meshes without faces"),
+             "Volume (level set) for closed meshes, winding number for every other mesh with "
+             "faces (the library's choice), point cloud for meshes without faces"),
             ('VOLUME', "Volume (Level Set)",
-             "Voxelise the mesh into a level set and use its boundary voxels (needs a closed mesh)"),
+             "Voxelise the mesh into a level set and use its boundary voxels (thesis section "
+             "3.2; needs a closed mesh: the flood fill leaks through holes)"),
+            ('WINDING', "Winding Number",
+             "A level set whose inside is decided by the generalized winding number: works on "
+             "open meshes, meshes with holes, triangle soups and flipped or overlapping parts; "
+             "sheets that enclose nothing become shells (Shell Thickness)"),
             ('VERTICES', "Mesh Vertices",
              "Use the mesh vertices themselves (thesis section 3.5; needs a fine, closed mesh)"),
             ('RAYCAST', "Ray Casting",
@@ -305,8 +337,8 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     )
     size_mode: EnumProperty(
         name="Size",
-        description="How the voxel size of the level set (Volume) or the ray spacing (Ray "
-                    "Casting) is chosen",
+        description="How the voxel size of the level set (Volume, Winding Number) or the ray "
+                    "spacing (Ray Casting) is chosen",
         items=(
             ('RESOLUTION', "Resolution",
              "Voxels or rays along the longest side of the bounding box"),
@@ -317,14 +349,14 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     )
     resolution: IntProperty(
         name="Resolution",
-        description="Voxels (Volume) or rays (Ray Casting) along the longest side of the "
-                    "object's world bounding box",
+        description="Voxels (Volume, Winding Number) or rays (Ray Casting) along the longest "
+                    "side of the object's world bounding box",
         default=128, min=8, max=1024,
     )
     voxel_size: FloatProperty(
         name="Voxel Size",
-        description="Voxel edge length (Volume) or distance between parallel rays (Ray Casting), "
-                    "in world units",
+        description="Voxel edge length (Volume, Winding Number) or distance between parallel "
+                    "rays (Ray Casting), in world units",
         default=0.02, min=1e-6, soft_min=1e-4, soft_max=10.0,
         precision=4, subtype='DISTANCE', unit='LENGTH',
     )
@@ -358,8 +390,10 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     )
     shell_thickness: FloatProperty(
         name="Shell Thickness",
-        description="Ray casting: surfaces seen from both sides, such as sheets or walls seen "
-                    "through holes, become shells this thick (0: 2 x the ray spacing)",
+        description="Winding Number: sheets (surfaces that enclose nothing) become shells this "
+                    "thick (0: 2 voxels). Ray Casting: surfaces seen from both sides, such as "
+                    "sheets or walls seen through holes, become shells this thick (0: 2 x the ray "
+                    "spacing)",
         default=0.0, min=0.0, soft_max=1.0,
         precision=4, subtype='DISTANCE', unit='LENGTH',
     )
@@ -411,7 +445,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         column = layout.column(heading="Meshes")
         column.prop(self, "source")
         sizing = column.column()
-        sizing.active = self.source in ('AUTO', 'VOLUME', 'RAYCAST')
+        sizing.active = self.source in ('AUTO', 'VOLUME', 'WINDING', 'RAYCAST')
         sizing.prop(self, "size_mode")
         if self.size_mode == 'RESOLUTION':
             sizing.prop(self, "resolution")
@@ -423,7 +457,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         scan.prop(self, "views")
         scan.prop(self, "verification")
         shell = column.row()
-        shell.active = self.source in ('AUTO', 'RAYCAST')
+        shell.active = self.source in ('AUTO', 'WINDING', 'RAYCAST')
         shell.prop(self, "shell_thickness")
 
         column = layout.column(heading="Volumes")
@@ -448,9 +482,11 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         if self.simplify in reduce.FIT_MODES and obj.type != 'MESH':
             raise ConversionError("Fit needs a mesh, but it is a volume; choose another Simplify mode")
         convert = {'MESH': convert_mesh_object, 'VOLUME': convert_volume_object}.get(obj.type, convert_points)
-        centers, radii, voxel, method, result, warnings, mesh = convert(uos, obj, depsgraph, self, progress)
-        route = {name: key for key, name in METHODS.items()}.get(method, "")
-        route_note = f"auto: {_AUTO_REASONS[route]}" if obj.type == 'MESH' and self.source == 'AUTO' else ""
+        converted = convert(uos, obj, depsgraph, self, progress)
+        centers, radii, voxel, method, result, warnings, mesh = converted[:7]
+        route = converted.route
+        route_note = (f"auto: {converted.route_reason}"
+                      if obj.type == 'MESH' and self.source == 'AUTO' and converted.route_reason else "")
         if self.simplify in reduce.FIT_MODES and mesh is None:
             raise ConversionError("Fit needs a mesh with faces, but it was converted as a point cloud; "
                                   "choose another Simplify mode")

@@ -14,6 +14,7 @@
 
 #include "match_commands.h"
 #include "mesh_command.h"
+#include "uos/conversion_route.h"
 #include "uos/convert.h"
 #include "uos/error.h"
 #include "uos/mesh_io.h"
@@ -59,7 +60,7 @@ struct ConvertArgs {
     std::string grid;
     std::optional<double> threshold;
     std::string inside;
-    std::optional<std::string> source;  ///< none: volume for meshes and grids, scan for point clouds
+    std::string source = "auto";  ///< a route name (uos::parse_route); auto: the library chooses
     std::optional<double> memory_limit_gb;
     std::optional<int> views;
     std::optional<double> shell_thickness;
@@ -69,42 +70,26 @@ struct ConvertArgs {
     bool quiet = false;
 };
 
-uos::Verification parse_verification(const std::string& s) {
-    if (s == "view-rays") return uos::Verification::ViewRays;
-    if (s == "sight-lines") return uos::Verification::SightLines;
-    if (s == "both") return uos::Verification::Both;
-    if (s == "none") return uos::Verification::None;
-    return uos::Verification::Auto;
-}
-
-const char* verification_name(uos::Verification v) {
-    switch (v) {
-        case uos::Verification::ViewRays: return "view rays";
-        case uos::Verification::SightLines: return "sight lines";
-        case uos::Verification::Both: return "sight lines and view rays";
-        case uos::Verification::Auto: return "auto";
-        default: return "none";
-    }
-}
-
 /// Prefix @p what with @p path unless it already names it.
 std::string naming(const std::string& path, const std::string& what) {
     return what.find(path) == std::string::npos ? path + ": " + what : what;
 }
 
 /// The options given on the command line that @p route does not use, as "--a, --b".
+/// @p route is "vdb" (a .vdb grid) or a route name of uos::route_name.
 std::string inapplicable(const ConvertArgs& a, const std::string& route) {
-    const bool vdb = route == "vdb", volume = route == "volume",
+    const bool vdb = route == "vdb", volume = route == "volume", winding = route == "winding",
                raycast = route == "raycast", scan = route == "scan";
+    const bool voxels = volume || winding || raycast;
     std::vector<std::string> bad;
     if (!vdb && !a.grid.empty()) bad.push_back("--grid");
     if (!vdb && a.threshold) bad.push_back("--threshold");
     if (!vdb && !a.inside.empty()) bad.push_back("--inside");
-    if (!(volume || raycast) && a.voxel_size) bad.push_back("--voxel-size");
-    if (!(volume || raycast) && a.resolution) bad.push_back("--resolution");
-    if (!(volume || raycast) && a.memory_limit_gb) bad.push_back("--memory-limit");
+    if (!voxels && a.voxel_size) bad.push_back("--voxel-size");
+    if (!voxels && a.resolution) bad.push_back("--resolution");
+    if (!voxels && a.memory_limit_gb) bad.push_back("--memory-limit");
     if (!(raycast || scan) && a.views) bad.push_back("--views");
-    if (!raycast && a.shell_thickness) bad.push_back("--shell-thickness");
+    if (!(winding || raycast) && a.shell_thickness) bad.push_back("--shell-thickness");
     if (!(raycast || scan) && a.verification) bad.push_back("--verification");
     if (!(raycast || scan) && a.delta) bad.push_back("--delta");
     std::string s;
@@ -116,11 +101,23 @@ std::string inapplicable(const ConvertArgs& a, const std::string& route) {
 const char* route_options(const std::string& route) {
     if (route == "vdb") return "a .vdb grid takes --grid, --threshold, --inside and --min-radius";
     if (route == "volume") return "--source volume takes --voxel-size or --resolution and --memory-limit";
+    if (route == "winding")
+        return "--source winding takes --voxel-size or --resolution, --shell-thickness and --memory-limit";
     if (route == "vertices") return "--source vertices uses the mesh's own vertices (only --min-radius applies)";
     if (route == "raycast")
         return "--source raycast takes --voxel-size (ray spacing) or --resolution, --views, --shell-thickness, "
                "--verification, --delta and --memory-limit";
     return "--source scan takes --views (view rays for points with normals only), --verification and --delta";
+}
+
+/// Throw the "options a route does not use are errors" error for @p route, if any.
+/// @p chosen says how auto came to it ("" when --source named it).
+void check_applicable(const ConvertArgs& a, const std::string& input, const std::string& route,
+                      const std::string& chosen) {
+    const std::string bad = inapplicable(a, route);
+    if (bad.empty()) return;
+    throw uos::Error(input + ": " + bad + " do" + (bad.find(',') == std::string::npos ? "es" : "") +
+                     " not apply here" + (chosen.empty() ? "" : "; " + chosen) + "; " + route_options(route));
 }
 
 std::string describe_views(const uos::RangeScan& scan) {
@@ -137,7 +134,7 @@ std::string describe_views(const uos::RangeScan& scan) {
 std::string out_of_memory(const std::string& route) {
     if (route == "raycast") return "out of memory; use a larger --voxel-size or --verification sight-lines";
     if (route == "scan") return "out of memory; try --verification sight-lines";
-    if (route == "volume") return "out of memory; use a larger --voxel-size";
+    if (route == "volume" || route == "winding") return "out of memory; use a larger --voxel-size";
     return "out of memory";
 }
 
@@ -145,38 +142,41 @@ int run_convert(const ConvertArgs& a) {
     const std::string& input = a.inputs.front();
     const std::string ext = lower_extension(input);
 
-    // Pick the route: a .vdb grid, a point-cloud PLY (scan) or a mesh (volume by default).
-    std::string route;
+    // The route: the input's kind fixes it for a .vdb grid (volume) and a point-cloud PLY
+    // (scan); a mesh takes the route the library chooses for --source (uos::choose_mesh_route).
+    const uos::Route requested = uos::parse_route(a.source);
+    const bool asked = requested != uos::Route::Auto;
+    std::string route;  // "vdb", "scan" or a mesh route's name; empty until the mesh is read (auto)
+    std::string kind;   // why auto took the vdb or scan route
     if (ext == ".vdb") {
-        if (a.source && *a.source != "volume")
+        if (asked && requested != uos::Route::Volume)
             throw uos::Error(input + ": a .vdb file takes --source volume only");
         route = "vdb";
+        kind = ".vdb grid";
+    } else if (ext == ".ply" && uos::is_point_cloud_ply(input)) {
+        if (asked && requested != uos::Route::Scan)
+            throw uos::Error(input + ": a point-cloud PLY (vertices, no faces) takes --source scan only, not --source " +
+                             a.source);
+        route = "scan";
+        kind = a.inputs.size() > 1 ? "point-cloud PLY files" : "point-cloud PLY";
     } else {
-        const bool point_cloud = ext == ".ply" && uos::is_point_cloud_ply(input);
-        if (point_cloud) {
-            if (a.source && *a.source != "scan")
-                throw uos::Error(input + ": a point-cloud PLY (vertices, no faces) takes --source scan only, not --source " +
-                                 *a.source);
-            route = "scan";
-        } else {
-            route = a.source.value_or("volume");
-            if (route == "scan")
-                throw uos::Error(input + ": --source scan reads point-cloud PLY files (x y z with normals, view "
-                                         "directions or a scanner position, no faces); this is not one");
-        }
+        if (requested == uos::Route::Scan)
+            throw uos::Error(input + ": --source scan reads point-cloud PLY files (x y z with normals, view "
+                                     "directions or a scanner position, no faces); this is not one");
+        if (asked) route = uos::route_name(requested);
     }
     if (a.inputs.size() > 1 && route != "scan")
         throw uos::Error(input + ": several INPUT files are only for --source scan (one point-cloud PLY per scanner "
                                  "position)");
-    if (const std::string bad = inapplicable(a, route); !bad.empty())
-        throw uos::Error(input + ": " + bad + " do" + (bad.find(',') == std::string::npos ? "es" : "") +
-                         " not apply here; " + route_options(route));
+    if (!route.empty()) check_applicable(a, input, route, "");
     for (std::size_t i = 1; i < a.inputs.size(); ++i)
         if (lower_extension(a.inputs[i]) != ".ply" || !uos::is_point_cloud_ply(a.inputs[i]))
             throw uos::Error(a.inputs[i] + ": not a point-cloud PLY (x y z with normals, view directions or a "
                                            "scanner position, no faces); --source scan reads only those");
 
-    uos::ConvertOptions options;
+    // Only what was given is set: every default is the library's.
+    uos::MeshConversionOptions mesh_options;
+    uos::ConvertOptions& options = mesh_options.convert;
     options.min_radius = a.min_radius;
     if (a.memory_limit_gb) options.memory_limit_gb = *a.memory_limit_gb;
     if (a.voxel_size) {
@@ -185,8 +185,13 @@ int run_convert(const ConvertArgs& a) {
         options.voxel_size = *a.voxel_size;
     }
     if (a.resolution) options.resolution = *a.resolution;
-    uos::VerificationOptions verification;
-    if (a.verification) verification.method = parse_verification(*a.verification);
+    if (a.shell_thickness) {
+        if (!std::isfinite(*a.shell_thickness))
+            throw uos::Error(input + ": --shell-thickness must be a finite number");
+        options.shell_thickness = *a.shell_thickness;
+    }
+    uos::VerificationOptions& verification = mesh_options.verification;
+    if (a.verification) verification.method = uos::parse_verification(*a.verification);
     if (a.delta) {
         if (!(std::isfinite(*a.delta) && *a.delta >= 0))
             throw uos::Error(input + ": --delta must be a finite number >= 0 (0 = 2 x the spacing)");
@@ -197,9 +202,8 @@ int run_convert(const ConvertArgs& a) {
     if (a.views) {
         if (*a.views < 2) throw uos::Error(input + ": --views must be at least 2");
         verification.views = *a.views;
+        mesh_options.views = *a.views;
     }
-    if (a.shell_thickness && !std::isfinite(*a.shell_thickness))
-        throw uos::Error(input + ": --shell-thickness must be a finite number");
 
     const auto progress = stderr_progress(a.quiet);
     uos::ConvertResult result;
@@ -223,6 +227,8 @@ int run_convert(const ConvertArgs& a) {
         } catch (const std::bad_alloc&) {
             throw uos::Error(input + ": " + out_of_memory(route));
         }
+        result.route = "volume";
+        result.route_reason = asked ? "" : kind;
     } else if (route == "scan") {
         uos::RangeScan scan;
         for (const auto& path : a.inputs) {
@@ -256,24 +262,27 @@ int run_convert(const ConvertArgs& a) {
         } catch (const std::bad_alloc&) {
             throw uos::Error(what + ": " + out_of_memory(route));
         }
+        result.route = "scan";
+        result.route_reason = asked ? "" : kind;
     } else {
         auto mesh = uos::read_mesh(input);
         if (!a.quiet)
             std::fprintf(stderr, "%s: %zu vertices, %zu triangles\n", input.c_str(), mesh.vertices.size(),
                          mesh.triangles.size());
-        try {
-            if (route == "raycast") {
-                uos::RayCastOptions rays;
-                rays.views = a.views.value_or(14);
-                rays.spacing = options.voxel_size;
-                rays.resolution = options.resolution;
-                rays.shell_thickness = a.shell_thickness.value_or(0.0);
-                result = uos::convert_mesh_raycast(mesh, options, rays, verification, progress);
-            } else if (route == "vertices") {
-                result = uos::convert_mesh_vertices(mesh, options, progress);
-            } else {
-                result = uos::convert_mesh(mesh, options, progress);
+        if (!asked) {  // the options are judged by the route auto resolves to
+            uos::RouteChoice choice;
+            try {
+                uos::validate_mesh(mesh, "mesh");
+                choice = uos::choose_mesh_route(mesh, requested);
+            } catch (const uos::Error& e) {
+                throw uos::Error(input + ": " + e.what());
             }
+            route = uos::route_name(choice.route);
+            check_applicable(a, input, route, "auto chose --source " + route + " (" + choice.reason + ")");
+        }
+        mesh_options.route = requested;
+        try {
+            result = uos::convert_mesh_route(mesh, mesh_options, progress);
         } catch (const uos::Cancelled&) {
             throw;
         } catch (const uos::Error& e) {
@@ -281,6 +290,7 @@ int run_convert(const ConvertArgs& a) {
         } catch (const std::bad_alloc&) {
             throw uos::Error(input + ": " + out_of_memory(route));
         }
+        route = result.route;
     }
     uos::write_spheres(a.output, result.spheres, a.ascii);
     for (const auto& w : result.warnings) std::fprintf(stderr, "warning: %s: %s\n", what.c_str(), w.c_str());
@@ -288,10 +298,14 @@ int run_convert(const ConvertArgs& a) {
         double total = 0;
         for (const auto& [stage, s] : result.stage_seconds)
             if (stage.find("(concurrent)") == std::string::npos) total += s;
+        std::fprintf(stderr, "route: %s", result.route.c_str());
+        if (!result.route_reason.empty())
+            std::fprintf(stderr, " (%s%s)", asked ? "" : "auto: ", result.route_reason.c_str());
+        std::fprintf(stderr, "\n");
         if (route == "raycast" || route == "scan") {
             const auto& v = result.verification;
             std::fprintf(stderr, "%zu of %zu Delaunay spheres passed the four-dot-product test; verification: %s",
-                         result.four_dot_inside, result.delaunay_sphere_count, verification_name(v.method));
+                         result.four_dot_inside, result.delaunay_sphere_count, uos::verification_name(v.method));
             if (v.method == uos::Verification::SightLines || v.method == uos::Verification::Both)
                 std::fprintf(stderr, ", %zu removed by sight lines", v.removed_by_sight_lines);
             if (v.method == uos::Verification::ViewRays || v.method == uos::Verification::Both)
@@ -301,6 +315,9 @@ int run_convert(const ConvertArgs& a) {
                 std::fprintf(stderr, "%zu skin spheres added behind points no kept sphere touched\n",
                              result.skin_spheres);
         }
+        if (result.shell_voxels)
+            std::fprintf(stderr, "sheets (surfaces that bound nothing) became shells %g thick (%zu voxels)\n",
+                         result.shell_thickness, result.shell_voxels);
         std::fprintf(stderr, "%zu boundary points -> %zu spheres", result.boundary_point_count,
                      result.spheres.size());
         if (route == "raycast") {
@@ -464,31 +481,48 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", "uos 0.1.0");
 
     ConvertArgs c;
+    // --help lists the library's routes with its own descriptions.
+    std::string routes_help = "Routes (--source, default auto):\n";
+    for (uos::Route r : uos::all_routes()) {  // "  name      description", wrapped at 96 columns
+        std::string line = std::string("  ") + uos::route_name(r);
+        line.resize(12, ' ');
+        std::string word, text = uos::route_description(r);
+        for (std::size_t i = 0; i <= text.size(); ++i) {
+            if (i < text.size() && text[i] != ' ') {
+                word += text[i];
+                continue;
+            }
+            if (line.size() + 1 + word.size() > 96 && line.find_first_not_of(' ') != std::string::npos &&
+                line.size() > 12) {
+                routes_help += line + "\n";
+                line = std::string(12, ' ');
+            }
+            line += (line.size() > 12 && line.back() != ' ' ? " " : "") + word;
+            word.clear();
+        }
+        routes_help += line + "\n";
+    }
     auto* conv = app.add_subcommand(
         "convert",
         "Convert a mesh (.obj .off .ply .stl), a .vdb grid or range scans (point-cloud PLY files) to a\n"
-        "union of spheres and write it as a PLY point cloud with float x y z radius per sphere.\n"
-        "Routes (--source):\n"
-        "  volume    meshes (default): a narrow-band level set, then its inside (thesis 3.2); a .vdb\n"
-        "            grid always takes this route. Needs a closed mesh.\n"
-        "  vertices  meshes: Delaunay of the vertices, kept by the four-dot-product test with the\n"
-        "            outward vertex normals (thesis 3.5).\n"
-        "  raycast   meshes: ray-cast the triangles from --views directions at a ray spacing (any\n"
-        "            triangles: open, soups, several parts; thesis 3.4), then the scan route.\n"
-        "  scan      point-cloud PLY files (default for them): x y z with nx ny nz normals, view_x\n"
-        "            view_y view_z directions or a 'comment scanner_position X Y Z' header line\n"
-        "            ('comment scan_spacing D' gives the sample spacing). Several INPUT files (one per\n"
-        "            scanner position) are merged into one scan. Delaunay spheres whose four points\n"
-        "            see their outside are kept (thesis 3.3), then verified (--verification).\n"
-        "Options a route does not use are errors.");
+        "union of spheres and write it as a PLY point cloud with float x y z radius per sphere.\n" +
+            routes_help +
+            "A .vdb grid always takes the volume route (its own inside test). Point-cloud PLY files\n"
+            "always take the scan route: x y z with nx ny nz normals, view_x view_y view_z directions\n"
+            "or a 'comment scanner_position X Y Z' header line ('comment scan_spacing D' gives the\n"
+            "sample spacing); several INPUT files (one per scanner position) are merged into one scan,\n"
+            "and its Delaunay spheres whose four points see their outside are kept, then verified\n"
+            "(--verification). raycast ray-casts the triangles from --views directions at a ray\n"
+            "spacing, then takes the scan route. The summary on stderr names the route taken and why.\n"
+            "Options a route does not use are errors (for auto: the route it resolves to).");
     conv->add_option("INPUT", c.inputs,
                      "mesh (.obj .off .ply .stl), .vdb file, or point-cloud PLY file(s) (several only for scans)")
         ->required();
     conv->add_option("-o,--output", c.output, "sphere file to write (.ply)")->required();
     auto* vs = conv->add_option("--voxel-size", c.voxel_size,
-                                "volume: voxel size in model units; raycast: the ray spacing");
+                                "volume, winding: voxel size in model units; raycast: the ray spacing");
     conv->add_option("--resolution", c.resolution,
-                     "volume: voxels, raycast: rays along the longest bounding-box side (default 128)")
+                     "volume, winding: voxels, raycast: rays along the longest bounding-box side (default 128)")
         ->excludes(vs);
     conv->add_option("--min-radius", c.min_radius, "drop spheres smaller than this (default 0)");
     conv->add_option("--grid", c.grid, ".vdb: grid name (default: the first float/double grid)");
@@ -498,24 +532,44 @@ int main(int argc, char** argv) {
                                            "(default: below for level sets, above otherwise)")
         ->check(CLI::IsMember({"below", "above"}));
     conv->add_option("--source", c.source,
-                     "'volume', 'vertices' or 'raycast' for meshes (default volume); 'scan' for point-cloud "
-                     "PLY files (their default and only route); .vdb: volume only")
-        ->check(CLI::IsMember({"volume", "vertices", "raycast", "scan"}));
+                     "auto (default), volume, winding, vertices or raycast for meshes (auto: volume for a closed "
+                     "mesh, winding otherwise); scan for point-cloud PLY files (their only route); .vdb: volume "
+                     "only")
+        ->check(CLI::Validator(
+            [](std::string& name) -> std::string {
+                try {
+                    uos::parse_route(name);
+                } catch (const uos::Error& e) {
+                    return e.what();
+                }
+                return {};
+            },
+            "ROUTE"));
     conv->add_option("--views", c.views,
                      "raycast: view directions (default 14; 6, 14, 26 are cube faces, + corners, + edges); "
                      "raycast and scan: view-ray directions for points that have only normals");
     conv->add_option("--shell-thickness", c.shell_thickness,
-                     "raycast: surfaces seen from both sides (sheets, walls seen through holes) become shells "
-                     "this thick (default 0 = 2 x the ray spacing; negative = off: they vanish)");
+                     "winding: sheets (surfaces enclosing nothing) become shells this thick; raycast: surfaces "
+                     "seen from both sides (sheets, walls seen through holes) become shells this thick "
+                     "(default 0 = 2 voxels or 2 x the ray spacing; negative = none: they vanish)");
     conv->add_option("--verification", c.verification,
                      "raycast, scan: check of the four-dot-product survivors: 'view-rays', 'sight-lines', "
                      "'both', 'none' or 'auto' (default: sight lines, plus view rays when the spacing is known)")
-        ->check(CLI::IsMember({"auto", "view-rays", "sight-lines", "both", "none"}));
+        ->check(CLI::Validator(
+            [](std::string& name) -> std::string {
+                try {
+                    uos::parse_verification(name);
+                } catch (const uos::Error& e) {
+                    return e.what();
+                }
+                return {};
+            },
+            "METHOD"));
     conv->add_option("--delta", c.delta,
                      "raycast, scan: a view ray's hit needs a point this close (default 0 = 2 x the spacing)");
     conv->add_option("--memory-limit", c.memory_limit_gb,
-                     "volume, raycast: refuse a voxel size or ray count estimated to need more memory than "
-                     "this, in GB (default 8)");
+                     "volume, winding, raycast: refuse a voxel size or ray count estimated to need more memory "
+                     "than this, in GB (default 8)");
     conv->add_flag("--ascii", c.ascii, "write an ascii PLY instead of binary little-endian");
     conv->add_flag("-q,--quiet", c.quiet, "no progress on stderr");
     conv->callback([&] {});

@@ -4,8 +4,14 @@ Every function takes and returns numpy arrays, releases the GIL while it compute
 raises ``UosError`` (with what is wrong and with which input) instead of crashing.
 ``progress`` callbacks are called as ``progress(stage: str, fraction: float)``; returning
 ``False`` stops the work, which then raises ``Cancelled``. Stages, each reported from 0 to 1:
-mesh route "mesh to level set", "boundary points", "delaunay", "circumspheres", "classify";
-.vdb and dense routes the last four; point and vertex routes "delaunay", "circumspheres".
+volume route "mesh to level set", "boundary points", "delaunay", "circumspheres", "classify";
+winding route "orient", "distance band", "winding number", "shells", then the volume route's
+last four; .vdb and dense routes the last four; point and vertex routes "delaunay",
+"circumspheres"; ray casting "ray casting", "delaunay", "circumspheres" and its verification
+("sight lines", "view rays").
+
+The mesh routes, their names and defaults are the library's: ``routes()`` lists them,
+``choose_mesh_route`` says which one a mesh takes, and ``convert_mesh`` forwards to it.
 """
 from typing import Callable, Optional, Sequence, Tuple, List, Dict
 
@@ -39,29 +45,56 @@ class ConvertResult:
     four_dot_inside: int                        # spheres that passed the four-dot-product test
     removed_by_sight_lines: int                 # of those, removed by sight lines
     removed_by_view_rays: int                   # of those, removed by view rays
-    verification: str                           # "view rays", "sight lines", "both" or "none"
+    verification: str                           # "view-rays", "sight-lines", "both" or "none"
     verification_delta: float                   # delta of the view rays (0 when they did not run)
     scan_spacing: float                         # the scan's sample spacing (given or estimated)
     view_count: int                             # views of the scan (ray-cast: directions)
     skin_spheres: int                           # spheres added behind points no kept sphere touched
+    # winding route; 0 for the others
+    shell_voxels: int                           # voxels inside shells made of sheets (surfaces that bound nothing)
+    shell_thickness: float                      # the shells' thickness (0: no sheets)
+    # convert_mesh: the route taken ("volume", "winding", "vertices", "raycast") and, for
+    # source="auto", why (e.g. "closed mesh", "mesh not closed (12 border edges)"); "" otherwise
+    route: str
+    route_reason: str
+
+def routes() -> List[Tuple[str, str]]:
+    """(name, description) of every route, in menu order: "auto", "volume", "winding",
+    "vertices", "raycast", "scan" (the last reads range scans: convert_scan)."""
+
+def choose_mesh_route(
+    vertices: npt.ArrayLike,          # (V, 3) float
+    triangles: npt.ArrayLike,         # (T, 3) int; at least one
+    *,
+    source: str = "auto",             # a mesh route name (see routes())
+) -> Tuple[str, str]:
+    """(route, reason) the mesh takes: "auto" gives "volume" for a closed mesh ("closed mesh")
+    and "winding" for any other ("mesh not closed (12 border edges)"); another mesh route is
+    returned with reason "". Raises UosError for "scan", unknown names or a mesh without faces."""
 
 def convert_mesh(
     vertices: npt.ArrayLike,          # (V, 3) float
     triangles: npt.ArrayLike,         # (T, 3) int
     *,
-    source: str = "volume",           # "volume" (level set), "vertices" (thesis 3.5) or
-                                      #  "raycast" (thesis 3.4: any triangles, open or soup)
-    voxel_size: float = 0.0,          # volume: voxel size; raycast: ray spacing;
+    source: str = "auto",             # "auto" (volume if closed, else winding), "volume" (level set,
+                                      #  thesis 3.2), "winding" (winding-number level set: open,
+                                      #  holed, soups, flipped), "vertices" (thesis 3.5) or
+                                      #  "raycast" (thesis 3.4); see routes()
+    voxel_size: float = 0.0,          # volume, winding: voxel size; raycast: ray spacing;
                                       #  0: longest bounding-box side / resolution
-    resolution: int = 128,            # voxels (volume) or rays (raycast) along the longest side
+    resolution: int = 128,            # voxels (volume, winding) or rays (raycast) along the longest side
     views: int = 14,                  # raycast: view directions (see view_directions)
     verification: str = "auto",       # raycast: see convert_scan
+    shell_thickness: float = 0.0,     # winding: sheets, raycast: surfaces seen from both sides
+                                      #  become shells this thick; 0 = 2 voxels (2 x ray spacing);
+                                      #  negative = none
     min_radius: float = 0.0,
     memory_limit_gb: float = 8.0,
     keep_boundary_points: bool = False,
     progress: Optional[ProgressFn] = None,
 ) -> ConvertResult:
-    """Convert a world-space triangle mesh to a union of spheres."""
+    """Convert a world-space triangle mesh to a union of spheres by the route ``source``
+    resolves to (ConvertResult.route and .route_reason say which and why)."""
 
 def convert_vdb(
     path: str,
@@ -133,6 +166,8 @@ def ray_cast_mesh(
     views: int = 14,
     resolution: int = 128,            # rays along the longest bounding-box side
     spacing: float = 0.0,             # distance between rays; 0: from resolution
+    shell_thickness: float = 0.0,     # surfaces seen from both sides become shells this thick;
+                                      #  0 = 2 x spacing; negative = none
     progress: Optional[ProgressFn] = None,
 ) -> RangeScan:
     """First hits of parallel rays from each view direction (thesis 3.4), CGAL AABB tree."""
@@ -141,7 +176,8 @@ def convert_scan(
     scan: RangeScan,
     *,
     verification: str = "auto",       # "auto" (sight lines, + view rays when spacing is known),
-                                      #  "view rays", "sight lines", "both", "none"
+                                      #  "view-rays", "sight-lines", "both", "none" ("view rays",
+                                      #  "view_rays" are read too)
     delta: float = 0.0,               # view rays: a hit needs a point this close; 0: 2 x spacing
     tolerance: float = 0.0,           # sight lines: penetration that counts; 0: spacing / 20
     views: int = 14,                  # view rays for points without views (normals)

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "binding_support.h"
+#include "uos/conversion_route.h"
 #include "uos/convert.h"
 #include "uos/fit_spheres.h"
 #include "uos/error.h"
@@ -55,25 +56,6 @@ struct PySimplified {
     double sigma = 0, error_bound = 0, hausdorff = std::nan(""), mean_distance = std::nan("");
     std::size_t redundant_removed = 0;
 };
-
-Verification to_verification(const std::string& s) {
-    if (s == "auto") return Verification::Auto;
-    if (s == "view rays") return Verification::ViewRays;
-    if (s == "sight lines") return Verification::SightLines;
-    if (s == "both") return Verification::Both;
-    if (s == "none") return Verification::None;
-    throw Error("verification must be 'auto', 'view rays', 'sight lines', 'both' or 'none', got '" + s + "'");
-}
-
-std::string verification_name(Verification v) {
-    switch (v) {
-        case Verification::ViewRays: return "view rays";
-        case Verification::SightLines: return "sight lines";
-        case Verification::Both: return "both";
-        case Verification::Auto: return "auto";
-        default: return "none";
-    }
-}
 
 ConvertOptions options_for(double min_radius, bool keep) {
     ConvertOptions o;
@@ -124,11 +106,15 @@ PYBIND11_MODULE(uos, m) {
         .def_property_readonly("four_dot_inside", [](const PyResult& p) { return p.r.four_dot_inside; })
         .def_property_readonly("removed_by_sight_lines", [](const PyResult& p) { return p.r.verification.removed_by_sight_lines; })
         .def_property_readonly("removed_by_view_rays", [](const PyResult& p) { return p.r.verification.removed_by_view_rays; })
-        .def_property_readonly("verification", [](const PyResult& p) { return verification_name(p.r.verification.method); })
+        .def_property_readonly("verification", [](const PyResult& p) { return std::string(verification_name(p.r.verification.method)); })
         .def_property_readonly("verification_delta", [](const PyResult& p) { return p.r.verification.delta; })
         .def_property_readonly("scan_spacing", [](const PyResult& p) { return p.r.verification.spacing; })
         .def_property_readonly("view_count", [](const PyResult& p) { return p.r.view_count; })
         .def_property_readonly("skin_spheres", [](const PyResult& p) { return p.r.skin_spheres; })
+        .def_property_readonly("shell_voxels", [](const PyResult& p) { return p.r.shell_voxels; })
+        .def_property_readonly("shell_thickness", [](const PyResult& p) { return p.r.shell_thickness; })
+        .def_property_readonly("route", [](const PyResult& p) { return p.r.route; })
+        .def_property_readonly("route_reason", [](const PyResult& p) { return p.r.route_reason; })
         .def("__len__", [](const PyResult& p) { return p.r.spheres.size(); })
         .def("__repr__", [](const PyResult& p) {
             return "<uos.ConvertResult " + std::to_string(p.r.spheres.size()) + " spheres from " +
@@ -137,44 +123,63 @@ PYBIND11_MODULE(uos, m) {
 
     bind_scans(m);
 
+    // The routes, their names and defaults are the library's (conversion_route.h).
+    m.def("routes",
+          [] {
+              std::vector<std::pair<std::string, std::string>> out;
+              for (Route r : all_routes()) out.emplace_back(route_name(r), route_description(r));
+              return out;
+          },
+          "[(name, description)] of every route, in menu order: auto, volume, winding, vertices, raycast, scan.");
+
+    m.def("choose_mesh_route",
+          [](const DoubleArray& vertices, const IndexArray& triangles, const std::string& source) {
+              const TriangleMesh mesh = to_mesh(vertices, triangles);
+              const Route requested = parse_route(source);
+              const RouteChoice c = without_gil([&] { return choose_mesh_route(mesh, requested); });
+              return py::make_tuple(std::string(route_name(c.route)), c.reason);
+          },
+          py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("source") = "auto",
+          "(route name, reason) the mesh takes for `source`: 'auto' gives 'volume' for a closed mesh and "
+          "'winding' otherwise, with the reason; another mesh route is returned as is with reason ''.");
+
+    const MeshConversionOptions defaults;
     m.def("convert_mesh",
           [](const DoubleArray& vertices, const IndexArray& triangles, const std::string& source,
              double voxel_size, int resolution, int views, const std::string& verification,
              double shell_thickness, double min_radius,
              double memory_limit_gb, bool keep, const py::object& progress) {
               TriangleMesh mesh = to_mesh(vertices, triangles);
-              ConvertOptions o = options_for(min_radius, keep);
-              o.voxel_size = voxel_size;
-              o.resolution = resolution;
-              o.memory_limit_gb = memory_limit_gb;
-              if (source != "volume" && source != "vertices" && source != "raycast")
-                  throw Error("source must be 'volume', 'vertices' or 'raycast', got '" + source + "'");
-              VerificationOptions v;
-              v.method = to_verification(verification);
-              RayCastOptions rays;
-              rays.views = views;
-              rays.resolution = resolution;
-              rays.spacing = voxel_size;
-              rays.shell_thickness = shell_thickness;
+              MeshConversionOptions o;
+              o.route = parse_route(source);
+              o.convert.voxel_size = voxel_size;
+              o.convert.resolution = resolution;
+              o.convert.shell_thickness = shell_thickness;
+              o.convert.min_radius = min_radius;
+              o.convert.memory_limit_gb = memory_limit_gb;
+              o.convert.keep_boundary_points = keep;
+              o.views = views;
+              o.verification.method = parse_verification(verification);
               const Progress p = to_progress(progress);
-              return PyResult{without_gil([&] {
-                  if (source == "raycast") return convert_mesh_raycast(mesh, o, rays, v, p);
-                  return source == "vertices" ? convert_mesh_vertices(mesh, o, p) : convert_mesh(mesh, o, p);
-              })};
+              return PyResult{without_gil([&] { return convert_mesh_route(mesh, o, p); })};
           },
-          py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("source") = "volume",
-          py::arg("voxel_size") = 0.0, py::arg("resolution") = 128, py::arg("views") = 14,
-          py::arg("verification") = "auto", py::arg("shell_thickness") = 0.0, py::arg("min_radius") = 0.0,
-          py::arg("memory_limit_gb") = 8.0, py::arg("keep_boundary_points") = false,
+          py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("source") = route_name(defaults.route),
+          py::arg("voxel_size") = defaults.convert.voxel_size, py::arg("resolution") = defaults.convert.resolution,
+          py::arg("views") = defaults.views,
+          py::arg("verification") = verification_name(defaults.verification.method),
+          py::arg("shell_thickness") = defaults.convert.shell_thickness,
+          py::arg("min_radius") = defaults.convert.min_radius,
+          py::arg("memory_limit_gb") = defaults.convert.memory_limit_gb,
+          py::arg("keep_boundary_points") = defaults.convert.keep_boundary_points,
           py::arg("progress") = py::none(),
-          "Convert a world-space triangle mesh to a union of spheres: by a level set ('volume'), its "
-          "vertices ('vertices', thesis 3.5) or ray casting ('raycast', thesis 3.4: open meshes and soups too).");
+          "Convert a world-space triangle mesh to a union of spheres by the route `source` names (see routes(); "
+          "'auto': 'volume' for a closed mesh, 'winding' otherwise). .route and .route_reason say which and why.");
 
     m.def("convert_scan",
           [](const RangeScan& scan, const std::string& verification, double delta, double tolerance, int views,
              double min_radius, bool keep, const py::object& progress) {
               VerificationOptions v;
-              v.method = to_verification(verification);
+              v.method = parse_verification(verification);
               v.delta = delta;
               v.tolerance = tolerance;
               v.views = views;

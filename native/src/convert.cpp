@@ -14,6 +14,7 @@
 #include "uos/error.h"
 #include "uos/mesh_to_level_set.h"
 #include "uos/mesh_topology.h"
+#include "uos/winding_number_solid.h"
 
 namespace uos {
 namespace {
@@ -202,6 +203,46 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
     ConvertResult result = convert_volume(volume, options, progress);
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh to level set", t_level_set});
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh checks (concurrent)", t_topology});
+    result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
+    return result;
+}
+
+ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOptions& options,
+                                   const Progress& progress) {
+    check_options(options);
+    validate_mesh(mesh, "mesh");
+    if (!(mesh_area(mesh) > 0)) throw Error("the mesh has no area (every triangle is degenerate)");
+    const double voxel = mesh_voxel_size(mesh, options);
+    // The band and the solid's leaves cost about as much again as the level set's band.
+    const double bytes = 1.25 * estimate_mesh_route_bytes(mesh, voxel);
+    if (bytes > options.memory_limit_gb * 1e9)
+        throw Error("voxel size " + fmt(voxel) + " would need about " + fmt(bytes / 1e9) +
+                    " GB, over the memory limit of " + fmt(options.memory_limit_gb) +
+                    " GB: use a larger voxel size or a lower resolution");
+    WindingSolidOptions wo;
+    wo.voxel_size = voxel;
+    wo.shell_thickness = options.shell_thickness;
+    wo.beta = options.winding_beta;
+    WindingSolid solid = winding_number_solid(mesh, wo, progress);
+    solid.grid->setName("winding number");
+    VolumeGrid volume;
+    volume.grid = solid.grid;
+    volume.threshold = 0.0f;
+    volume.rule = InsideRule::Below;
+    ConvertResult result = convert_volume(volume, options, progress);
+    result.stage_seconds.insert(result.stage_seconds.begin(), solid.stage_seconds.begin(), solid.stage_seconds.end());
+    result.shell_voxels = solid.shell_voxels;
+    result.shell_thickness = solid.shell_thickness;
+    std::vector<std::string> warnings;
+    if (solid.inside_out)
+        warnings.push_back("the mesh faces inwards (its normals point into the solid): converted as if flipped");
+    else if (solid.flipped_faces > 0)
+        warnings.push_back(std::to_string(solid.flipped_faces) + " of " + std::to_string(solid.triangles) +
+                           " faces faced inwards and were turned to face out");
+    if (solid.shell_voxels > 0)
+        warnings.push_back("surfaces that enclose nothing (sheets, fins or parts thinner than a voxel; about " +
+                           fmt(double(solid.shell_voxels) * voxel * voxel * voxel / solid.shell_thickness) +
+                           " square units) were made shells " + fmt(solid.shell_thickness) + " thick");
     result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
     return result;
 }

@@ -113,7 +113,8 @@ def test_array_modifier_is_evaluated(factory_scene, uos):
     array.use_merge_vertices = True
     select_only(cube)
     # Merging drops the two coincident inner faces, leaving a mesh that is not closed, which
-    # the Automatic source would ray-cast; the bounds below are those of the level set.
+    # the Automatic source would give the winding number; the bounds below are those of the
+    # level set.
     convert(source='VOLUME')
     obj = bpy.data.objects["Cube UoS"]
     centres, radii = spheres_of(obj)

@@ -1,6 +1,7 @@
-"""The Source choice of Convert for meshes and point clouds: Automatic (level set for closed
-meshes, ray casting for open ones, points for meshes without faces), Ray Casting and Point
-Cloud, with the Views / Verification / Shell Thickness options."""
+"""The Source choice of Convert for meshes and point clouds: Automatic (the library's choice:
+level set for closed meshes, winding number for open ones; points for meshes without faces),
+Ray Casting and Point Cloud, with the Views / Verification / Shell Thickness options
+(test_convert_routes.py: Winding Number, and Automatic against the CLI and the module)."""
 
 import sys
 
@@ -87,7 +88,7 @@ def test_operator_properties(addon):
     props = bpy.ops.object.uos_convert.get_rna_type().properties
     assert props["source"].default == 'AUTO'
     assert [item.identifier for item in props["source"].enum_items] == [
-        'AUTO', 'VOLUME', 'VERTICES', 'RAYCAST', 'POINTS']
+        'AUTO', 'VOLUME', 'WINDING', 'VERTICES', 'RAYCAST', 'POINTS']
     assert props["views"].default == 14
     assert (props["views"].hard_min, props["views"].hard_max) == (2, 1000)
     assert props["verification"].default == 'AUTO'
@@ -98,7 +99,7 @@ def test_operator_properties(addon):
     for name in ("views", "verification", "shell_thickness"):
         assert props[name].description
     operators = sys.modules[ADDON + ".operators"]
-    assert set(operators.VERIFICATIONS.values()) == {"auto", "view rays", "sight lines", "both", "none"}
+    assert set(operators.VERIFICATIONS.values()) == {"auto", "view-rays", "sight-lines", "both", "none"}
 
 
 def test_redo_and_undo_flags_unchanged(addon):
@@ -116,17 +117,17 @@ def test_auto_closed_cube_uses_the_level_set(factory_scene, uos, capfd):
     assert "by level set (auto: closed mesh)" in capfd.readouterr().out
 
 
-def test_auto_open_cube_uses_ray_casting(factory_scene, uos, capfd):
+def test_explicit_raycast_on_the_open_cube(factory_scene, uos, capfd):
     cube = open_cube()
     select_only(cube)
     # 26 views: with 14 (faces and corners) no view looks through the top hole steeply
     # enough to see the lower middle of the walls from inside.
-    obj = convert(resolution=RESOLUTION, views=26)
+    obj = convert(source='RAYCAST', resolution=RESOLUTION, views=26)
     assert obj["uos_method"] == "ray casting"
     spacing = float(obj["uos_voxel_size"])
     assert spacing == pytest.approx(2.0 / RESOLUTION, rel=1e-3)
     out = capfd.readouterr().out
-    assert "by ray casting (auto: mesh not closed)" in out and "ray spacing" in out
+    assert "by ray casting from" in out and "ray spacing" in out and "auto:" not in out
 
     centres, radii = spheres_of(obj)
     assert len(radii) > 10 and np.all(radii > 0)
@@ -232,7 +233,7 @@ def test_views_reach_the_native_code(factory_scene, uos):
 def test_verification_reaches_the_native_code(factory_scene, uos, capfd, verification):
     select_only(open_cube())
     convert(source='RAYCAST', resolution=16, verification=verification)
-    expected = {'NONE': "none", 'SIGHT_LINES': "sight lines", 'BOTH': "both"}[verification]
+    expected = {'NONE': "none", 'SIGHT_LINES': "sight-lines", 'BOTH': "both"}[verification]
     assert f"verified by {expected}" in capfd.readouterr().out
 
 
@@ -241,12 +242,13 @@ def test_progress_stages_per_route(factory_scene, addon):
     cube = bpy.data.objects["Cube"]
     options = operators.ConvertOptions
     assert operators.conversion_stages(cube, options(source='VOLUME')) == 5
+    assert operators.conversion_stages(cube, options(source='WINDING')) == 8
     assert operators.conversion_stages(cube, options(source='RAYCAST')) == 5  # auto: both
     assert operators.conversion_stages(cube, options(source='RAYCAST', verification='VIEW_RAYS')) == 4
     assert operators.conversion_stages(cube, options(source='POINTS')) == 3  # auto: sight lines
     assert operators.conversion_stages(cube, options(source='RAYCAST', verification='BOTH')) == 5
     assert operators.conversion_stages(cube, options(source='POINTS', verification='NONE')) == 2
-    assert operators.conversion_stages(cube, options(source='AUTO')) == 5
+    assert operators.conversion_stages(cube, options(source='AUTO')) == 8  # volume or winding
 
 
 @pytest.mark.skipif(not hasattr(bpy.types, "PointCloud"), reason="no point-cloud objects")

@@ -102,12 +102,12 @@ def test_convert_vdb(uos, cli, tmp_path):
     np.testing.assert_allclose(r, ref.radii, rtol=1e-6)
 
 
-def test_open_mesh_is_flagged(cli, cgal_meshes, tmp_path):
-    # An open box (one face missing): the tool either converts it with a "not closed"
-    # warning or refuses it with a "not closed" error; it never stays silent about it.
+def test_open_mesh_by_the_level_set_is_flagged(cli, cgal_meshes, tmp_path):
+    # An open box (one face missing) by --source volume: the tool either converts it with a
+    # "not closed" warning or refuses it with a "not closed" error; it never stays silent.
     src = cgal_meshes / "cube-ouvert.off"
     out = tmp_path / "open.ply"
-    proc = run(cli, "convert", src, "-o", out, "--resolution", 32, "-q")
+    proc = run(cli, "convert", src, "-o", out, "--resolution", 32, "--source", "volume", "-q")
     lines = proc.stderr.splitlines()
     if proc.returncode == 0:
         assert any(l.startswith("warning: ") and "not closed" in l for l in lines), proc.stderr
@@ -266,6 +266,7 @@ def test_voxel_size_with_resolution_is_a_usage_error(cli, cgal_meshes, tmp_path)
 @pytest.mark.parametrize("args", [
     ["--inside", "sideways"],
     ["--source", "bogus"],
+    ["--verification", "sideways"],
     ["--resolution", "many"],
 ])
 def test_bad_option_values_are_usage_errors(cli, cgal_meshes, tmp_path, args):

@@ -79,8 +79,8 @@ def meshes(uos, cgal_meshes):
 
 
 MESH_CASES = {  # mesh: (CLI verification args, module verification, name printed)
-    "cube-ouvert.off": (["--verification", "sight-lines"], "sight lines", "sight lines"),
-    "holes.off": ([], "auto", "sight lines and view rays"),
+    "cube-ouvert.off": (["--verification", "sight-lines"], "sight-lines", "sight-lines"),
+    "holes.off": ([], "auto", "both"),
 }
 
 
@@ -106,6 +106,7 @@ def test_raycast_open_mesh(uos, cli, meshes, tmp_path, name):
     lo, hi = mesh_bounds(v, f)
     assert spacing == pytest.approx((hi - lo).max() / RES, rel=1e-3)
     assert "(14 views)" in err
+    assert "route: raycast\n" in err  # asked for: no reason
     assert f"passed the four-dot-product test; verification: {printed}, " in err
     for stage in ("ray casting", "delaunay"):
         assert any(stage in line and "done" in line for line in err.splitlines()), stage
@@ -120,7 +121,7 @@ def test_raycast_open_mesh(uos, cli, meshes, tmp_path, name):
     assert four_dot == ref.four_dot_inside
     removed = ref.removed_by_view_rays + ref.removed_by_sight_lines
     assert removed > 0 and four_dot - removed - ref.removed_small + ref.skin_spheres == len(ref.radii)
-    if printed == "sight lines and view rays":
+    if printed == "both":
         assert f"{ref.removed_by_sight_lines} removed by sight lines, " in err
         assert f"{ref.removed_by_view_rays} removed by view rays (delta {ref.verification_delta:g})" in err
     else:
@@ -191,14 +192,14 @@ def test_shell_thickness_and_verification_reach_the_library(uos, cli, meshes, tm
     for thickness in (-1, 0.05):
         proc = run(cli, *common, "--shell-thickness", thickness, "--verification", "sight-lines")
         ref = uos.convert_mesh(v, f, source="raycast", resolution=RES, shell_thickness=thickness,
-                               verification="sight lines")
+                               verification="sight-lines")
         assert proc.returncode == 0, proc.stderr
-        assert f"verification: sight lines, {ref.removed_by_sight_lines} removed by sight lines\n" in proc.stderr
+        assert f"verification: sight-lines, {ref.removed_by_sight_lines} removed by sight lines\n" in proc.stderr
         assert summary(proc.stderr) == (ref.boundary_point_count, len(ref.radii))
         np.testing.assert_allclose(np.sort(uos.read_spheres(str(out))[1]), np.sort(ref.radii), rtol=1e-6)
     proc = run(cli, *common, "--verification", "both", "--delta", 0.2)
     assert proc.returncode == 0, proc.stderr
-    assert re.search(r"verification: sight lines and view rays, \d+ removed by sight lines, "
+    assert re.search(r"verification: both, \d+ removed by sight lines, "
                      r"\d+ removed by view rays \(delta 0\.2\)\n", proc.stderr), proc.stderr
     proc = run(cli, *common, "--verification", "none")
     assert proc.returncode == 0, proc.stderr
@@ -225,7 +226,8 @@ def test_point_cloud_converts_by_default_as_a_scan(uos, cli, bunny, bunny_scan, 
     assert proc.returncode == 0, proc.stderr
     err = proc.stderr
     assert f"{path}: {len(scan)} points, 14 views, spacing {scan.spacing:g}" in err
-    assert "verification: sight lines and view rays" in err  # auto: the spacing is known
+    assert "verification: both, " in err  # auto: the spacing is known
+    assert "route: scan (auto: point-cloud PLY)\n" in err
     assert "voxel size" not in err and "ray spacing" not in err
     assert f"at scan spacing {scan.spacing:g}" in err
     centers, radii = uos.read_spheres(str(out))
@@ -267,7 +269,7 @@ def test_views_set_the_view_rays_of_a_normal_cloud(uos, cli, tmp_path):
         proc = run(cli, "convert", path, "-o", out, "--views", k, "--verification", "view-rays")
         assert proc.returncode == 0, proc.stderr
         assert "normals only" in proc.stderr
-        ref = uos.convert_scan(uos.read_point_cloud(str(path)), views=k, verification="view rays")
+        ref = uos.convert_scan(uos.read_point_cloud(str(path)), views=k, verification="view-rays")
         assert f"{ref.removed_by_view_rays} removed by view rays" in proc.stderr
         assert summary(proc.stderr) == (1500, len(ref.radii))
 
@@ -282,7 +284,8 @@ def test_two_scanner_files_merge(uos, cli, tmp_path):
         assert f"{path}: {n} points, scanner at ({x}, 0, 0)" in err
     assert f"merged scan: {sum(counts)} points from 2 files, 2 views" in err
     assert summary(err)[0] == sum(counts)
-    assert "verification: sight lines" in err  # no spacing given: auto takes sight lines
+    assert "verification: sight-lines, " in err  # no spacing given: auto takes sight lines
+    assert "route: scan (auto: point-cloud PLY files)\n" in err
     spacing = number_after(err, "at estimated point spacing")
     centers, radii = uos.read_spheres(str(out))
     assert len(radii) > 0
@@ -317,11 +320,21 @@ def inputs(uos, cgal_meshes, tmp_path_factory):
 
 BAD = {
     # name: (inputs, extra args, the input the error must name, words the error line must hold)
-    "views_volume": (["mesh"], ["--views", "6"], "mesh", ["--views"]),
+    # auto on the open cube resolves to winding, which takes no --views, --verification, --delta
+    "views_auto": (["mesh"], ["--views", "6"], "mesh",
+                   ["--views", "auto chose --source winding (mesh not closed (", "--source winding takes"]),
     "views_explicit_volume": (["mesh"], ["--source", "volume", "--views", "6"], "mesh", ["--views"]),
-    "shell_volume": (["mesh"], ["--shell-thickness", "0.1"], "mesh", ["--shell-thickness"]),
-    "verification_volume": (["mesh"], ["--verification", "none"], "mesh", ["--verification"]),
-    "delta_volume": (["mesh"], ["--delta", "0.1"], "mesh", ["--delta"]),
+    "shell_volume": (["mesh"], ["--source", "volume", "--shell-thickness", "0.1"], "mesh",
+                     ["--shell-thickness", "--source volume takes"]),
+    "shell_vertices": (["mesh"], ["--source", "vertices", "--shell-thickness", "0.1"], "mesh",
+                       ["--shell-thickness"]),
+    "verification_auto": (["mesh"], ["--verification", "none"], "mesh", ["--verification", "winding"]),
+    "verification_winding": (["mesh"], ["--source", "winding", "--verification", "none"], "mesh",
+                             ["--verification", "--source winding takes"]),
+    "delta_auto": (["mesh"], ["--delta", "0.1"], "mesh", ["--delta"]),
+    "views_winding": (["mesh"], ["--source", "winding", "--views", "6"], "mesh", ["--views"]),
+    "winding_for_point_cloud": (["pc"], ["--source", "winding"], "pc", ["--source scan only"]),
+    "winding_vdb": (["vdb"], ["--source", "winding"], "vdb", ["volume only"]),
     "grid_mesh": (["mesh"], ["--grid", "surface"], "mesh", ["--grid"]),
     "threshold_raycast": (["mesh"], ["--source", "raycast", "--threshold", "0"], "mesh", ["--threshold"]),
     "resolution_vertices": (["mesh"], ["--source", "vertices", "--resolution", "32"], "mesh", ["--resolution"]),

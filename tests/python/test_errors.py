@@ -52,14 +52,25 @@ def _case(name):
         kw = dict(source="bogus")
     elif name == "min_radius_negative":
         kw = dict(min_radius=-1.0)
-    elif name == "single_point_mesh":
+    elif name == "source_scan":
+        kw = dict(source="scan")  # a route, but not one for meshes
+    elif name in ("single_point_mesh", "single_point_mesh_volume"):
         v = np.zeros((4, 3))  # all corners at one point: zero-size bounding box
         f = np.array([[0, 1, 2], [0, 2, 3]])
-    elif name == "flat_square":
-        # A planar sheet: encloses no volume, so there is no solid to fill with spheres.
+        if name.endswith("volume"):
+            kw = dict(source="volume")
+    elif name == "flat_square_volume":
+        # A planar sheet: encloses no volume, so the level set has no solid to fill with
+        # spheres (the default route, winding, makes it a shell: test_convert_mesh.py).
         v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
         f = np.array([[0, 1, 2], [0, 2, 3]])
-        kw = dict(resolution=32)
+        kw = dict(resolution=32, source="volume")
+    elif name == "flat_square_without_shells":
+        v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float) + 0.013
+        f = np.array([[0, 1, 2], [0, 2, 3]])
+        kw = dict(resolution=32, source="winding", shell_thickness=-1.0)
+    elif name == "verification_bogus":
+        kw = dict(source="raycast", verification="sideways")
     return v, f, kw
 
 
@@ -78,10 +89,14 @@ CASES = {
     "voxel_size_negative": ["voxel size", "-0.1"],
     "voxel_size_nan": ["voxel size"],
     "memory_limit": ["memory limit", "0.001"],
-    "source_bogus": ["source", "bogus"],
+    "source_bogus": ["source", "bogus", "auto, volume, winding, vertices, raycast, scan"],
+    "source_scan": ["scan", "not meshes"],
+    "verification_bogus": ["sideways", "view-rays", "sight-lines"],
     "min_radius_negative": ["min radius"],
-    "single_point_mesh": ["zero size"],
-    "flat_square": ["encloses no volume"],
+    "single_point_mesh": ["no area"],  # auto: winding (the mesh is not closed)
+    "single_point_mesh_volume": ["zero size"],
+    "flat_square_volume": ["encloses no volume"],
+    "flat_square_without_shells": ["encloses nothing", "no sheet"],
 }
 
 

@@ -51,11 +51,11 @@ def test_scanner_and_normals_scans(uos):
     to_scanner = np.array([0, 0, 5.0]) - seen
     np.testing.assert_allclose(scan.directions, to_scanner / np.linalg.norm(to_scanner, axis=1)[:, None])
     r = uos.convert_scan(scan)
-    assert r.verification == "sight lines" and len(r) > 0
+    assert r.verification == "sight-lines" and len(r) > 0
     # Points with outward normals: spheres inside the unit sphere (up to a point spacing).
     q = sphere_points(2000, seed=1)
     r = uos.convert_scan(uos.RangeScan(q, q))
-    assert r.verification == "sight lines" and len(r) > 0
+    assert r.verification == "sight-lines" and len(r) > 0
     reach = np.linalg.norm(r.centers, axis=1) + r.radii
     assert reach.max() <= 1.0 + 2 * r.scan_spacing
 

@@ -24,6 +24,10 @@ struct ConvertOptions {
     double memory_limit_gb = 8.0;  ///< refuse work estimated to need more memory than this
     int histogram_bins = 32;
     bool keep_boundary_points = false;  ///< also return the boundary points (tests, display)
+    /// Winding route: sheets (surfaces enclosing nothing) become shells this thick, world
+    /// units; 0 = 2 voxels; negative = none.
+    double shell_thickness = 0.0;
+    double winding_beta = 2.0;  ///< winding route: accuracy of the fast winding number
 };
 
 /// @brief What a conversion made and measured.
@@ -42,6 +46,12 @@ struct ConvertResult {
     VerificationReport verification;     ///< what the verification removed
     std::size_t skin_spheres = 0;        ///< spheres added behind points no kept sphere touched
     std::size_t view_count = 0;          ///< views of the scan (ray-cast: directions)
+    // Winding route:
+    std::size_t shell_voxels = 0;        ///< voxels inside shells made of sheets (surfaces enclosing nothing)
+    double shell_thickness = 0.0;        ///< the shells' thickness (0: no sheets)
+    // Set by convert_mesh_route (conversion_route.h):
+    std::string route;                   ///< the route taken ("volume", "winding", ...)
+    std::string route_reason;            ///< why, when the route was chosen automatically
 };
 
 /// @brief Volume route (thesis 3.2) on a grid with its inside rule.
@@ -54,6 +64,14 @@ ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& opt
 /// that encloses nothing at this voxel size (open or degenerate).
 ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& options,
                            const Progress& progress = {});
+
+/// @brief Winding-number route: any triangles (open, holed, soups, overlapping or flipped
+/// parts) -> the winding-number solid with shells for sheets (winding_number_solid.h) ->
+/// volume route. Guarantees (a)-(d) of the thesis hold relative to that solid.
+/// @throws uos::Error for an invalid mesh, a voxel size over the memory limit, or a mesh
+/// that encloses nothing and has no sheet.
+ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOptions& options,
+                                   const Progress& progress = {});
 
 /// @brief Mesh-vertex route (thesis 3.5): Delaunay of the vertices, classified by the
 /// four-dot-product test with outward vertex normals.

@@ -1,0 +1,376 @@
+// The winding-number route: the fast winding number against brute force, holes punched
+// into CGAL's meshes, soups, overlapping and flipped parts, sheets made shells, the
+// automatic route choice and bad input.
+#include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <atomic>
+#include <random>
+#include <map>
+
+#include "test_shapes.h"
+#include "test_support.h"
+#include "uos/conversion_route.h"
+#include "uos/convert.h"
+#include "uos/error.h"
+#include "uos/fast_winding_number.h"
+#include "uos/mesh_io.h"
+#include "uos/mesh_orientation.h"
+#include "uos/surface_distance.h"
+#include "uos/union_surface.h"
+
+namespace uos {
+namespace {
+
+/// Volume IoU of two unions by sampling a lattice of spacing @p cell over their bounds.
+double union_iou(const SphereSet& a, const SphereSet& b, double cell) {
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (const SphereSet* s : {&a, &b})
+        for (Eigen::Index i = 0; i < s->centers.rows(); ++i) {
+            const Vec3 c = s->centers.row(i).transpose();
+            lo = lo.cwiseMin(c - Vec3::Constant(s->radii[i]));
+            hi = hi.cwiseMax(c + Vec3::Constant(s->radii[i]));
+        }
+    const UnionIndex ia(a), ib(b);
+    const Eigen::Vector3i n = ((hi - lo) / cell).array().ceil().cast<int>();
+    std::atomic<std::size_t> both{0}, either{0};
+    tbb::parallel_for(0, n.x(), [&](int i) {
+        std::size_t bo = 0, ei = 0;
+        for (int j = 0; j < n.y(); ++j)
+            for (int k = 0; k < n.z(); ++k) {
+                const Vec3 p = lo + cell * Vec3(i + 0.5, j + 0.5, k + 0.5);
+                const bool x = ia.inside(p), y = ib.inside(p);
+                bo += x && y;
+                ei += x || y;
+            }
+        both += bo;
+        either += ei;
+    });
+    return either ? double(both) / double(either) : 0.0;
+}
+
+ConvertOptions at_resolution(int resolution) {
+    ConvertOptions o;
+    o.resolution = resolution;
+    return o;
+}
+
+/// Random points on the triangles of @p mesh (area-weighted).
+std::vector<Vec3> surface_samples(const TriangleMesh& mesh, std::size_t count, unsigned seed) {
+    std::vector<double> cumulative;
+    double total = 0;
+    for (const auto& t : mesh.triangles) {
+        total += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).norm();
+        cumulative.push_back(total);
+    }
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    std::vector<Vec3> out;
+    for (std::size_t s = 0; s < count; ++s) {
+        const auto f = std::size_t(std::lower_bound(cumulative.begin(), cumulative.end(), u(rng) * total) -
+                                   cumulative.begin());
+        const auto& t = mesh.triangles[std::min(f, mesh.triangles.size() - 1)];
+        double x = u(rng), y = u(rng);
+        if (x + y > 1) x = 1 - x, y = 1 - y;
+        out.push_back(mesh.vertices[t[0]] + x * (mesh.vertices[t[1]] - mesh.vertices[t[0]]) +
+                      y * (mesh.vertices[t[2]] - mesh.vertices[t[0]]));
+    }
+    return out;
+}
+
+/// Largest distance from a sample of @p points to the union (0 when inside it).
+double farthest_outside(const SphereSet& spheres, const std::vector<Vec3>& points) {
+    const UnionIndex index(spheres);
+    double worst = 0;
+    for (const auto& p : points) {
+        const double depth = index.depth(p);
+        worst = std::max(worst, depth > 0 ? 0.0 : (std::isfinite(depth) ? -depth : 1e300));
+    }
+    return worst;
+}
+
+const std::vector<std::string>& real_meshes() {
+    static const std::vector<std::string> names = {"bunny00.off", "knot1.off", "hand.off"};
+    return names;
+}
+
+TEST(FastWindingNumber, SolidAngleOfATriangleAndOfAClosedMesh) {
+    // A face of the unit cube seen from the centre subtends 4 pi / 6; its two triangles each half.
+    const Vec3 q(0.5, 0.5, 0.5);
+    EXPECT_NEAR(triangle_solid_angle(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0), q) +
+                    triangle_solid_angle(Vec3(0, 0, 0), Vec3(1, 1, 0), Vec3(1, 0, 0), q),
+                4 * M_PI / 6, 1e-12);
+    const auto box = test::box_mesh(Vec3(0, 0, 0), Vec3(1, 1, 1), 3);
+    EXPECT_NEAR(winding_number_exact(box, q), 1.0, 1e-12);
+    EXPECT_NEAR(winding_number_exact(box, Vec3(1.5, 0.2, 0.3)), 0.0, 1e-12);
+    const FastWindingNumber fast(box);
+    EXPECT_NEAR(fast(q), 1.0, 1e-9);
+    EXPECT_NEAR(fast(Vec3(3, 2, 1)), 0.0, 1e-9);
+}
+
+TEST(FastWindingNumber, AgreesWithBruteForceOnRealMeshes) {
+    // The stated tolerance of fast_winding_number.h: |w - exact| < 1e-2 at beta = 2 (mean about 1e-3).
+    for (const auto& name : real_meshes()) {
+        const auto mesh = read_mesh(test::cgal_mesh(name));
+        Vec3 lo, hi;
+        mesh_bounds(mesh, lo, hi);
+        const Vec3 pad = 0.15 * (hi - lo);
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> u(0, 1);
+        std::vector<Vec3> points(10000);
+        for (auto& p : points)
+            p = (lo - pad).array() + (hi - lo + 2 * pad).array() * Vec3(u(rng), u(rng), u(rng)).array();
+        const FastWindingNumber fast(mesh);
+        const auto w = fast.evaluate(points);
+        std::vector<double> exact(points.size());
+        tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) { exact[i] = winding_number_exact(mesh, points[i]); });
+        double worst = 0;
+        std::size_t sign_errors = 0, decided = 0, inside = 0;
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            worst = std::max(worst, std::abs(w[i] - exact[i]));
+            if (std::abs(exact[i] - 0.5) > 0.1) {
+                ++decided;
+                sign_errors += (w[i] > 0.5) != (exact[i] > 0.5);
+                inside += exact[i] > 0.5;
+            }
+        }
+        std::printf("%s: max |w - exact| = %.2e over %zu points (%zu inside)\n", name.c_str(), worst, points.size(),
+                    inside);
+        EXPECT_LT(worst, 1e-2) << name;
+        EXPECT_EQ(sign_errors, 0u) << name;
+        EXPECT_GT(inside, 100u) << name << ": the test points must reach inside";
+        EXPECT_GT(decided, 9000u) << name;
+    }
+}
+
+TEST(WindingRoute, ClosedMeshGivesTheLevelSetSolid) {
+    const auto mesh = read_mesh(test::cgal_mesh("knot1.off"));
+    const auto closed = convert_mesh(mesh, at_resolution(64));
+    const auto wind = convert_mesh_winding(mesh, at_resolution(64));
+    EXPECT_EQ(wind.shell_voxels, 0u);
+    EXPECT_TRUE(wind.warnings.empty()) << wind.warnings.front();
+    EXPECT_GT(union_iou(closed.spheres, wind.spheres, closed.voxel_size / 2), 0.99);
+}
+
+TEST(WindingRoute, HolesPunchedIntoClosedMeshes) {
+    for (const auto& name : real_meshes()) {
+        const auto mesh = read_mesh(test::cgal_mesh(name));
+        const auto closed = convert_mesh(mesh, at_resolution(64));
+        const double v = closed.voxel_size;
+        for (double fraction : {0.05, 0.10, 0.20}) {
+            std::vector<std::array<std::uint32_t, 3>> removed;
+            const auto holed = test::punch_holes(mesh, fraction, 11, &removed);
+            ConvertResult r;
+            ASSERT_NO_THROW(r = convert_mesh_winding(holed, at_resolution(64))) << name << " " << fraction;
+            EXPECT_NEAR(r.voxel_size, v, 1e-12);
+            const double iou = union_iou(closed.spheres, r.spheres, v / 2);
+            std::printf("%s, %.0f%% removed: IoU %.4f, %zu spheres (closed %zu), %zu shell voxels\n", name.c_str(),
+                        100 * fraction, iou, r.spheres.size(), closed.spheres.size(), r.shell_voxels);
+            EXPECT_GE(iou, fraction <= 0.05 ? 0.99 : 0.97) << name << " " << fraction;
+
+            // Hausdorff to the closed mesh within 2 voxels away from the removed patches.
+            // Removed-face vertices hashed in cells of 2 voxels: "near a removed patch" exactly.
+            const double cell = 2 * v;
+            std::map<std::array<long, 3>, std::vector<Vec3>> removed_cells;
+            const auto key = [&](const Vec3& p) {
+                return std::array<long, 3>{long(std::floor(p.x() / cell)), long(std::floor(p.y() / cell)),
+                                           long(std::floor(p.z() / cell))};
+            };
+            for (const auto& t : removed)
+                for (auto k : t) removed_cells[key(mesh.vertices[k])].push_back(mesh.vertices[k]);
+            const auto near_removed = [&](const Vec3& p, double reach) {
+                const long n = long(std::ceil(reach / cell));
+                const auto c = key(p);
+                for (long i = -n; i <= n; ++i)
+                    for (long j = -n; j <= n; ++j)
+                        for (long k = -n; k <= n; ++k) {
+                            const auto it = removed_cells.find({c[0] + i, c[1] + j, c[2] + k});
+                            if (it == removed_cells.end()) continue;
+                            for (const auto& q : it->second)
+                                if ((p - q).squaredNorm() <= reach * reach) return true;
+                        }
+                return false;
+            };
+            const auto d = union_mesh_distance(r.spheres, mesh, v / 2, v / 2, 2 * v);
+            std::size_t far = 0;
+            for (auto s : d.far_spheres) {
+                const Vec3 c = r.spheres.centers.row(s).transpose();
+                far += !near_removed(c, r.spheres.radii[s] + 2 * v);
+            }
+            EXPECT_EQ(far, 0u) << name << " " << fraction << ": spheres reaching over 2 voxels from the mesh";
+            TriangleMesh kept;
+            kept.vertices = mesh.vertices;
+            for (const auto& t : holed.triangles)
+                if (!near_removed(mesh.vertices[t[0]], 2 * v) && !near_removed(mesh.vertices[t[1]], 2 * v) &&
+                    !near_removed(mesh.vertices[t[2]], 2 * v))
+                    kept.triangles.push_back(t);
+            const auto back = union_mesh_distance(r.spheres, kept, v / 2, v / 2);
+            EXPECT_LE(back.mesh_to_union, 2 * v) << name << " " << fraction;
+        }
+    }
+}
+
+TEST(WindingRoute, SoupsGiveTheClosedSolid) {
+    for (const auto& name : real_meshes()) {
+        const auto mesh = read_mesh(test::cgal_mesh(name));
+        const auto closed = convert_mesh(mesh, at_resolution(64));
+        const auto soup = test::shuffled_flipped_soup(mesh, 5);
+        const auto r = convert_mesh_winding(soup, at_resolution(64));
+        const double iou = union_iou(closed.spheres, r.spheres, closed.voxel_size / 2);
+        std::printf("%s as a flipped soup: IoU %.4f\n", name.c_str(), iou);
+        EXPECT_GE(iou, 0.99) << name;
+        ASSERT_FALSE(r.warnings.empty());
+        EXPECT_NE(r.warnings.front().find("turned to face out"), std::string::npos) << r.warnings.front();
+    }
+}
+
+TEST(WindingRoute, WholeFlipGivesTheSameSpheresAndAWarning) {
+    auto mesh = read_mesh(test::cgal_mesh("hand.off"));
+    const auto a = convert_mesh_winding(mesh, at_resolution(48));
+    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+    const auto b = convert_mesh_winding(mesh, at_resolution(48));
+    ASSERT_EQ(a.spheres.size(), b.spheres.size());
+    EXPECT_TRUE((a.spheres.radii.array() == b.spheres.radii.array()).all());
+    ASSERT_FALSE(b.warnings.empty());
+    EXPECT_NE(b.warnings.front().find("faces inwards"), std::string::npos) << b.warnings.front();
+    EXPECT_TRUE(a.warnings.empty());
+}
+
+TEST(WindingRoute, OverlappingSpheresAreOneSolid) {
+    const Vec3 c1(-0.4, 0, 0), c2(0.4, 0, 0);
+    const auto mesh = test::combined(test::uv_sphere(c1, 1.0, 48, 96), test::uv_sphere(c2, 1.0, 48, 96));
+    ConvertOptions o = at_resolution(64);
+    o.keep_boundary_points = true;
+    const auto r = convert_mesh_winding(mesh, o);
+    const double v = r.voxel_size;
+    // Every boundary point lies on the outer surface of the union, none on the inner faces.
+    std::size_t inner = 0;
+    for (const auto& p : r.boundary_points) {
+        const double sdf = std::min((p - c1).norm(), (p - c2).norm()) - 1.0;
+        inner += std::abs(sdf) > v;
+    }
+    EXPECT_EQ(inner, 0u);
+    // The overlap is inside the union.
+    const UnionIndex index(r.spheres);
+    EXPECT_TRUE(index.inside(Vec3(0, 0, 0)));
+    EXPECT_TRUE(index.inside(Vec3(0.3, 0.2, -0.1)));
+}
+
+/// Every sample of @p mesh's surface within @p thickness of the union; the union within
+/// thickness / 2 + 1.5 voxels of the mesh (a shell, not a solid).
+void expect_shell(const TriangleMesh& mesh, const ConvertResult& r, const std::string& what) {
+    ASSERT_GT(r.shell_voxels, 0u) << what;
+    const double t = r.shell_thickness;
+    EXPECT_NEAR(t, 2 * r.voxel_size, 1e-12) << what;
+    const auto samples = surface_samples(mesh, 4000, 3);
+    EXPECT_LE(farthest_outside(r.spheres, samples), t) << what << ": part of the surface vanished";
+}
+
+TEST(WindingRoute, SheetsBecomeShells) {
+    {
+        const auto square = test::square_sheet(1.0, 8);
+        const auto r = convert_mesh_winding(square, at_resolution(64));
+        expect_shell(square, r, "open square");
+        // A plate of the stated thickness: every sphere within t/2 + a voxel of the plane.
+        double reach = 0;
+        for (Eigen::Index s = 0; s < r.spheres.centers.rows(); ++s)
+            reach = std::max(reach, std::abs(r.spheres.centers(s, 2)) + r.spheres.radii[s]);
+        EXPECT_LE(reach, 0.5 * r.shell_thickness + 1.5 * r.voxel_size);
+        EXPECT_GE(reach, 0.5 * r.shell_thickness);
+    }
+    {
+        const auto bowl = test::uv_sphere(Vec3::Zero(), 1.0, 32, 64, 16);
+        const auto r = convert_mesh_winding(bowl, at_resolution(64));
+        const auto samples = surface_samples(bowl, 4000, 4);
+        EXPECT_LE(farthest_outside(r.spheres, samples), 2 * r.voxel_size) << "hemisphere: part vanished";
+    }
+    {
+        // A closed box with a fin sheet sticking out of its top face.
+        const auto box = test::box_mesh(Vec3(-0.5, -0.5, -0.5), Vec3(0.5, 0.5, 0.5), 6);
+        TriangleMesh fin = test::square_sheet(0.4, 6);
+        for (auto& p : fin.vertices) p = Vec3(p.x(), 0.0, 0.5 + 0.4 + p.y());  // the plane y = 0, z in [0.5, 1.3]
+        const auto mesh = test::combined(box, fin);
+        const auto r = convert_mesh_winding(mesh, at_resolution(64));
+        expect_shell(fin, r, "fin");
+        const UnionIndex index(r.spheres);
+        const double v = r.voxel_size;
+        EXPECT_FALSE(index.inside(Vec3(0.25, 0.2, 0.5 + 0.6 * v))) << "the box's faces must not be thickened";
+        EXPECT_FALSE(index.inside(Vec3(0.2, 0.5 + 0.6 * v, -0.2))) << "the box's faces must not be thickened";
+        EXPECT_TRUE(index.inside(Vec3(0.1, 0.2, -0.1))) << "the box must stay solid";
+        EXPECT_FALSE(index.inside(Vec3(0.2, 0.2, 1.0))) << "beside the fin is outside";
+        EXPECT_LE(farthest_outside(r.spheres, surface_samples(box, 4000, 5)), r.voxel_size);
+    }
+}
+
+TEST(WindingRoute, NegativeShellThicknessLetsSheetsVanishWithAnError) {
+    ConvertOptions o = at_resolution(32);
+    o.shell_thickness = -1;
+    try {
+        convert_mesh_winding(test::square_sheet(1.0, 4), o);
+        ADD_FAILURE() << "an open square without shells encloses nothing";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("encloses nothing"), std::string::npos) << e.what();
+    }
+}
+
+TEST(WindingRoute, BadMeshesAreClearErrors) {
+    TriangleMesh flat;
+    flat.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)};
+    flat.triangles = {{0, 1, 2}};
+    EXPECT_THROW(convert_mesh_winding(flat, ConvertOptions{}), Error);
+    TriangleMesh nan = flat;
+    for (auto& v : nan.vertices) v = Vec3::Constant(std::nan(""));
+    EXPECT_THROW(convert_mesh_winding(nan, ConvertOptions{}), Error);
+    TriangleMesh one = flat;
+    one.triangles = {{1, 1, 1}, {1, 1, 1}};
+    try {
+        convert_mesh_winding(one, ConvertOptions{});
+        ADD_FAILURE() << "faces on one vertex must be an error";
+    } catch (const Error& e) {
+        EXPECT_FALSE(std::string(e.what()).empty());
+    }
+    ConvertOptions huge = at_resolution(64);
+    huge.voxel_size = 1e-6;
+    EXPECT_THROW(convert_mesh_winding(test::box_mesh(Vec3::Zero(), Vec3::Ones()), huge), Error);
+}
+
+TEST(ConversionRoute, NamesRoundTripAndUnknownOnesAreErrors) {
+    for (Route r : all_routes()) {
+        EXPECT_EQ(parse_route(route_name(r)), r);
+        EXPECT_FALSE(std::string(route_description(r)).empty());
+    }
+    EXPECT_EQ(parse_route("Ray-Cast"), Route::RayCast);
+    try {
+        parse_route("flood");
+        ADD_FAILURE();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("winding"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(parse_verification("view rays"), Verification::ViewRays);
+    EXPECT_EQ(parse_verification("sight-lines"), Verification::SightLines);
+    EXPECT_THROW(parse_verification("maybe"), Error);
+}
+
+TEST(ConversionRoute, AutoPicksVolumeForClosedAndWindingForOpenMeshes) {
+    const auto mesh = read_mesh(test::cgal_mesh("knot1.off"));
+    EXPECT_EQ(choose_mesh_route(mesh, Route::Auto).route, Route::Volume);
+    const auto holed = test::punch_holes(mesh, 0.05, 3);
+    const auto choice = choose_mesh_route(holed, Route::Auto);
+    EXPECT_EQ(choice.route, Route::Winding);
+    EXPECT_NE(choice.reason.find("border edges"), std::string::npos) << choice.reason;
+    EXPECT_EQ(choose_mesh_route(holed, Route::RayCast).route, Route::RayCast);
+    EXPECT_THROW(choose_mesh_route(holed, Route::Scan), Error);
+
+    MeshConversionOptions o;
+    o.convert.resolution = 40;
+    const auto r = convert_mesh_route(holed, o);
+    EXPECT_EQ(r.route, "winding");
+    EXPECT_EQ(r.route_reason, choice.reason);
+    const auto direct = convert_mesh_winding(holed, o.convert);
+    ASSERT_EQ(r.spheres.size(), direct.spheres.size());
+    EXPECT_TRUE((r.spheres.radii.array() == direct.spheres.radii.array()).all());
+}
+
+}  // namespace
+}  // namespace uos
