@@ -21,7 +21,9 @@ double triangle_solid_angle(const Vec3& va, const Vec3& vb, const Vec3& vc, cons
     const double la = a.norm(), lb = b.norm(), lc = c.norm();
     const double det = a.dot(b.cross(c));
     const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-    if (det == 0.0 && den >= 0.0) return 0.0;  // on the plane, outside the triangle (or degenerate)
+    // On the triangle's plane (or degenerate): 0, the mean of the two one-sided limits, so
+    // points on a surface get w = 1/2 and do not count as inside.
+    if (det == 0.0) return 0.0;
     return 2.0 * std::atan2(det, den);
 }
 

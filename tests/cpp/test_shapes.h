@@ -94,10 +94,11 @@ inline TriangleMesh combined(const TriangleMesh& a, const TriangleMesh& b) {
 }
 
 /// @p mesh with about @p fraction of its faces removed in connected patches (each grown by
-/// breadth-first search over shared edges from a random face to about 1% of the faces).
+/// breadth-first search over shared edges from a random face to @p patch_fraction of the faces).
 /// @p removed receives the removed faces (as triangles of @p mesh).
 inline TriangleMesh punch_holes(const TriangleMesh& mesh, double fraction, unsigned seed,
-                                std::vector<std::array<std::uint32_t, 3>>* removed = nullptr) {
+                                std::vector<std::array<std::uint32_t, 3>>* removed = nullptr,
+                                double patch_fraction = 0.01) {
     const std::size_t n = mesh.triangles.size();
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> edge_faces;
     for (std::uint32_t f = 0; f < n; ++f)
@@ -108,7 +109,7 @@ inline TriangleMesh punch_holes(const TriangleMesh& mesh, double fraction, unsig
     std::mt19937 rng(seed);
     std::vector<std::uint8_t> gone(n, 0);
     const std::size_t target = std::size_t(fraction * double(n));
-    const std::size_t patch = std::max<std::size_t>(1, n / 100);
+    const std::size_t patch = std::max<std::size_t>(1, std::size_t(patch_fraction * double(n)));
     std::size_t count = 0;
     while (count < target) {
         std::uint32_t start = std::uint32_t(rng() % n);

@@ -18,7 +18,8 @@ namespace uos {
 
 /// @brief Signed solid angle of triangle (a, b, c) seen from @p q, in steradians, by Van
 /// Oosterom and Strackee's formula; positive when q is behind the triangle (on the side its
-/// right-handed normal points away from). 0 for a degenerate triangle or q on its plane.
+/// right-handed normal points away from). 0 for a degenerate triangle or q on its plane (the
+/// mean of the two one-sided limits, so a point on a closed surface has w = 1/2).
 double triangle_solid_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& q);
 
 /// @brief The exact winding number of @p mesh at @p q: the sum over every triangle (the
