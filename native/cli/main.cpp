@@ -269,6 +269,8 @@ int run_convert(const ConvertArgs& a) {
         if (!a.quiet)
             std::fprintf(stderr, "%s: %zu vertices, %zu triangles\n", input.c_str(), mesh.vertices.size(),
                          mesh.triangles.size());
+        std::string auto_reason;
+        mesh_options.route = requested;
         if (!asked) {  // the options are judged by the route auto resolves to
             uos::RouteChoice choice;
             try {
@@ -279,10 +281,12 @@ int run_convert(const ConvertArgs& a) {
             }
             route = uos::route_name(choice.route);
             check_applicable(a, input, route, "auto chose --source " + route + " (" + choice.reason + ")");
+            auto_reason = choice.reason;
+            mesh_options.route = choice.route;  // chosen once: the topology check is not run again
         }
-        mesh_options.route = requested;
         try {
             result = uos::convert_mesh_route(mesh, mesh_options, progress);
+            if (!asked) result.route_reason = auto_reason;
         } catch (const uos::Cancelled&) {
             throw;
         } catch (const uos::Error& e) {
