@@ -28,10 +28,12 @@ CONVERTIBLE_TYPES = {'MESH', 'VOLUME'} | ({'POINTCLOUD'} if HAS_POINT_CLOUDS els
 
 # uos_method of the objects made, per route.
 METHODS = {'VOLUME': "level set", 'WINDING': "winding number", 'VERTICES': "mesh vertices",
-           'RAYCAST': "ray casting", 'POINTS': "point cloud"}
+           'RAYCAST': "ray casting", 'POINTS': "point cloud",
+           'POINTS_WINDING': "point-cloud winding number"}
 # The Source items that are uos mesh routes, by their uos names (uos.routes()); the route
-# choice of 'AUTO' is the library's (uos.choose_mesh_route). 'POINTS' is the add-on's own:
-# the points of a mesh or point cloud with normals, by the scan route.
+# choice of 'AUTO' is the library's (uos.choose_mesh_route). 'POINTS' and 'POINTS_WINDING'
+# are the add-on's own: the points of a mesh or point cloud with normals, by the scan route or
+# by the points' winding number (uos.convert_scan's sources "scan" and "winding").
 MESH_ROUTES = {"auto": 'AUTO', "volume": 'VOLUME', "winding": 'WINDING', "vertices": 'VERTICES',
                "raycast": 'RAYCAST'}
 # Why Automatic took the point route (the library decides every other case).
@@ -88,7 +90,8 @@ class Converted(NamedTuple):
 # "delaunay", "circumspheres"; points "delaunay", "circumspheres"; the two scan routes then
 # add their verification stages (_VERIFICATION_STAGES: "sight lines" and/or "view rays"; Auto
 # runs both for ray casting, whose spacing is known, and sight lines alone for point clouds).
-_STAGES = {'VOLUME': 5, 'WINDING': 8, 'VERTICES': 2, 'VDB': 4, 'RAYCAST': 3, 'POINTS': 2}
+_STAGES = {'VOLUME': 5, 'WINDING': 8, 'VERTICES': 2, 'VDB': 4, 'RAYCAST': 3, 'POINTS': 2,
+           'POINTS_WINDING': 10}
 _VERIFICATION_STAGES = {'VIEW_RAYS': 1, 'SIGHT_LINES': 1, 'BOTH': 2, 'NONE': 0}
 
 
@@ -158,18 +161,21 @@ class ConvertOptions:
 
 
 def mesh_route(uos, source, vertices, triangles):
-    """(route, reason) a mesh takes for the Source item ``source``: 'POINTS' as asked, and for
-    'AUTO' when the mesh has no faces (reason "mesh without faces"); every other case is the
+    """(route, reason) a mesh takes for the Source item ``source``: 'POINTS' and
+    'POINTS_WINDING' as asked; for a mesh without faces 'POINTS' for 'AUTO' and
+    'POINTS_WINDING' for 'WINDING' (reason "mesh without faces"); every other case is the
     library's choice (``uos.choose_mesh_route``): 'AUTO' gives 'VOLUME' for a closed mesh and
     'WINDING' otherwise, with the library's reason; an explicit route comes back with "".
 
     :raises ConversionError: a mesh route asked for a mesh without faces.
     """
-    if source == 'POINTS':
-        return 'POINTS', ""
+    if source in ('POINTS', 'POINTS_WINDING'):
+        return source, ""
     if len(triangles) == 0:
         if source == 'AUTO':
             return 'POINTS', _NO_FACES_REASON
+        if source == 'WINDING':
+            return 'POINTS_WINDING', _NO_FACES_REASON
         raise ConversionError("its evaluated mesh has no faces")
     name, reason = uos.choose_mesh_route(vertices, triangles, source=source.lower())
     return MESH_ROUTES[name], reason
@@ -201,22 +207,44 @@ def _world_points(obj, depsgraph):
     return points, normals
 
 
+def points_route(source):
+    """The route the points of a point cloud (or of a mesh converted as points) take for the
+    Source item ``source``: 'POINTS_WINDING' for Winding Number and Point Cloud (Winding
+    Number), 'POINTS' (the scan route) for every other item."""
+    return 'POINTS_WINDING' if source in ('WINDING', 'POINTS_WINDING') else 'POINTS'
+
+
 def convert_points(uos, obj, depsgraph, options, progress):
-    """Convert the points of a mesh or point-cloud object with their normals (the scan
-    route, thesis 3.3; no scene changes).
+    """Convert the points of a mesh or point-cloud object with their normals, by the scan
+    route (thesis 3.3) or the points' winding number (:func:`points_route`); no scene changes.
 
     :returns: :class:`Converted`, with ``None`` for the mesh.
     """
     points, normals = _world_points(obj, depsgraph)
     scan = uos.RangeScan(points, normals)
-    result = uos.convert_scan(
-        scan,
-        verification=VERIFICATIONS[options.verification],
-        views=options.views,
-        min_radius=options.min_radius,
-        progress=progress,
-    )
-    return Converted(result.centers, result.radii, 0.0, METHODS['POINTS'], result, [], None, 'POINTS')
+    route = points_route(options.source)
+    if route == 'POINTS_WINDING':
+        result = uos.convert_scan(
+            scan,
+            source="winding",
+            voxel_size=options.voxel_size if options.size_mode == 'VOXEL_SIZE' else 0.0,
+            resolution=options.resolution,
+            shell_thickness=options.shell_thickness,
+            min_radius=options.min_radius,
+            progress=progress,
+        )
+        voxel = result.voxel_size
+    else:
+        result = uos.convert_scan(
+            scan,
+            source="scan",
+            verification=VERIFICATIONS[options.verification],
+            views=options.views,
+            min_radius=options.min_radius,
+            progress=progress,
+        )
+        voxel = 0.0
+    return Converted(result.centers, result.radii, voxel, METHODS[route], result, [], None, route)
 
 
 def convert_mesh_object(uos, obj, depsgraph, options, progress):
@@ -228,7 +256,7 @@ def convert_mesh_object(uos, obj, depsgraph, options, progress):
     """
     vertices, triangles = mesh_data.evaluated_world_triangles(obj, depsgraph)
     route, reason = mesh_route(uos, options.source, vertices, triangles)
-    if route == 'POINTS':
+    if route in ('POINTS', 'POINTS_WINDING'):
         converted = convert_points(uos, obj, depsgraph, options, progress)
         mesh = (vertices, triangles) if len(triangles) else None
         return converted._replace(mesh=mesh, route_reason=reason)
@@ -288,7 +316,10 @@ def conversion_stages(obj, options):
     winding number)."""
     if obj.type == 'VOLUME':
         return _STAGES['VDB']
-    if obj.type != 'MESH':
+    if obj.type != 'MESH' or options.source == 'POINTS_WINDING':
+        route = points_route(options.source)
+        if route == 'POINTS_WINDING':
+            return _STAGES[route]
         return _STAGES['POINTS'] + _verification_stages('POINTS', options.verification)
     if options.source == 'AUTO':
         return max(_STAGES['VOLUME'], _STAGES['WINDING'])
@@ -332,6 +363,11 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
             ('POINTS', "Point Cloud",
              "Use the points with their normals: a FLOAT_VECTOR point attribute 'normal' (or "
              "'uos_normal'), else the vertex normals of a mesh with faces (thesis section 3.3)"),
+            ('POINTS_WINDING', "Point Cloud (Winding Number)",
+             "Use the points with their normals as a surface: each point stands for the area "
+             "around it and inside is where their winding number exceeds 1/2; holes in the "
+             "sampling are spanned, sheets of points become shells (point clouds take this route "
+             "for Winding Number too)"),
         ),
         default='AUTO',
     )
@@ -445,7 +481,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         column = layout.column(heading="Meshes")
         column.prop(self, "source")
         sizing = column.column()
-        sizing.active = self.source in ('AUTO', 'VOLUME', 'WINDING', 'RAYCAST')
+        sizing.active = self.source in ('AUTO', 'VOLUME', 'WINDING', 'RAYCAST', 'POINTS_WINDING')
         sizing.prop(self, "size_mode")
         if self.size_mode == 'RESOLUTION':
             sizing.prop(self, "resolution")
@@ -457,7 +493,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         scan.prop(self, "views")
         scan.prop(self, "verification")
         shell = column.row()
-        shell.active = self.source in ('AUTO', 'WINDING', 'RAYCAST')
+        shell.active = self.source in ('AUTO', 'WINDING', 'RAYCAST', 'POINTS_WINDING')
         shell.prop(self, "shell_thickness")
 
         column = layout.column(heading="Volumes")

@@ -148,16 +148,20 @@ int run_convert(const ConvertArgs& a) {
     const bool asked = requested != uos::Route::Auto;
     std::string route;  // "vdb", "scan" or a mesh route's name; empty until the mesh is read (auto)
     std::string kind;   // why auto took the vdb or scan route
+    bool points = false;  // point-cloud PLY input(s): the scan or the winding route
     if (ext == ".vdb") {
         if (asked && requested != uos::Route::Volume)
             throw uos::Error(input + ": a .vdb file takes --source volume only");
         route = "vdb";
         kind = ".vdb grid";
     } else if (ext == ".ply" && uos::is_point_cloud_ply(input)) {
-        if (asked && requested != uos::Route::Scan)
-            throw uos::Error(input + ": a point-cloud PLY (vertices, no faces) takes --source scan only, not --source " +
-                             a.source);
-        route = "scan";
+        points = true;
+        try {
+            route = uos::route_name(uos::choose_scan_route(requested));
+        } catch (const uos::Error& e) {
+            throw uos::Error(input + ": a point-cloud PLY (vertices, no faces) takes --source scan or winding, not "
+                                     "--source " + a.source);
+        }
         kind = a.inputs.size() > 1 ? "point-cloud PLY files" : "point-cloud PLY";
     } else {
         if (requested == uos::Route::Scan)
@@ -165,14 +169,14 @@ int run_convert(const ConvertArgs& a) {
                                      "directions or a scanner position, no faces); this is not one");
         if (asked) route = uos::route_name(requested);
     }
-    if (a.inputs.size() > 1 && route != "scan")
-        throw uos::Error(input + ": several INPUT files are only for --source scan (one point-cloud PLY per scanner "
+    if (a.inputs.size() > 1 && !points)
+        throw uos::Error(input + ": several INPUT files are only for point-cloud PLY files (one per scanner "
                                  "position)");
     if (!route.empty()) check_applicable(a, input, route, "");
     for (std::size_t i = 1; i < a.inputs.size(); ++i)
         if (lower_extension(a.inputs[i]) != ".ply" || !uos::is_point_cloud_ply(a.inputs[i]))
             throw uos::Error(a.inputs[i] + ": not a point-cloud PLY (x y z with normals, view directions or a "
-                                           "scanner position, no faces); --source scan reads only those");
+                                           "scanner position, no faces); several INPUT files must all be those");
 
     // Only what was given is set: every default is the library's.
     uos::MeshConversionOptions mesh_options;
@@ -229,7 +233,7 @@ int run_convert(const ConvertArgs& a) {
         }
         result.route = "volume";
         result.route_reason = asked ? "" : kind;
-    } else if (route == "scan") {
+    } else if (points) {
         uos::RangeScan scan;
         for (const auto& path : a.inputs) {
             uos::RangeScan part;
@@ -253,8 +257,9 @@ int run_convert(const ConvertArgs& a) {
                 std::fprintf(stderr, "merged scan: %zu points from %zu files, %s\n", scan.size(), a.inputs.size(),
                              describe_views(scan).c_str());
         }
+        mesh_options.route = requested;
         try {
-            result = uos::convert_scan(scan, options, verification, progress);
+            result = uos::convert_scan_route(scan, mesh_options, progress);
         } catch (const uos::Cancelled&) {
             throw;
         } catch (const uos::Error& e) {
@@ -262,7 +267,6 @@ int run_convert(const ConvertArgs& a) {
         } catch (const std::bad_alloc&) {
             throw uos::Error(what + ": " + out_of_memory(route));
         }
-        result.route = "scan";
         result.route_reason = asked ? "" : kind;
     } else {
         auto mesh = uos::read_mesh(input);
@@ -512,11 +516,13 @@ int main(int argc, char** argv) {
         "union of spheres and write it as a PLY point cloud with float x y z radius per sphere.\n" +
             routes_help +
             "A .vdb grid always takes the volume route (its own inside test). Point-cloud PLY files\n"
-            "always take the scan route: x y z with nx ny nz normals, view_x view_y view_z directions\n"
-            "or a 'comment scanner_position X Y Z' header line ('comment scan_spacing D' gives the\n"
-            "sample spacing); several INPUT files (one per scanner position) are merged into one scan,\n"
-            "and its Delaunay spheres whose four points see their outside are kept, then verified\n"
-            "(--verification). raycast ray-casts the triangles from --views directions at a ray\n"
+            "(x y z with nx ny nz normals, view_x view_y view_z directions or a 'comment\n"
+            "scanner_position X Y Z' header line; 'comment scan_spacing D' gives the sample spacing;\n"
+            "several INPUT files, one per scanner position, are merged) take the scan route by\n"
+            "default: Delaunay spheres whose four points see their outside are kept, then verified\n"
+            "(--verification). With --source winding they take the points' own winding number\n"
+            "(each point stands for the area around it; points with view directions only get normals\n"
+            "fitted to their neighbours). raycast ray-casts the triangles from --views directions at a ray\n"
             "spacing, then takes the scan route. The summary on stderr names the route taken and why.\n"
             "Options a route does not use are errors (for auto: the route it resolves to).");
     conv->add_option("INPUT", c.inputs,
@@ -537,7 +543,7 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"below", "above"}));
     conv->add_option("--source", c.source,
                      "auto (default), volume, winding, vertices or raycast for meshes (auto: volume for a closed "
-                     "mesh, winding otherwise); scan for point-cloud PLY files (their only route); .vdb: volume "
+                     "mesh, winding otherwise); scan (auto) or winding for point-cloud PLY files; .vdb: volume "
                      "only")
         ->check(CLI::Validator(
             [](std::string& name) -> std::string {

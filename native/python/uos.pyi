@@ -175,13 +175,20 @@ def ray_cast_mesh(
 def convert_scan(
     scan: RangeScan,
     *,
-    verification: str = "auto",       # "auto" (sight lines, + view rays when spacing is known),
+    source: str = "auto",             # "auto"/"scan": the scan route (thesis 3.3); "winding": the
+                                      #  points' own winding number (normals fitted to points that
+                                      #  have view directions only); .route says which
+    verification: str = "auto",       # scan: "auto" (sight lines, + view rays when spacing is known),
                                       #  "view-rays", "sight-lines", "both", "none" ("view rays",
                                       #  "view_rays" are read too)
     delta: float = 0.0,               # view rays: a hit needs a point this close; 0: 2 x spacing
     tolerance: float = 0.0,           # sight lines: penetration that counts; 0: spacing / 20
     views: int = 14,                  # view rays for points without views (normals)
+    voxel_size: float = 0.0,          # winding: voxel size; 0: from resolution
+    resolution: int = 128,            # winding: voxels along the longest bounding-box side
+    shell_thickness: float = 0.0,     # winding: sheets of points become shells this thick; 0: 2 voxels; < 0: none
     min_radius: float = 0.0,
+    memory_limit_gb: float = 8.0,     # winding: refuse voxel sizes estimated to need more
     keep_boundary_points: bool = False,
     progress: Optional[ProgressFn] = None,
 ) -> ConvertResult:

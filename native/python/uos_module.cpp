@@ -176,21 +176,36 @@ PYBIND11_MODULE(uos, m) {
           "'auto': 'volume' for a closed mesh, 'winding' otherwise). .route and .route_reason say which and why.");
 
     m.def("convert_scan",
-          [](const RangeScan& scan, const std::string& verification, double delta, double tolerance, int views,
-             double min_radius, bool keep, const py::object& progress) {
-              VerificationOptions v;
-              v.method = parse_verification(verification);
-              v.delta = delta;
-              v.tolerance = tolerance;
-              v.views = views;
-              const ConvertOptions o = options_for(min_radius, keep);
+          [](const RangeScan& scan, const std::string& source, const std::string& verification, double delta,
+             double tolerance, int views, double voxel_size, int resolution, double shell_thickness,
+             double min_radius, double memory_limit_gb, bool keep, const py::object& progress) {
+              MeshConversionOptions o;
+              o.route = parse_route(source);
+              o.verification.method = parse_verification(verification);
+              o.verification.delta = delta;
+              o.verification.tolerance = tolerance;
+              o.verification.views = views;
+              o.convert = options_for(min_radius, keep);
+              o.convert.voxel_size = voxel_size;
+              o.convert.resolution = resolution;
+              o.convert.shell_thickness = shell_thickness;
+              o.convert.memory_limit_gb = memory_limit_gb;
               const Progress p = to_progress(progress);
-              return PyResult{without_gil([&] { return convert_scan(scan, o, v, p); })};
+              return PyResult{without_gil([&] { return convert_scan_route(scan, o, p); })};
           },
-          py::arg("scan"), py::kw_only(), py::arg("verification") = "auto", py::arg("delta") = 0.0,
-          py::arg("tolerance") = 0.0, py::arg("views") = 14, py::arg("min_radius") = 0.0,
-          py::arg("keep_boundary_points") = false, py::arg("progress") = py::none(),
-          "Scan route (thesis 3.3): four-dot-product test, then verification by view rays or sight lines.");
+          py::arg("scan"), py::kw_only(), py::arg("source") = route_name(defaults.route),
+          py::arg("verification") = verification_name(defaults.verification.method),
+          py::arg("delta") = defaults.verification.delta, py::arg("tolerance") = defaults.verification.tolerance,
+          py::arg("views") = defaults.verification.views, py::arg("voxel_size") = defaults.convert.voxel_size,
+          py::arg("resolution") = defaults.convert.resolution,
+          py::arg("shell_thickness") = defaults.convert.shell_thickness,
+          py::arg("min_radius") = defaults.convert.min_radius,
+          py::arg("memory_limit_gb") = defaults.convert.memory_limit_gb,
+          py::arg("keep_boundary_points") = defaults.convert.keep_boundary_points, py::arg("progress") = py::none(),
+          "Convert a range scan or point cloud. source 'auto' or 'scan': the scan route (thesis 3.3: four-dot-product "
+          "test, then verification by view rays or sight lines); 'winding': the points' own winding number (each "
+          "point stands for the area around it; normals are fitted to points that have view directions only), at "
+          "voxel_size or resolution, sheets of points becoming shells. .route says which.");
 
     m.def("convert_vdb",
           [](const std::string& path, const std::string& grid, std::optional<double> threshold,

@@ -5,6 +5,7 @@
 
 #include "uos/error.h"
 #include "uos/mesh_topology.h"
+#include "uos/point_splats.h"
 #include "uos/ray_cast_sampling.h"
 
 namespace uos {
@@ -45,7 +46,7 @@ const char* route_description(Route route) {
         case Route::Volume: return "level set by flood fill (thesis 3.2): closed meshes; leaks through holes";
         case Route::Winding:
             return "level set signed by the generalized winding number: open, holed, soups, overlapping or "
-                   "flipped parts; sheets become shells";
+                   "flipped parts, and oriented point clouds; sheets become shells";
         case Route::Vertices: return "the mesh's own vertices and normals, four-dot-product test (thesis 3.5)";
         case Route::RayCast: return "ray-cast from several views, then the scan route (thesis 3.4)";
         case Route::Scan: return "range scans and point clouds with normals or view directions (thesis 3.3)";
@@ -116,6 +117,37 @@ ConvertResult convert_mesh_route(const TriangleMesh& mesh, const MeshConversionO
     }
     result.route = route_name(choice.route);
     result.route_reason = choice.reason;
+    return result;
+}
+
+Route choose_scan_route(Route requested) {
+    if (requested == Route::Auto || requested == Route::Scan) return Route::Scan;
+    if (requested == Route::Winding) return Route::Winding;
+    throw Error(std::string("a point cloud takes the scan or winding route, not ") + route_name(requested));
+}
+
+ConvertResult convert_scan_route(const RangeScan& scan, const MeshConversionOptions& options,
+                                 const Progress& progress) {
+    const Route route = choose_scan_route(options.route);
+    ConvertResult result;
+    if (route == Route::Scan) {
+        result = convert_scan(scan, options.convert, options.verification, progress);
+    } else {
+        RangeScan checked = scan;
+        validate_scan(checked, "scan");
+        std::size_t fitted = 0;
+        progress.report("normals", 0.0);
+        const auto normals = outward_normals(checked, &fitted);
+        progress.report("normals", 1.0);
+        result = convert_points_winding(checked.points, normals, options.convert, progress);
+        if (fitted)
+            result.warnings.insert(result.warnings.begin(),
+                                   std::to_string(fitted) + " of " + std::to_string(checked.size()) +
+                                       " points had a view direction, not a normal: their normals were fitted "
+                                       "to their neighbours and turned to face the viewer");
+    }
+    result.route = route_name(route);
+    result.route_reason = options.route == Route::Auto ? "point cloud" : "";
     return result;
 }
 

@@ -14,6 +14,7 @@
 #include "uos/error.h"
 #include "uos/mesh_to_level_set.h"
 #include "uos/mesh_topology.h"
+#include "uos/point_splats.h"
 #include "uos/winding_number_solid.h"
 
 namespace uos {
@@ -207,11 +208,13 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
     return result;
 }
 
-ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOptions& options,
-                                   const Progress& progress) {
-    check_options(options);
-    validate_mesh(mesh, "mesh");
-    if (!(mesh_area(mesh) > 0)) throw Error("the mesh has no area (every triangle is degenerate)");
+namespace {
+
+/// The winding-number solid of @p mesh (triangles or point splats) at @p options' voxel
+/// size, then the volume route; the solid's stages and warnings go first.
+ConvertResult convert_winding_solid(const TriangleMesh& mesh, bool orient, const ConvertOptions& options,
+                                    const Progress& progress, std::vector<std::string> warnings = {},
+                                    std::vector<std::pair<std::string, double>> stages = {}) {
     const double voxel = mesh_voxel_size(mesh, options);
     // The band and the solid's leaves cost about as much again as the level set's band.
     const double bytes = 1.25 * estimate_mesh_route_bytes(mesh, voxel);
@@ -223,6 +226,8 @@ ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOption
     wo.voxel_size = voxel;
     wo.shell_thickness = options.shell_thickness;
     wo.beta = options.winding_beta;
+    wo.orient = orient;
+    if (!orient) wo.subject = "the points";
     WindingSolid solid = winding_number_solid(mesh, wo, progress);
     solid.grid->setName("winding number");
     VolumeGrid volume;
@@ -230,10 +235,10 @@ ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOption
     volume.threshold = 0.0f;
     volume.rule = InsideRule::Below;
     ConvertResult result = convert_volume(volume, options, progress);
-    result.stage_seconds.insert(result.stage_seconds.begin(), solid.stage_seconds.begin(), solid.stage_seconds.end());
+    stages.insert(stages.end(), solid.stage_seconds.begin(), solid.stage_seconds.end());
+    result.stage_seconds.insert(result.stage_seconds.begin(), stages.begin(), stages.end());
     result.shell_voxels = solid.shell_voxels;
     result.shell_thickness = solid.shell_thickness;
-    std::vector<std::string> warnings;
     if (solid.inside_out)
         warnings.push_back("the mesh faces inwards (its normals point into the solid): converted as if flipped");
     else if (solid.flipped_faces > 0)
@@ -245,6 +250,44 @@ ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOption
                            " square units) were made shells " + fmt(solid.shell_thickness) + " thick");
     result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
     return result;
+}
+
+}  // namespace
+
+ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOptions& options,
+                                   const Progress& progress) {
+    check_options(options);
+    validate_mesh(mesh, "mesh");
+    if (!(mesh_area(mesh) > 0)) throw Error("the mesh has no area (every triangle is degenerate)");
+    return convert_winding_solid(mesh, true, options, progress);
+}
+
+ConvertResult convert_points_winding(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
+                                     const ConvertOptions& options, const Progress& progress) {
+    check_options(options);
+    if (points.size() != normals.size())
+        throw Error("points and normals differ in length (" + std::to_string(points.size()) + " vs " +
+                    std::to_string(normals.size()) + ")");
+    std::vector<Vec3> n(normals.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        if (!points[i].allFinite() || !normals[i].allFinite())
+            throw Error("point " + std::to_string(i) + " has a NaN or infinite coordinate or normal");
+        const double len = normals[i].norm();
+        if (!(len > 0)) throw Error("point " + std::to_string(i) + " has a zero normal");
+        n[i] = normals[i] / len;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    progress.report("point areas", 0.0);
+    const std::vector<double> areas = point_areas(points);
+    std::vector<std::string> warnings;
+    if (oriented_points_volume(points, n, areas) < 0) {
+        for (auto& d : n) d = -d;
+        warnings.push_back("the normals point inwards (into the solid): converted as if flipped");
+    }
+    const TriangleMesh splats = oriented_point_splats(points, n, areas);
+    progress.report("point areas", 1.0);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return convert_winding_solid(splats, false, options, progress, warnings, {{"point splats", seconds}});
 }
 
 ConvertResult convert_oriented_points(const std::vector<Vec3>& points,

@@ -135,7 +135,12 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     Stopwatch watch(solid);
 
     progress.report("orient", 0.0);
-    OrientedMesh oriented = orient_outward(mesh);
+    OrientedMesh oriented;
+    if (options.orient) {
+        oriented = orient_outward(mesh);
+    } else {
+        oriented.mesh = mesh;
+    }
     solid.parts = oriented.parts;
     solid.flipped_parts = oriented.flipped_parts;
     solid.flipped_faces = oriented.flipped_faces;
@@ -144,7 +149,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     Vec3 lo, hi;
     mesh_bounds(oriented.mesh, lo, hi);
     if (((hi - lo) / voxel).maxCoeff() > 1e6)
-        throw Error("the mesh spans over a million voxels of size " + std::to_string(voxel) +
+        throw Error(options.subject + " spans over a million voxels of size " + std::to_string(voxel) +
                     "; use a larger voxel size");
     const Vec3 origin = (lo / voxel).array().floor() * voxel;
     TriangleMesh& local = oriented.mesh;
@@ -168,7 +173,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
                                                                                {}, float(band_voxels));
         interrupter.rethrow();
     }
-    if (band->activeVoxelCount() == 0) throw Error("the mesh has no area");
+    if (band->activeVoxelCount() == 0) throw Error(options.subject + " has no area");
     watch.lap("distance band");
 
     const FastWindingNumber w(local, options.beta);
@@ -300,7 +305,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     for (auto& b : spanning_blocks) tree.addLeaf(b.values.release());
     band.reset();
     if (!any_inside)
-        throw Error("the mesh encloses nothing at voxel size " + std::to_string(voxel) +
+        throw Error(options.subject + " encloses nothing at voxel size " + std::to_string(voxel) +
                     " (its winding number stays below 1/2 everywhere) and has no sheet to thicken");
 
     auto world = openvdb::math::Transform::createLinearTransform(voxel);

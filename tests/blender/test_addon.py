@@ -34,7 +34,7 @@ def test_operator_metadata(addon):
     props = bpy.ops.object.uos_convert.get_rna_type().properties
     assert props["source"].default == 'AUTO'
     assert {item.identifier for item in props["source"].enum_items} == {
-        'AUTO', 'VOLUME', 'WINDING', 'VERTICES', 'RAYCAST', 'POINTS'}
+        'AUTO', 'VOLUME', 'WINDING', 'VERTICES', 'RAYCAST', 'POINTS', 'POINTS_WINDING'}
     assert props["size_mode"].default == 'RESOLUTION'
     assert props["resolution"].default == 128
     assert (props["resolution"].hard_min, props["resolution"].hard_max) == (8, 1024)

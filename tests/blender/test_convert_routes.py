@@ -67,7 +67,7 @@ def test_routes_are_the_librarys(addon, uos):
     # Every mesh route of the Source menu is a uos route under its lower-case name.
     props = bpy.ops.object.uos_convert.get_rna_type().properties
     items = [item.identifier for item in props["source"].enum_items]
-    assert set(operators.MESH_ROUTES.values()) == set(items) - {'POINTS'}
+    assert set(operators.MESH_ROUTES.values()) == set(items) - {'POINTS', 'POINTS_WINDING'}
     for name, item in operators.MESH_ROUTES.items():
         assert name in names and item.lower() == name
     assert operators.METHODS['WINDING'] == "winding number"
@@ -90,8 +90,10 @@ def test_mesh_route_asks_the_library(addon, uos):
     no_faces = np.zeros((0, 3), np.int64)
     assert operators.mesh_route(uos, 'AUTO', v, no_faces) == ('POINTS', "mesh without faces")
     assert operators.mesh_route(uos, 'POINTS', v, t) == ('POINTS', "")
+    assert operators.mesh_route(uos, 'POINTS_WINDING', v, t) == ('POINTS_WINDING', "")
+    assert operators.mesh_route(uos, 'WINDING', v, no_faces) == ('POINTS_WINDING', "mesh without faces")
     with pytest.raises(operators.ConversionError, match="no faces"):
-        operators.mesh_route(uos, 'WINDING', v, no_faces)
+        operators.mesh_route(uos, 'VOLUME', v, no_faces)
 
 
 def test_auto_open_cube_takes_the_winding_number(factory_scene, uos, capfd):

@@ -88,7 +88,7 @@ def test_operator_properties(addon):
     props = bpy.ops.object.uos_convert.get_rna_type().properties
     assert props["source"].default == 'AUTO'
     assert [item.identifier for item in props["source"].enum_items] == [
-        'AUTO', 'VOLUME', 'WINDING', 'VERTICES', 'RAYCAST', 'POINTS']
+        'AUTO', 'VOLUME', 'WINDING', 'VERTICES', 'RAYCAST', 'POINTS', 'POINTS_WINDING']
     assert props["views"].default == 14
     assert (props["views"].hard_min, props["views"].hard_max) == (2, 1000)
     assert props["verification"].default == 'AUTO'
@@ -182,6 +182,36 @@ def test_points_with_normal_attribute(factory_scene, uos, capfd):
     select_only(dots)
     auto = convert()
     assert auto["uos_method"] == "point cloud"
+
+
+def test_points_by_their_winding_number(factory_scene, uos, capfd):
+    """Point Cloud (Winding Number): the points' own winding number makes a solid ball at
+    the asked resolution; Winding Number on a mesh without faces takes the same route."""
+    points, normals = sphere_samples(3000)
+    dots = point_mesh("Dots", points, normals)
+    dots.location = (1.0, 2.0, 3.0)
+    dots.scale = (0.5, 0.5, 0.5)
+    select_only(dots)
+    obj = convert(source='POINTS_WINDING', resolution=RESOLUTION)
+    assert obj["uos_method"] == "point-cloud winding number"
+    voxel = float(obj["uos_voxel_size"])
+    assert voxel == pytest.approx(1.0 / RESOLUTION, rel=0.1)  # the points span about 1 x 1 x 1
+    assert obj["uos_boundary_points"] > 0
+    centres, radii = spheres_of(obj)
+    reach = np.linalg.norm(centres - np.array([1.0, 2.0, 3.0]), axis=1) + radii
+    assert reach.max() <= 0.5 * 1.02 + 1.5 * voxel  # inside the (wavy) ball of radius 0.5
+    # Solid: the centre and points halfway out are inside the union.
+    for probe in ([0, 0, 0], [0.25, 0, 0], [0, -0.2, 0.1]):
+        d = np.linalg.norm(centres - (np.array([1.0, 2.0, 3.0]) + probe), axis=1) - radii
+        assert d.min() < 0, probe
+    assert "by point-cloud winding number" in capfd.readouterr().out
+    select_only(dots)
+    again = convert(source='WINDING', resolution=RESOLUTION)
+    assert again["uos_method"] == "point-cloud winding number"
+    assert np.array_equal(spheres_of(again)[1], radii)
+    operators = sys.modules[ADDON + ".operators"]
+    options = operators.ConvertOptions
+    assert operators.conversion_stages(dots, options(source='POINTS_WINDING')) == 10
 
 
 def test_points_without_normals_fail_cleanly(factory_scene, uos, addon):

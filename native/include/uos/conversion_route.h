@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "uos/convert.h"
+#include "uos/range_scan.h"
 #include "uos/scan_verification.h"
 #include "uos/triangle_mesh.h"
 
@@ -16,7 +17,7 @@ namespace uos {
 enum class Route {
     Auto,      ///< volume for a closed mesh, winding for any other mesh with faces
     Volume,    ///< level set by OpenVDB's flood fill (thesis 3.2); closed meshes
-    Winding,   ///< level set signed by the generalized winding number; any mesh with faces
+    Winding,   ///< level set signed by the generalized winding number; any mesh with faces, oriented points
     Vertices,  ///< the mesh's vertices and normals, four-dot-product test (thesis 3.5)
     RayCast,   ///< ray-cast from several views, then the scan route (thesis 3.4)
     Scan,      ///< range scans / point clouds with directions (thesis 3.3); not a mesh route
@@ -67,6 +68,19 @@ struct MeshConversionOptions {
 /// ConvertResult::route and ::route_reason say which and why.
 /// @throws uos::Error as the route does.
 ConvertResult convert_mesh_route(const TriangleMesh& mesh, const MeshConversionOptions& options,
+                                 const Progress& progress = {});
+
+/// @brief The route a point cloud takes for @p requested: Auto and Scan give Scan (thesis
+/// 3.3), Winding gives Winding (the points' own winding number, convert_points_winding).
+/// @throws uos::Error for any other route.
+Route choose_scan_route(Route requested);
+
+/// @brief Convert @p scan by the route choose_scan_route gives for @p options.route. The
+/// winding route uses each point's normal: a point with only a direction (view -1) takes it
+/// as its outward normal; a point seen from a view gets a normal fitted to its neighbours,
+/// turned towards its viewer (point_splats.h: outward_normals), with a warning saying how many.
+/// @throws uos::Error as the route does.
+ConvertResult convert_scan_route(const RangeScan& scan, const MeshConversionOptions& options,
                                  const Progress& progress = {});
 
 }  // namespace uos

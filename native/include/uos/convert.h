@@ -73,6 +73,17 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
 ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOptions& options,
                                    const Progress& progress = {});
 
+/// @brief Winding-number route for oriented points (Barill et al. 2018): each point stands
+/// for the surface area around it (point_splats.h), so w of the points is defined like that
+/// of a mesh; then the winding-number solid (splats taken as oriented, not welded; sheets of
+/// points become shells) and the volume route. Normals that point inwards as a whole
+/// (negative enclosed volume) are flipped, with a warning.
+/// @param normals outward, per point (need not be unit; none may be zero).
+/// @throws uos::Error for mismatched lengths, non-finite or zero values, fewer than 2
+/// distinct points, a voxel size over the memory limit, or points that enclose nothing.
+ConvertResult convert_points_winding(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
+                                     const ConvertOptions& options, const Progress& progress = {});
+
 /// @brief Mesh-vertex route (thesis 3.5): Delaunay of the vertices, classified by the
 /// four-dot-product test with outward vertex normals.
 ConvertResult convert_mesh_vertices(const TriangleMesh& mesh, const ConvertOptions& options,

@@ -20,6 +20,10 @@ struct WindingSolidOptions {
     /// shells this thick, world units; 0 = 2 voxels; negative = none (they vanish).
     double shell_thickness = 0.0;
     double beta = 2.0;             ///< accuracy of the fast winding number (fast_winding_number.h)
+    /// Weld and orient the parts outwards first (mesh_orientation.h); false: take the
+    /// triangles as they are (oriented point splats, whose normals say where outside is).
+    bool orient = true;
+    std::string subject = "the mesh";  ///< names the input in errors ("the points")
 };
 
 /// @brief The signed grid and what was found on the way.
@@ -37,7 +41,7 @@ struct WindingSolid {
 
 /// @brief Build the winding-number solid of @p mesh.
 ///
-/// Steps: weld and orient every part outwards (mesh_orientation.h); an unsigned distance
+/// Steps: weld and orient every part outwards (mesh_orientation.h; unless told not to); an unsigned distance
 /// band around the triangles (OpenVDB meshToUnsignedDistanceField; 3 voxels, or 2 past the
 /// shells); the fast winding number (fast_winding_number.h) signs every voxel of the band's
 /// 8^3 leaves by w > 1/2, keeping its distance so the surface stays exact to the triangles
