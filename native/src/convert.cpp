@@ -16,23 +16,12 @@
 #include "uos/mesh_topology.h"
 #include "uos/point_splats.h"
 #include "uos/winding_number_solid.h"
+#include "stage_timer.h"
 
 namespace uos {
 namespace {
 
-class StageTimer {
-public:
-    explicit StageTimer(ConvertResult& r) : result_(r), t0_(std::chrono::steady_clock::now()) {}
-    void lap(const std::string& stage) {
-        const auto t = std::chrono::steady_clock::now();
-        result_.stage_seconds.emplace_back(stage, std::chrono::duration<double>(t - t0_).count());
-        t0_ = t;
-    }
-
-private:
-    ConvertResult& result_;
-    std::chrono::steady_clock::time_point t0_;
-};
+using detail::StageTimer;
 
 std::string fmt(double x) {
     std::ostringstream s;
@@ -104,7 +93,7 @@ ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& opt
 
     ConvertResult result;
     result.voxel_size = xform.voxelSize()[0];
-    StageTimer timer(result);
+    StageTimer timer(result.stage_seconds);
     auto points = boundary_points(volume, progress);
     timer.lap("boundary points");
     result.boundary_point_count = points.size();
@@ -276,7 +265,8 @@ ConvertResult convert_points_winding(const std::vector<Vec3>& points, const std:
         if (!(len > 0)) throw Error("point " + std::to_string(i) + " has a zero normal");
         n[i] = normals[i] / len;
     }
-    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::pair<std::string, double>> stages;
+    StageTimer timer(stages);
     progress.report("point areas", 0.0);
     const std::vector<double> areas = point_areas(points);
     std::vector<std::string> warnings;
@@ -286,8 +276,8 @@ ConvertResult convert_points_winding(const std::vector<Vec3>& points, const std:
     }
     const TriangleMesh splats = oriented_point_splats(points, n, areas);
     progress.report("point areas", 1.0);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return convert_winding_solid(splats, false, options, progress, warnings, {{"point splats", seconds}});
+    timer.lap("point splats");
+    return convert_winding_solid(splats, false, options, progress, warnings, stages);
 }
 
 ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
@@ -301,7 +291,7 @@ ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
         if (!points[i].allFinite() || !directions[i].allFinite())
             throw Error("point " + std::to_string(i) + " has a NaN or infinite coordinate or direction");
     ConvertResult result;
-    StageTimer timer(result);
+    StageTimer timer(result.stage_seconds);
     result.boundary_point_count = points.size();
     const auto spheres = delaunay_spheres(points, progress);
     timer.lap("delaunay");
@@ -318,7 +308,7 @@ ConvertResult convert_scan(const RangeScan& input, const ConvertOptions& options
     RangeScan scan = input;
     validate_scan(scan, "scan");
     ConvertResult result;
-    StageTimer timer(result);
+    StageTimer timer(result.stage_seconds);
     result.boundary_point_count = scan.size();
     result.view_count = scan.views.size();
     if (scan.size() < 4)

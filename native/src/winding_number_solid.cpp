@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <memory>
 
@@ -14,6 +13,7 @@
 #include "uos/fast_winding_number.h"
 #include "uos/mesh_orientation.h"
 #include "uos/volume_grid.h"
+#include "stage_timer.h"
 #include "vdb_interrupter.h"
 
 namespace uos {
@@ -27,20 +27,6 @@ constexpr double kRefine = 0.15;       // |w - 1/2| below this is re-evaluated
 constexpr double kBlockMargin = 0.15;  // a block is uniform when its samples are this far from 1/2
 constexpr double kClearlyInside = 0.75;  // w above this: a surface nearby bounds a solid
 constexpr std::size_t kBatch = 256;    // blocks between progress reports
-
-class Stopwatch {
-public:
-    explicit Stopwatch(WindingSolid& s) : solid_(s), t0_(std::chrono::steady_clock::now()) {}
-    void lap(const std::string& stage) {
-        const auto t = std::chrono::steady_clock::now();
-        solid_.stage_seconds.emplace_back(stage, std::chrono::duration<double>(t - t0_).count());
-        t0_ = t;
-    }
-
-private:
-    WindingSolid& solid_;
-    std::chrono::steady_clock::time_point t0_;
-};
 
 /// w at a voxel centre: a cheap pass, and the accurate one where the sign is in doubt.
 struct WindingSampler {
@@ -132,7 +118,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     // The band reaches 2 voxels past the shells' surface, and at least 3 voxels.
     const double band_voxels = std::max(3.0, shells ? std::ceil(half / voxel) + 2.0 : 3.0);
     WindingSolid solid;
-    Stopwatch watch(solid);
+    detail::StageTimer watch(solid.stage_seconds);
 
     progress.report("orient", 0.0);
     OrientedMesh oriented;
