@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test: install, build, then C++ (GoogleTest via CTest), the Python module and CLI
-# (pytest on /usr/bin/python3) and the Blender add-on (pytest inside headless Blender).
+# (pytest on /usr/bin/python3) and the Blender add-on (pytest inside headless Blender 3.4,
+# and the bpy wheels 4.5 LTS and 5.0: scripts/test-blender.sh).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh || exit 1
@@ -14,8 +15,8 @@ echo "== C++ tests (ctest)"
 echo "== Python module and CLI tests (pytest)"
 /usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider || failed+=("python")
 
-echo "== Blender add-on tests (headless Blender)"
-blender -b --factory-startup --python-exit-code 1 --python tests/blender/run_tests.py || failed+=("blender")
+echo "== Blender add-on tests (headless: Blender 3.4, bpy 4.5 LTS and 5.0)"
+bash scripts/test-blender.sh || failed+=("blender")
 
 if [ ${#failed[@]} -gt 0 ]; then
   echo "FAILED suites: ${failed[*]}"

@@ -46,7 +46,7 @@ if "bpy" in locals():
     # Script reload (F3 "Reload Scripts"): reload the submodules too.
     import importlib
 
-    for _module in (native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,  # noqa: F821
+    for _module in (compat, native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,  # noqa: F821
                     operators, simplify, surface, metaballs, selection_order, match_sources, morph,
                     matching, ui):
         importlib.reload(_module)
@@ -54,8 +54,9 @@ if "bpy" in locals():
 
 import bpy
 
-from . import (native, mesh_data, display_nodes, morph_object, reduce, stats, jobs, operators,
-               simplify, surface, metaballs, selection_order, match_sources, morph, matching, ui)
+from . import (compat, native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,
+               operators, simplify, surface, metaballs, selection_order, match_sources, morph, matching,
+               ui)
 
 _CLASSES = (
     *display_nodes.CLASSES,

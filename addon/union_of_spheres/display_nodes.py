@@ -36,7 +36,7 @@ Blender API differences handled here:
 
 Node sockets are therefore looked up by name, socket type and availability
 (``socket.is_unavailable``), which is right on all versions. These helpers
-(:func:`find_socket`, :func:`new_interface_socket`, :func:`interface_socket`,
+(:func:`find_socket`, :func:`compat.new_interface_socket`, :func:`interface_socket`,
 :func:`input_identifier`) are shared with :mod:`.morph_object`.
 """
 
@@ -47,7 +47,7 @@ import bpy
 import numpy as np
 from bpy.props import EnumProperty, FloatProperty, PointerProperty
 
-from . import mesh_data
+from . import compat, mesh_data
 from .mesh_data import RADIUS_ATTRIBUTE
 
 GROUP_NAME = "UoS Spheres"
@@ -62,26 +62,9 @@ DEFAULT_SMOOTH_RESOLUTION = 96.0  # voxels along the bounding box (Points to Vol
 GROUP_VERSION = 3  # 1: no "Min Radius" filter (add-on 0.1); 2: no smooth surface
 
 
-def new_interface_socket(tree, name, in_out, socket_type):
-    """Add a group input ('INPUT') or output ('OUTPUT') socket on any version."""
-    if bpy.app.version >= (4, 0, 0):
-        return tree.interface.new_socket(name=name, in_out=in_out, socket_type=socket_type)
-    sockets = tree.inputs if in_out == 'INPUT' else tree.outputs
-    return sockets.new(socket_type, name)
-
-
-def _interface_sockets(tree, in_out):
-    """[(name, socket type idname, socket)] of the group's inputs or outputs, in order."""
-    if bpy.app.version >= (4, 0, 0):
-        return [(item.name, item.socket_type, item) for item in tree.interface.items_tree
-                if item.item_type == 'SOCKET' and item.in_out == in_out]
-    sockets = tree.inputs if in_out == 'INPUT' else tree.outputs
-    return [(socket.name, socket.bl_socket_idname, socket) for socket in sockets]
-
-
 def interface_socket(tree, name, in_out, socket_type):
     """The group's interface socket ``name`` of type ``socket_type``, or None."""
-    for socket_name, idname, socket in _interface_sockets(tree, in_out):
+    for socket_name, idname, socket in compat.interface_sockets(tree, in_out):
         if socket_name == name and idname == socket_type:
             return socket
     return None
@@ -89,7 +72,7 @@ def interface_socket(tree, name, in_out, socket_type):
 
 def input_identifier(tree, name):
     """The identifier of group input ``name`` (the key of its value on a modifier), or None."""
-    for socket_name, _idname, socket in _interface_sockets(tree, 'INPUT'):
+    for socket_name, _idname, socket in compat.interface_sockets(tree, 'INPUT'):
         if socket_name == name:
             return socket.identifier
     return None
@@ -111,7 +94,7 @@ def _ensure_interface(tree):
     for name, in_out, socket_type in _INTERFACE:
         if interface_socket(tree, name, in_out, socket_type) is not None:
             continue
-        socket = new_interface_socket(tree, name, in_out, socket_type)
+        socket = compat.new_interface_socket(tree, name, in_out, socket_type)
         if name == DETAIL_INPUT:
             socket.default_value = DEFAULT_DETAIL
             socket.min_value = 1
@@ -159,7 +142,7 @@ def ensure_material():
     if material is not None:
         return material
     material = bpy.data.materials.new(MATERIAL_NAME)
-    material.use_nodes = True
+    compat.use_nodes(material)
     color = (0.8, 0.35, 0.12, 1.0)
     material.diffuse_color = color  # viewport solid shading
     principled = next((n for n in material.node_tree.nodes if n.type == 'BSDF_PRINCIPLED'), None)
@@ -254,7 +237,7 @@ def _build(tree, material):
               find_socket(switch.inputs, "False", 'GEOMETRY'))
     links.new(find_socket(instances.outputs, "Instances", 'GEOMETRY'),
               find_socket(switch.inputs, "True", 'GEOMETRY'))
-    if not hasattr(bpy.types, "GeometryNodePointsToVolume"):  # a Blender without the node
+    if not compat.HAS_POINTS_TO_VOLUME:  # a Blender without the node
         links.new(find_socket(switch.outputs, "Output", 'GEOMETRY'),
                   find_socket(group_out.inputs, "Geometry", 'GEOMETRY'))
         return
@@ -263,7 +246,7 @@ def _build(tree, material):
     # union's volume on the tests' spheres.
     to_volume = nodes.new("GeometryNodePointsToVolume")
     to_volume.location = (-150, -650)
-    to_volume.resolution_mode = 'VOXEL_AMOUNT'
+    compat.points_to_volume_by_amount(to_volume)
     links.new(find_socket(to_points.outputs, "Points", 'GEOMETRY'),
               find_socket(to_volume.inputs, "Points", 'GEOMETRY'))
     links.new(radius_out, find_socket(to_volume.inputs, "Radius", 'VALUE'))
@@ -318,8 +301,7 @@ def new_node_group(name, version, build):
         bpy.data.node_groups.remove(tree)
         raise
     tree["uos_version"] = version
-    if hasattr(tree, "is_modifier"):  # 4.0+
-        tree.is_modifier = True
+    compat.mark_as_modifier(tree)
     return tree
 
 

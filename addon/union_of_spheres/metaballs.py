@@ -13,7 +13,7 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, FloatProperty
 
-from . import jobs, mesh_data, morph_object, native
+from . import compat, jobs, mesh_data, morph_object, native
 from .operators import _target_collection, is_sphere_set
 from .simplify import SimplifyError, world_spheres
 
@@ -183,7 +183,7 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(bpy.types.Operator):
         for element in mball.elements:
             for path in ("co", "radius", "stiffness"):
                 element.keyframe_insert(path, frame=first_frame)
-        curves = {(fc.data_path, fc.array_index): fc for fc in morph_object.fcurves_of(mball)}
+        curves = {(fc.data_path, fc.array_index): fc for fc in compat.action_fcurves(mball)}
         count = len(frames)
         times = np.array([f for f, _c, _r in frames], dtype=np.float64)
         centres = np.stack([c for _f, c, _r in frames])  # (F, T, 3)

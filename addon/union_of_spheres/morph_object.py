@@ -29,8 +29,9 @@ The nodes are looked up with the version-independent helpers of :mod:`.display_n
 import bpy
 import numpy as np
 
-from . import display_nodes, mesh_data
-from .display_nodes import find_socket, input_identifier, interface_socket, new_interface_socket
+from . import compat, display_nodes, mesh_data
+from .compat import new_interface_socket
+from .display_nodes import find_socket, input_identifier, interface_socket
 
 GROUP_NAME = "UoS Morph"
 MODIFIER_NAME = "UoS Morph"
@@ -293,23 +294,10 @@ def new_morph_object(name, morph, collection):
     return obj
 
 
-def fcurves_of(obj):
-    """The F-curves of the action of ``obj`` (4.4+ layered actions through its slot)."""
-    animation = obj.animation_data
-    if animation is None or animation.action is None:
-        return []
-    action = animation.action
-    if hasattr(action, "fcurves"):  # before 5.0 (4.4 and 4.5 map it to the first slot)
-        return action.fcurves
-    from bpy_extras import anim_utils
-    channelbag = anim_utils.action_get_channelbag_for_slot(action, animation.action_slot)
-    return channelbag.fcurves if channelbag is not None else []
-
-
 def factor_fcurve(obj):
     """The F-curve that animates the Factor of ``obj``'s morph modifier, or None."""
     path = factor_data_path(obj)
-    return next((fcurve for fcurve in fcurves_of(obj) if fcurve.data_path == path), None)
+    return next((fcurve for fcurve in compat.action_fcurves(obj) if fcurve.data_path == path), None)
 
 
 def keyframe_factor(obj, frame_start, frame_length, easing, frame_current):

@@ -18,12 +18,11 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from . import display_nodes, jobs, mesh_data, native, reduce, stats
+from . import compat, display_nodes, jobs, mesh_data, native, reduce, stats
 
 # Point-cloud objects exist in Blender 3.x (3.4 included) and 4.x; they take the point route.
 # (bpy.data is restricted while add-ons register, so the RNA of BlendData is asked instead.)
-HAS_POINT_CLOUDS = (hasattr(bpy.types, "PointCloud")
-                    and "pointclouds" in bpy.types.BlendData.bl_rna.properties.keys())
+HAS_POINT_CLOUDS = compat.HAS_POINT_CLOUDS
 CONVERTIBLE_TYPES = {'MESH', 'VOLUME'} | ({'POINTCLOUD'} if HAS_POINT_CLOUDS else set())
 
 # uos_method of the objects made, per route.

@@ -9,7 +9,7 @@ import math
 
 import bpy
 
-from . import match_sources, matching, mesh_data, morph_object, native
+from . import compat, match_sources, matching, mesh_data, morph_object, native
 from .matching import OBJECT_OT_uos_register_to_active, OBJECT_OT_uos_shape_distance
 from .morph import OBJECT_OT_uos_morph
 from .operators import OBJECT_OT_uos_convert
@@ -109,7 +109,7 @@ def _draw_histogram(layout, obj, scale):
     column = layout.column(align=True)
     column.label(text="Radius histogram:")
     largest = max(max(counts), 1)
-    bars = bpy.app.version >= (4, 0, 0)  # UILayout.progress is new in 4.0
+    bars = compat.LAYOUT_PROGRESS
     for index in reversed(range(len(counts))):  # largest radii on top
         count = int(counts[index])
         split = column.split(factor=0.45, align=True)

@@ -2,7 +2,11 @@
 
     blender -b --factory-startup --python-exit-code 1 \\
         --python tests/blender/run_tests.py [-- PYTEST_ARGS...]
+    VENV/bin/python tests/blender/run_tests.py [-- PYTEST_ARGS...]   # a bpy wheel's venv
 
+(``scripts/test-blender.sh`` runs it on every supported version.)
+
+* ``UOS_EXPECT_BLENDER`` (e.g. ``4.5``): exit 2 unless this is that Blender version.
 * ``UOS_BUILD_DIR`` (default ``<repo>/build``): its ``python/`` folder, which
   holds ``uos.cpython-*.so``, is put on ``sys.path``.
 * The repo's ``addon/`` folder is put on ``sys.path`` and the add-on is enabled
@@ -51,9 +55,17 @@ def pytest_args():
 
 
 def main():
+    import bpy  # inside Blender: loaded; a bpy wheel: starts Blender as a module
+
+    expected = os.environ.get("UOS_EXPECT_BLENDER", "")
+    version = ".".join(map(str, bpy.app.version))
+    if expected and not (version + ".").startswith(expected + "."):
+        print(f"run_tests: expected Blender {expected}, got {version}", file=sys.stderr)
+        sys.exit(2)
     build_dir = setup_paths()
     module = enable_addon()
-    print(f"run_tests: add-on {module.__name__} from {module.__file__}; UOS_BUILD_DIR={build_dir}")
+    print(f"run_tests: Blender {bpy.app.version_string}, add-on {module.__name__} from {module.__file__}; "
+          f"UOS_BUILD_DIR={build_dir}")
     import pytest
 
     sys.exit(int(pytest.main(pytest_args())))

@@ -134,8 +134,11 @@ def test_subdivision_modifier_is_evaluated(factory_scene, uos):
     select_only(cube)
     convert(resolution=64)
     centres, radii = spheres_of(bpy.data.objects["Cube UoS"])
-    evaluated = cube.evaluated_get(bpy.context.evaluated_depsgraph_get())
-    low, high = world_bounds(evaluated)
+    # The evaluated mesh's own vertices (Object.bound_box of an evaluated object with GPU
+    # subdivision keeps the cage's box in 4.x).
+    mesh_data = sys.modules[ADDON + ".mesh_data"]
+    vertices, _ = mesh_data.evaluated_world_triangles(cube, bpy.context.evaluated_depsgraph_get())
+    high = vertices.max(axis=0)
     assert high[0] < 0.9  # Catmull-Clark shrinks the cube
     extent = (np.abs(centres) + radii[:, None]).max(axis=0)
     assert extent == pytest.approx(high, abs=2 * 2.0 / 64)
