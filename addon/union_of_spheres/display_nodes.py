@@ -59,7 +59,7 @@ MIN_RADIUS_INPUT = "Min Radius"
 SMOOTH_INPUT = "Smooth Surface"
 SMOOTH_RESOLUTION_INPUT = "Surface Resolution"
 DEFAULT_SMOOTH_RESOLUTION = 96.0  # voxels along the bounding box (Points to Volume)
-GROUP_VERSION = 3  # 1: no "Min Radius" filter (add-on 0.1); 2: no smooth surface
+GROUP_VERSION = 4  # 1: no "Min Radius" filter (add-on 0.1); 2: no smooth surface; 3: no bounds
 
 
 def interface_socket(tree, name, in_out, socket_type):
@@ -237,9 +237,19 @@ def _build(tree, material):
               find_socket(switch.inputs, "False", 'GEOMETRY'))
     links.new(find_socket(instances.outputs, "Instances", 'GEOMETRY'),
               find_socket(switch.inputs, "True", 'GEOMETRY'))
+    # Bounds: the object's box (Dimensions, View Selected, anything that reads bound_box)
+    # ignores instances; two loose vertices at the corners of the spheres' box carry it.
+    # Loose vertices are neither rendered nor drawn in Object Mode.
+    bounds = _add_bounds(nodes, links, kept, radius_out)
+    join = nodes.new("GeometryNodeJoinGeometry")
+    join.location = (700, -100)
+    join_in = find_socket(join.inputs, "Geometry", 'GEOMETRY')
+    links.new(bounds, join_in)
+    links.new(find_socket(join.outputs, "Geometry", 'GEOMETRY'),
+              find_socket(group_out.inputs, "Geometry", 'GEOMETRY'))
+    group_out.location = (900, 0)
     if not compat.HAS_POINTS_TO_VOLUME:  # a Blender without the node
-        links.new(find_socket(switch.outputs, "Output", 'GEOMETRY'),
-                  find_socket(group_out.inputs, "Geometry", 'GEOMETRY'))
+        links.new(find_socket(switch.outputs, "Output", 'GEOMETRY'), join_in)
         return
     # Smooth surface: a fog volume of the spheres (Points to Volume takes each point's
     # radius, falling off at its rim), meshed at a tenth of the density: within 1% of the
@@ -271,9 +281,45 @@ def _build(tree, material):
               find_socket(smooth.inputs, "False", 'GEOMETRY'))
     links.new(find_socket(surface_material.outputs, "Geometry", 'GEOMETRY'),
               find_socket(smooth.inputs, "True", 'GEOMETRY'))
-    group_out.location = (750, 0)
-    links.new(find_socket(smooth.outputs, "Output", 'GEOMETRY'),
-              find_socket(group_out.inputs, "Geometry", 'GEOMETRY'))
+    links.new(find_socket(smooth.outputs, "Output", 'GEOMETRY'), join_in)
+
+
+def _add_bounds(nodes, links, points, radius_out):
+    """Two loose vertices at min(position - radius) and max(position + radius) of
+    ``points``: the box of the spheres. Returns the output socket of that mesh."""
+    position = nodes.new("GeometryNodeInputPosition")
+    position.location = (-800, -900)
+    reach = nodes.new("ShaderNodeCombineXYZ")
+    reach.location = (-800, -1050)
+    for axis in ("X", "Y", "Z"):
+        links.new(radius_out, find_socket(reach.inputs, axis, 'VALUE'))
+    corners = []
+    for operation, statistic, x in (('SUBTRACT', "Min", -600), ('ADD', "Max", -400)):
+        math_node = nodes.new("ShaderNodeVectorMath")
+        math_node.operation = operation
+        math_node.location = (x, -900)
+        links.new(find_socket(position.outputs, "Position", 'VECTOR'), math_node.inputs[0])
+        links.new(find_socket(reach.outputs, "Vector", 'VECTOR'), math_node.inputs[1])
+        stats = nodes.new("GeometryNodeAttributeStatistic")
+        stats.data_type = 'FLOAT_VECTOR'
+        stats.domain = 'POINT'
+        stats.location = (x, -1100)
+        links.new(points, find_socket(stats.inputs, "Geometry", 'GEOMETRY'))
+        links.new(find_socket(math_node.outputs, "Vector", 'VECTOR'),
+                  find_socket(stats.inputs, "Attribute", 'VECTOR'))
+        corners.append(find_socket(stats.outputs, statistic, 'VECTOR'))
+    line = nodes.new("GeometryNodeMeshLine")
+    line.mode = 'END_POINTS'
+    line.location = (-150, -1000)
+    find_socket(line.inputs, "Count", 'INT').default_value = 2
+    links.new(corners[0], find_socket(line.inputs, "Start Location", 'VECTOR'))
+    links.new(corners[1], find_socket(line.inputs, "Offset", 'VECTOR'))  # the end, in END_POINTS
+    loose = nodes.new("GeometryNodeDeleteGeometry")
+    loose.domain = 'EDGE'
+    loose.mode = 'EDGE_FACE'
+    loose.location = (100, -1000)
+    links.new(find_socket(line.outputs, "Mesh", 'GEOMETRY'), find_socket(loose.inputs, "Geometry", 'GEOMETRY'))
+    return find_socket(loose.outputs, "Geometry", 'GEOMETRY')
 
 
 def ensure_node_group():

@@ -239,3 +239,23 @@ def test_unexpected_exception_is_reported(factory_scene, uos, addon, monkeypatch
     with pytest.raises(RuntimeError, match="'Cube': ValueError: simulated failure"):
         bpy.ops.object.uos_convert(resolution=16)
     assert set(bpy.data.objects.keys()) == before
+
+
+def test_sphere_set_reports_its_dimensions(factory_scene, uos):
+    """Dimensions (the N panel), bound_box and View Selected see the spheres' box, though the
+    evaluated geometry is instances: two loose vertices of the display group carry it."""
+    cube = bpy.data.objects["Cube"]
+    select_only(cube)
+    convert(resolution=32)
+    obj = bpy.data.objects["Cube UoS"]
+    centres, radii = spheres_of(obj)
+    box = (centres + radii[:, None]).max(axis=0) - (centres - radii[:, None]).min(axis=0)
+    bpy.context.view_layer.update()
+    assert np.array(obj.dimensions) == pytest.approx(box, rel=1e-5)
+    assert np.array(obj.dimensions) == pytest.approx([2.0, 2.0, 2.0], abs=2 * 2.0 / 32)
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = evaluated.to_mesh()
+    try:  # nothing that could be drawn or rendered: two loose vertices only
+        assert (len(mesh.vertices), len(mesh.edges), len(mesh.polygons)) == (2, 0, 0)
+    finally:
+        evaluated.to_mesh_clear()
