@@ -18,6 +18,9 @@ echo "== Python module and CLI tests (pytest)"
 echo "== Blender add-on tests (headless: Blender 3.4, bpy 4.5 LTS and 5.0)"
 bash scripts/test-blender.sh || failed+=("blender")
 
+echo "== Windowed Blender under Xvfb (undo, sidebar screenshot in build/windowed/)"
+bash scripts/test-windowed.sh || failed+=("windowed")
+
 if [ ${#failed[@]} -gt 0 ]; then
   echo "FAILED suites: ${failed[*]}"
   exit 1

@@ -1,0 +1,200 @@
+"""Tests that need a window: undo of Convert, Simplify and Morph, and a screenshot of the
+sidebar panel. Run in a windowed Blender under Xvfb (Blender 3.4; the bpy wheels have no
+window):
+
+    bash scripts/test-windowed.sh   # xvfb-run ... blender --factory-startup START.blend --python THIS
+
+Each step runs from a timer on the main thread with the 3D view as context. An operator
+called from Python pushes no undo step of its own (the UI pushes one when an operator
+finishes), so each step pushes it as the UI would (``ed.undo_push``, named after the
+operator); what is tested is that undo then brings the scene back. ``UOS_BUILD_DIR`` (default ``<repo>/build``) holds the
+module; the screenshot is kept as ``$UOS_BUILD_DIR/windowed/sidebar.png`` (a CI artifact).
+Blender exits 0 when every check held, 1 otherwise (with the failures printed).
+"""
+
+import os
+import sys
+import traceback
+
+import bpy
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BUILD_DIR = os.path.abspath(os.environ.get("UOS_BUILD_DIR", os.path.join(REPO, "build")))
+SHOT = os.path.join(BUILD_DIR, "windowed", "sidebar.png")
+for path in (os.path.join(BUILD_DIR, "python"), os.path.join(REPO, "addon")):
+    sys.path.insert(0, path)
+
+failures = []
+passed = []
+
+
+def check(condition, what):
+    (passed if condition else failures).append(what)
+    print(f"windowed: {'ok  ' if condition else 'FAIL'} {what}", flush=True)
+
+
+def view3d():
+    window = bpy.context.window_manager.windows[0]
+    area = next(a for a in window.screen.areas if a.type == 'VIEW_3D')
+    return {"window": window, "area": area}
+
+
+def select(*objects):
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(False)
+    for obj in objects:
+        obj.select_set(True)
+    bpy.context.view_layer.objects.active = objects[-1]
+
+
+def scene_state():
+    return sorted(bpy.data.objects.keys()), len(bpy.data.meshes)
+
+
+def sphere_count(name):
+    return len(bpy.data.objects[name].data.vertices)
+
+
+# Each step returns nothing; state is kept here between steps.
+state = {}
+
+
+def step_convert():
+    bpy.ops.ed.undo_push(message="windowed tests start")
+    state["start"] = scene_state()
+    select(bpy.data.objects["Cube"])
+    check(bpy.ops.object.uos_convert('EXEC_DEFAULT', resolution=16) == {'FINISHED'}, "Convert runs")
+    bpy.ops.ed.undo_push(message="Convert to Union of Spheres")
+    check("Cube UoS" in bpy.data.objects, "Convert made 'Cube UoS'")
+
+
+def step_undo_convert():
+    check(bpy.ops.ed.undo() == {'FINISHED'}, "undo after Convert")
+    check(scene_state() == state["start"], "undo of Convert: the scene is back (objects and meshes)")
+
+
+def step_simplify():
+    select(bpy.data.objects["Cube"])
+    bpy.ops.object.uos_convert('EXEC_DEFAULT', resolution=16)
+    bpy.ops.ed.undo_push(message="Convert to Union of Spheres")
+    state["dense"] = sphere_count("Cube UoS")
+    state["before_simplify"] = scene_state()
+    select(bpy.data.objects["Cube UoS"])
+    check(bpy.ops.object.uos_simplify('EXEC_DEFAULT', mode='COUNT', count=40, in_place=True) == {'FINISHED'},
+          "Simplify in place runs")
+    bpy.ops.ed.undo_push(message="Simplify Sphere Set")
+    check(sphere_count("Cube UoS") < state["dense"], "Simplify reduced the spheres")
+
+
+def step_undo_simplify():
+    check(bpy.ops.ed.undo() == {'FINISHED'}, "undo after Simplify")
+    check(scene_state() == state["before_simplify"] and sphere_count("Cube UoS") == state["dense"],
+          "undo of Simplify: the dense spheres are back")
+
+
+def step_morph():
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=1.0, location=(4.0, 0.0, 0.0))
+    bpy.ops.ed.undo_push(message="Add UV Sphere")
+    state["before_morph"] = scene_state()
+    select(bpy.data.objects["Cube"], bpy.data.objects["Sphere"])
+    ok = bpy.ops.object.uos_morph('EXEC_DEFAULT', order="Cube;Sphere", resolution=16, sphere_budget=60)
+    check(ok == {'FINISHED'}, "Morph runs")
+    bpy.ops.ed.undo_push(message="Morph Between Objects")
+    check(len(bpy.data.objects) > len(state["before_morph"][0]), "Morph made objects")
+
+
+def step_undo_morph():
+    check(bpy.ops.ed.undo() == {'FINISHED'}, "undo after Morph")
+    check(scene_state() == state["before_morph"], "undo of Morph: the scene is back")
+
+
+def step_sidebar():
+    """Show the sidebar with the add-on's tab; count the panel's draws."""
+    from union_of_spheres import ui
+
+    ctx = view3d()
+    ctx["area"].spaces[0].show_region_ui = True
+    select(bpy.data.objects["Cube UoS"])
+    panel = ui.VIEW3D_PT_uos
+    sidebar = next(r for r in ctx["area"].regions if r.type == 'UI')
+    if hasattr(sidebar, "active_panel_category"):  # 4.x
+        sidebar.active_panel_category = panel.bl_category
+    else:  # 3.4 cannot choose the tab from Python: show the panel under the first tab
+        state["category"] = panel.bl_category
+        bpy.utils.unregister_class(panel)
+        panel.bl_category = "Item"
+        bpy.utils.register_class(panel)
+    state["draws"] = []
+    labels = state.setdefault("labels", [])
+    draw = panel.draw
+
+    def counting_draw(self, context):
+        state["draws"].append(1)
+        draw(self, context)
+        labels.append(self.bl_label)
+
+    panel.draw = counting_draw
+    ctx["area"].tag_redraw()
+
+
+def step_screenshot():
+    os.makedirs(os.path.dirname(SHOT), exist_ok=True)
+    if os.path.exists(SHOT):
+        os.remove(SHOT)
+    with bpy.context.temp_override(**view3d()):
+        bpy.ops.screen.screenshot(filepath=SHOT)
+    check(os.path.getsize(SHOT) > 10000, f"screenshot written ({SHOT})")
+    check(len(state["draws"]) > 0, "the Union of Spheres panel was drawn")
+    check("Union of Spheres" in state["labels"], "its label is 'Union of Spheres'")
+    image = bpy.data.images.load(SHOT)
+    try:
+        width, height = image.size
+        pixels = image.pixels[:]
+        area = view3d()["area"]
+        sidebar = next(r for r in area.regions if r.type == 'UI')
+        # The sidebar's pixels in the screenshot (origin bottom left, as region.x/y).
+        values = []
+        for y in range(sidebar.y + 10, sidebar.y + sidebar.height - 10, 7):
+            for x in range(sidebar.x + 10, sidebar.x + sidebar.width - 10, 7):
+                if 0 <= x < width and 0 <= y < height:
+                    values.append(pixels[4 * (y * width + x)])
+        mean = sum(values) / max(len(values), 1)
+        spread = (sum((v - mean) ** 2 for v in values) / max(len(values), 1)) ** 0.5
+        check(len(values) > 100 and spread > 0.02, f"the sidebar is not blank (spread of grey {spread:.3f})")
+    finally:
+        bpy.data.images.remove(image)
+
+
+STEPS = [step_convert, step_undo_convert, step_simplify, step_undo_simplify, step_morph, step_undo_morph,
+         step_sidebar, step_screenshot]
+
+
+def run_next():
+    if not STEPS:
+        print(f"windowed: {len(passed)} passed, {len(failures)} failed", flush=True)
+        for what in failures:
+            print(f"windowed: FAILED {what}", flush=True)
+        os._exit(1 if failures else 0)
+    step = STEPS.pop(0)
+    try:
+        with bpy.context.temp_override(**view3d()):
+            step()
+    except Exception:
+        traceback.print_exc()
+        failures.append(f"{step.__name__} raised")
+        STEPS.clear()
+    return 0.5
+
+
+def main():
+    import addon_utils
+
+    module = addon_utils.enable("union_of_spheres", default_set=True)
+    if module is None:
+        print("windowed: could not enable the add-on", flush=True)
+        os._exit(2)
+    print(f"windowed: Blender {bpy.app.version_string}, add-on from {module.__file__}", flush=True)
+    bpy.app.timers.register(run_next, first_interval=1.0)
+
+
+main()
