@@ -76,7 +76,7 @@ def stages(obj, resolution):
 
 
 def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
-    """The world-space sphere set of ``obj`` within ``budget`` spheres (no scene changes).
+    """Work generator (:mod:`.jobs`): the world-space sphere set of ``obj`` within ``budget`` spheres (no scene changes).
 
     :raises SourceError, ConversionError: a bad object; ``uos.UosError``, ``uos.Cancelled``.
     """
@@ -88,7 +88,7 @@ def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
             raise SourceError(str(ex)) from ex
     else:
         convert = convert_mesh_object if obj.type == 'MESH' else convert_volume_object
-        converted = convert(uos, obj, depsgraph, ConvertOptions(resolution=resolution), progress)
+        converted = yield from convert(uos, obj, depsgraph, ConvertOptions(resolution=resolution), progress)
         centers, radii, result = converted.centers, converted.radii, converted.result
         warnings = converted.warnings
         warnings.extend(f"{obj.name}: {w}" for w in result.warnings)
@@ -96,7 +96,7 @@ def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
             raise SourceError("no spheres were made (is the object empty?)")
     count = len(radii)
     if count > budget:
-        simplified = uos.simplify(centers, radii, count=int(budget), progress=progress)
+        simplified = yield lambda: uos.simplify(centers, radii, count=int(budget), progress=progress)
         centers, radii = simplified.centers, simplified.radii
     return SphereModel(obj=obj, centers=np.asarray(centers, dtype=np.float64),
                        radii=np.asarray(radii, dtype=np.float64), converted=not is_sphere_set(obj),
@@ -104,7 +104,7 @@ def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
 
 
 def sphere_models(operator, context, objects, verb):
-    """(uos, [SphereModel per object]) under one progress bar, or None after one error.
+    """Work generator (:mod:`.jobs`): (uos, [SphereModel per object]) under one progress bar, or None after one error.
 
     Every object is checked first (an error names it: "Cannot {verb} 'name': ..."); an
     object listed twice is computed once. Warnings are reported.
@@ -121,7 +121,7 @@ def sphere_models(operator, context, objects, verb):
     depsgraph = context.evaluated_depsgraph_get()
     unique = list(dict.fromkeys(objects))
     budget, resolution = operator.sphere_budget, operator.resolution
-    models = jobs.compute_all(
+    models = yield from jobs.compute_all(
         operator, context.window_manager, uos, unique, lambda obj: stages(obj, resolution),
         lambda obj, progress: sphere_model(uos, obj, depsgraph, budget, resolution, progress),
         cancelled="Cancelled while preparing the spheres of '{}'; nothing was changed",
@@ -164,13 +164,15 @@ def feature_weight_property(default):
 
 
 def with_object_names(call, objects, uos):
-    """``call()``; a ``uos`` error that speaks of "model k" names the k-th object instead."""
+    """Work generator (:mod:`.jobs`): ``call()`` as one piece of work; a ``uos`` error that
+    speaks of "model k" names the k-th object instead."""
+    names = [obj.name for obj in objects]
     try:
-        return call()
+        return (yield call)
     except uos.UosError as ex:
         def name(match):
             k = int(match.group(1))
-            return f"'{objects[k].name}'" if k < len(objects) else match.group(0)
+            return f"'{names[k]}'" if k < len(names) else match.group(0)
         raise type(ex)(re.sub(r"\bmodel (\d+)", name, str(ex))) from None
 
 

@@ -45,7 +45,7 @@ def distance_table(scene):
     return names, rows, [float(w) for w in table.get("weights", ())], str(table.get("alignment", ""))
 
 
-class OBJECT_OT_uos_shape_distance(match_sources.MatchProperties, bpy.types.Operator):
+class OBJECT_OT_uos_shape_distance(jobs.BackgroundOperator, match_sources.MatchProperties, bpy.types.Operator):
     """Report the shape distance between every pair of selected objects."""
 
     bl_idname = "object.uos_shape_distance"
@@ -77,9 +77,6 @@ class OBJECT_OT_uos_shape_distance(match_sources.MatchProperties, bpy.types.Oper
         layout.prop(self, "iterations")
         self.draw_sources(layout)
 
-    def execute(self, context):
-        return jobs.guarded_execute(self, context, "Shape Distance")
-
     def _execute(self, context):
         objects = selection_order.ordered_selection(context)
         if len(objects) < 2:
@@ -90,15 +87,16 @@ class OBJECT_OT_uos_shape_distance(match_sources.MatchProperties, bpy.types.Oper
         if problem:
             self.report({'ERROR'}, problem)
             return {'CANCELLED'}
-        loaded = match_sources.sphere_models(self, context, objects, "compare")
+        loaded = yield from match_sources.sphere_models(self, context, objects, "compare")
         if loaded is None:
             return {'CANCELLED'}
         uos, models = loaded
-        matrix = jobs.compute_one(
+        arrays = [model.arrays() for model in models]
+        keywords = dict(iterations=int(self.iterations), **self.match_keywords())
+        matrix = yield from jobs.compute_one(
             self, context.window_manager, uos, 1,  # one stage, "distance matrix"
-            lambda progress: match_sources.with_object_names(lambda: uos.distance_matrix(
-                [model.arrays() for model in models], iterations=int(self.iterations),
-                progress=progress, **self.match_keywords()), objects, uos),
+            lambda progress: match_sources.with_object_names(
+                lambda: uos.distance_matrix(arrays, progress=progress, **keywords), objects, uos),
             cancelled="Shape Distance was cancelled; nothing was changed",
             failed="Cannot compute the shape distances")
         if matrix is None:
@@ -119,7 +117,8 @@ KIND_ITEMS = (
 )
 
 
-class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.Operator):
+class OBJECT_OT_uos_register_to_active(jobs.BackgroundOperator, match_sources.MatchProperties,
+                                       bpy.types.Operator):
     """Move each selected object onto the active one by matching their spheres."""
 
     bl_idname = "object.uos_register_to_active"
@@ -169,9 +168,6 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
         layout.prop(self, "trim")
         self.draw_sources(layout)
 
-    def execute(self, context):
-        return jobs.guarded_execute(self, context, "Register to Active")
-
     def _execute(self, context):
         target = context.active_object
         moving = [obj for obj in selection_order.ordered_selection(context) if obj != target]
@@ -195,16 +191,20 @@ class OBJECT_OT_uos_register_to_active(match_sources.MatchProperties, bpy.types.
                 self.report({'ERROR'}, f"Cannot register '{obj.name}': it is linked from a "
                                        "library, so its transform cannot be changed")
                 return {'CANCELLED'}
-        loaded = match_sources.sphere_models(self, context, [target, *moving], "register")
+        loaded = yield from match_sources.sphere_models(self, context, [target, *moving], "register")
         if loaded is None:
             return {'CANCELLED'}
         uos, models = loaded
         goal = models[0]
-        found = jobs.compute_all(
-            self, context.window_manager, uos, moving, lambda obj: 1,
-            lambda obj, _progress: uos.register_spheres(
-                *models[moving.index(obj) + 1].arrays(), *goal.arrays(), kind=self.kind.lower(),
-                max_iterations=int(self.max_iterations), trim=float(self.trim), **self.match_keywords()),
+        keywords = dict(kind=self.kind.lower(), max_iterations=int(self.max_iterations),
+                        trim=float(self.trim), **self.match_keywords())
+
+        def register(obj, _progress):
+            model = models[moving.index(obj) + 1]
+            return (yield lambda: uos.register_spheres(*model.arrays(), *goal.arrays(), **keywords))
+
+        found = yield from jobs.compute_all(
+            self, context.window_manager, uos, moving, lambda obj: 1, register,
             cancelled="Registering '{}' was cancelled; nothing was moved",
             failed=f"Cannot register '{{}}' to '{target.name}'")
         if found is None:

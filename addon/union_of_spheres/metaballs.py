@@ -65,7 +65,7 @@ def _morph_frames(obj):
     return frames
 
 
-class OBJECT_OT_uos_sphere_set_to_metaballs(bpy.types.Operator):
+class OBJECT_OT_uos_sphere_set_to_metaballs(jobs.BackgroundOperator, bpy.types.Operator):
     """Make a Metaball object of each selected sphere set or morph for a blobby display."""
 
     bl_idname = "object.uos_sphere_set_to_metaballs"
@@ -95,9 +95,6 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(bpy.types.Operator):
     def poll(cls, context):
         return context.mode == 'OBJECT' and any(
             is_sphere_set(obj) or morph_object.is_morph_object(obj) for obj in context.selected_objects)
-
-    def execute(self, context):
-        return jobs.guarded_execute(self, context, "Sphere Set to Metaballs")
 
     def _execute(self, context):
         targets = [obj for obj in context.selected_objects
@@ -132,9 +129,14 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(bpy.types.Operator):
             if uos is None:
                 return {'CANCELLED'}
             big = [obj for obj, s in plans if s is not None and len(s[1]) > ELEMENT_LIMIT]
-            simplified = jobs.compute_all(
-                self, context.window_manager, uos, big, lambda obj: 2,
-                lambda obj, progress: uos.simplify(*dict(plans)[obj], count=ELEMENT_LIMIT, progress=progress),
+            spheres_of = dict(plans)
+
+            def simplify(obj, progress):
+                spheres = spheres_of[obj]
+                return (yield lambda: uos.simplify(*spheres, count=ELEMENT_LIMIT, progress=progress))
+
+            simplified = yield from jobs.compute_all(
+                self, context.window_manager, uos, big, lambda obj: 2, simplify,
                 cancelled="Simplifying '{}' was cancelled; nothing was created",
                 failed="Cannot simplify '{}'")
             if simplified is None:

@@ -22,7 +22,7 @@ PATH_ITEMS = (
 )
 
 
-class OBJECT_OT_uos_morph(match_sources.MatchProperties, bpy.types.Operator):
+class OBJECT_OT_uos_morph(jobs.BackgroundOperator, match_sources.MatchProperties, bpy.types.Operator):
     """Morph between the selected objects with one new keyframed union-of-spheres object."""
 
     bl_idname = "object.uos_morph"
@@ -87,9 +87,6 @@ class OBJECT_OT_uos_morph(match_sources.MatchProperties, bpy.types.Operator):
         column.prop(self, "easing")
         self.draw_sources(layout)
 
-    def execute(self, context):
-        return jobs.guarded_execute(self, context, "Morph")
-
     def _keys(self, context):
         """The key objects, or an error message."""
         if self.order.strip():
@@ -114,16 +111,17 @@ class OBJECT_OT_uos_morph(match_sources.MatchProperties, bpy.types.Operator):
         if not self.properties.is_property_set("frame_start"):
             self.frame_start = context.scene.frame_current
 
-        loaded = match_sources.sphere_models(self, context, keys, "morph")
+        loaded = yield from match_sources.sphere_models(self, context, keys, "morph")
         if loaded is None:
             return {'CANCELLED'}
         uos, models = loaded
         names = " -> ".join(f"'{obj.name}'" for obj in keys)
-        morph = jobs.compute_one(
+        arrays = [model.arrays() for model in models]
+        keywords = dict(path=self.path.lower(), iterations=int(self.iterations), **self.match_keywords())
+        morph = yield from jobs.compute_one(
             self, context.window_manager, uos, 1,  # one stage, "morph", over the whole chain
-            lambda progress: match_sources.with_object_names(lambda: uos.build_morph(
-                [model.arrays() for model in models], path=self.path.lower(),
-                iterations=int(self.iterations), progress=progress, **self.match_keywords()), keys, uos),
+            lambda progress: match_sources.with_object_names(
+                lambda: uos.build_morph(arrays, progress=progress, **keywords), keys, uos),
             cancelled="Morph was cancelled; nothing was created", failed=f"Cannot morph {names}")
         if morph is None:
             return {'CANCELLED'}

@@ -10,7 +10,6 @@ created only when every one succeeded, so a failure leaves the scene as it was.
 
 import os
 import time
-import traceback
 from dataclasses import dataclass, field
 from typing import List, NamedTuple, Optional
 
@@ -214,69 +213,65 @@ def points_route(source):
 
 
 def convert_points(uos, obj, depsgraph, options, progress):
-    """Convert the points of a mesh or point-cloud object with their normals, by the scan
-    route (thesis 3.3) or the points' winding number (:func:`points_route`); no scene changes.
+    """Work generator (:mod:`.jobs`): convert the points of a mesh or point-cloud object with
+    their normals, by the scan route (thesis 3.3) or the points' winding number
+    (:func:`points_route`); no scene changes.
 
     :returns: :class:`Converted`, with ``None`` for the mesh.
     """
     points, normals = _world_points(obj, depsgraph)
-    scan = uos.RangeScan(points, normals)
     route = points_route(options.source)
     if route == 'POINTS_WINDING':
-        result = uos.convert_scan(
-            scan,
+        keywords = dict(
             source="winding",
             voxel_size=options.voxel_size if options.size_mode == 'VOXEL_SIZE' else 0.0,
             resolution=options.resolution,
             shell_thickness=options.shell_thickness,
             min_radius=options.min_radius,
-            progress=progress,
         )
-        voxel = result.voxel_size
     else:
-        result = uos.convert_scan(
-            scan,
+        keywords = dict(
             source="scan",
             verification=VERIFICATIONS[options.verification],
             views=options.views,
             min_radius=options.min_radius,
-            progress=progress,
         )
-        voxel = 0.0
+    result = yield lambda: uos.convert_scan(uos.RangeScan(points, normals), progress=progress, **keywords)
+    voxel = result.voxel_size if route == 'POINTS_WINDING' else 0.0
     return Converted(result.centers, result.radii, voxel, METHODS[route], result, [], None, route)
 
 
 def convert_mesh_object(uos, obj, depsgraph, options, progress):
-    """Convert the evaluated world-space mesh of ``obj`` (no scene changes) by the route
-    :func:`mesh_route` gives for ``options.source`` (the library's choice for a mesh with faces).
+    """Work generator (:mod:`.jobs`): convert the evaluated world-space mesh of ``obj`` (no
+    scene changes) by the route :func:`mesh_route` gives for ``options.source`` (the
+    library's choice for a mesh with faces).
 
     :returns: :class:`Converted` (``route_reason`` set for 'AUTO').
     :raises ConversionError: a mesh without faces (point route: without normals).
     """
     vertices, triangles = mesh_data.evaluated_world_triangles(obj, depsgraph)
-    route, reason = mesh_route(uos, options.source, vertices, triangles)
+    source = options.source
+    route, reason = yield lambda: mesh_route(uos, source, vertices, triangles)
     if route in ('POINTS', 'POINTS_WINDING'):
-        converted = convert_points(uos, obj, depsgraph, options, progress)
+        converted = yield from convert_points(uos, obj, depsgraph, options, progress)
         mesh = (vertices, triangles) if len(triangles) else None
         return converted._replace(mesh=mesh, route_reason=reason)
-    voxel_size = options.voxel_size if options.size_mode == 'VOXEL_SIZE' else 0.0
-    result = uos.convert_mesh(
-        vertices, triangles,
+    keywords = dict(
         source=route.lower(),  # the uos name of the route chosen (MESH_ROUTES)
-        voxel_size=voxel_size,
+        voxel_size=options.voxel_size if options.size_mode == 'VOXEL_SIZE' else 0.0,
         resolution=options.resolution,
         views=options.views,
         verification=VERIFICATIONS[options.verification],
         shell_thickness=options.shell_thickness,
         min_radius=options.min_radius,
-        progress=progress,
     )
+    result = yield lambda: uos.convert_mesh(vertices, triangles, progress=progress, **keywords)
     return Converted(result.centers, result.radii, result.voxel_size, METHODS[route], result, [],
                      (vertices, triangles), route, reason)
 
 
 def convert_volume_object(uos, obj, depsgraph, options, progress):
-    """Convert the .vdb file of volume ``obj`` into world space (no scene changes).
+    """Work generator (:mod:`.jobs`): convert the .vdb file of volume ``obj`` into world space (no scene changes).
 
     :returns: :class:`Converted`, with ``None`` for the mesh.
     :raises ConversionError: a missing or packed file, zero scale, or a bad grid.
@@ -292,14 +287,13 @@ def convert_volume_object(uos, obj, depsgraph, options, progress):
     if not uniform:
         warnings.append(f"{obj.name}: non-uniform scale; radii are scaled by the mean "
                         f"factor {scale:.4g}, so the spheres only approximate the scaled volume")
+    keywords = dict(
+        grid=options.grid_name,
+        threshold=None if options.use_default_threshold else options.threshold,
+        min_radius=options.min_radius / scale,
+    )
     try:
-        result = uos.convert_vdb(
-            path,
-            grid=options.grid_name,
-            threshold=None if options.use_default_threshold else options.threshold,
-            min_radius=options.min_radius / scale,
-            progress=progress,
-        )
+        result = yield lambda: uos.convert_vdb(path, progress=progress, **keywords)
     except uos.Cancelled:
         raise
     except uos.UosError as ex:
@@ -327,7 +321,7 @@ def conversion_stages(obj, options):
     return _STAGES[options.source]
 
 
-class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
+class OBJECT_OT_uos_convert(jobs.BackgroundOperator, reduce.ReductionProperties, bpy.types.Operator):
     """Convert the selected meshes, point clouds and volumes into new union-of-spheres objects."""
 
     bl_idname = "object.uos_convert"
@@ -513,11 +507,12 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     # -- conversions (no scene changes) ---------------------------------------------
 
     def _convert(self, uos, obj, depsgraph, progress):
+        """Work generator (:mod:`.jobs`): the :class:`Conversion` of ``obj``."""
         start = time.perf_counter()
         if self.simplify in reduce.FIT_MODES and obj.type != 'MESH':
             raise ConversionError("Fit needs a mesh, but it is a volume; choose another Simplify mode")
         convert = {'MESH': convert_mesh_object, 'VOLUME': convert_volume_object}.get(obj.type, convert_points)
-        converted = convert(uos, obj, depsgraph, self, progress)
+        converted = yield from convert(uos, obj, depsgraph, self, progress)
         centers, radii, voxel, method, result, warnings, mesh = converted[:7]
         route = converted.route
         route_note = (f"auto: {converted.route_reason}"
@@ -531,7 +526,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         reduction = None
         if self.simplify != 'NONE':
             try:
-                reduction = self.reduce(uos, self.simplify, centers, radii, mesh, progress)
+                reduction = yield from self.reduce(uos, self.simplify, centers, radii, mesh, progress)
             except reduce.ReductionError as ex:
                 raise ConversionError(str(ex)) from ex
             centers, radii = reduction.centers, reduction.radii
@@ -540,7 +535,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
         measurements = None
         if self.measure and len(radii) <= AUTO_MEASURE_LIMIT:
             try:  # the new object has the identity matrix: world space is its object space
-                measurements = stats.measure(uos, centers, radii, progress)
+                measurements = yield from jobs.off_main(lambda: stats.measure(uos, centers, radii, progress))
             except uos.Cancelled:
                 raise
             except (stats.MeasureUnavailable, uos.UosError) as ex:
@@ -577,15 +572,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
     def _create_all(self, context, conversions):
         return jobs.create_all(lambda conversion: self._make_object(context, conversion), conversions)
 
-    # -- execute -------------------------------------------------------------------
-
-    def execute(self, context):
-        try:
-            return self._execute(context)
-        except Exception as ex:  # last line of defence: report, never raise into Blender
-            traceback.print_exc()
-            self.report({'ERROR'}, f"Union of Spheres failed: {type(ex).__name__}: {ex}")
-            return {'CANCELLED'}
+    # -- execute (jobs.BackgroundOperator: execute runs here, invoke in the background) --
 
     def _execute(self, context):
         sources = []
@@ -613,7 +600,7 @@ class OBJECT_OT_uos_convert(reduce.ReductionProperties, bpy.types.Operator):
             return (conversion_stages(obj, self) + reduce.STAGES.get(self.simplify, 0)
                     + (1 if self.measure else 0))
 
-        conversions = jobs.compute_all(
+        conversions = yield from jobs.compute_all(
             self, context.window_manager, uos, sources, stages,
             lambda obj, progress: self._convert(uos, obj, depsgraph, progress),
             cancelled="Conversion of '{}' was cancelled; nothing was created",

@@ -106,28 +106,33 @@ class ReductionProperties:
         return float(self.count)
 
     def reduce(self, uos, mode, centers, radii, mesh=None, progress=None):
-        """Run the ``uos`` call for ``mode`` on world-space spheres.
+        """Work generator (:mod:`.jobs`): the ``uos`` call for ``mode`` on world-space spheres.
 
         :param mesh: (vertices, triangles) of the source mesh in world space, for the fit modes.
+        :returns: a :class:`Reduction`.
         :raises ReductionError: a fit without a mesh, or a ``uos`` build without the function.
         :raises uos.UosError, uos.Cancelled: from ``uos``.
         """
         needed = "fit_spheres" if mode in FIT_MODES else "simplify"
         if not hasattr(uos, needed):
             raise ReductionError(f"the loaded uos module has no {needed}; rebuild it")
+        # The options are read here, on the main thread; the work gets plain values.
+        value = self.mode_value(mode)
         if mode in FIT_MODES:
             if mesh is None:
                 raise ReductionError("Fit needs the source mesh")
             vertices, triangles = mesh
-            result = uos.fit_spheres(centers, radii, vertices, triangles, int(self.count),
-                                     conservative=mode == 'FIT_CONSERVATIVE', progress=progress)
+            count, conservative = int(self.count), mode == 'FIT_CONSERVATIVE'
+            result = yield lambda: uos.fit_spheres(centers, radii, vertices, triangles, count,
+                                                   conservative=conservative, progress=progress)
         else:
             keyword = {'SPHERICITY': "sphericity", 'TOLERANCE': "tolerance", 'COUNT': "count"}[mode]
-            value = int(self.count) if mode == 'COUNT' else self.mode_value(mode)
-            result = uos.simplify(centers, radii, **{keyword: value},
-                                  remove_redundant=bool(self.remove_redundant), progress=progress)
+            asked = int(self.count) if mode == 'COUNT' else value
+            remove = bool(self.remove_redundant)
+            result = yield lambda: uos.simplify(centers, radii, **{keyword: asked},
+                                                remove_redundant=remove, progress=progress)
         return Reduction(
-            mode=mode, value=self.mode_value(mode),
+            mode=mode, value=value,
             centers=result.centers, radii=result.radii, input_count=len(radii),
             sigma=float(result.sigma), error_bound=float(result.error_bound),
             redundant_removed=int(result.redundant_removed),

@@ -10,7 +10,6 @@ computed first; the scene is changed only when every one succeeded.
 """
 
 import time
-import traceback
 from dataclasses import dataclass, field
 from typing import List, Optional
 
@@ -123,7 +122,7 @@ def write_reduction(obj, job):
         obj["uos_source"] = job.fit_source
 
 
-class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
+class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties, bpy.types.Operator):
     """Make the selected union-of-spheres objects use fewer spheres."""
 
     bl_idname = "object.uos_simplify"
@@ -175,14 +174,6 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
         layout.prop(self, "in_place")
         layout.prop(self, "measure")
 
-    def execute(self, context):
-        try:
-            return self._execute(context)
-        except Exception as ex:  # last line of defence: report, never raise into Blender
-            traceback.print_exc()
-            self.report({'ERROR'}, f"Simplify failed: {type(ex).__name__}: {ex}")
-            return {'CANCELLED'}
-
     # -- computing (no scene changes) ------------------------------------------------
 
     def _inputs(self, obj, depsgraph):
@@ -196,10 +187,11 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
         return centers, radii, matrix, scale, fit_source, mesh
 
     def _compute(self, uos, obj, inputs, progress):
+        """Work generator (:mod:`.jobs`): the :class:`Job` for ``obj``."""
         start = time.perf_counter()
         centers, radii, matrix, scale, fit_source, mesh = inputs
         try:
-            reduction = self.reduce(uos, self.mode, centers, radii, mesh, progress)
+            reduction = yield from self.reduce(uos, self.mode, centers, radii, mesh, progress)
         except reduce.ReductionError as ex:
             raise SimplifyError(str(ex)) from ex
         if len(reduction.radii) == 0:
@@ -208,7 +200,9 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
         warnings = []
         measurements = None
         if self.measure:
-            measurements, warning = measure_or_warn(uos, local_centers, local_radii, progress, obj.name)
+            name = obj.name
+            measurements, warning = yield from jobs.off_main(
+                lambda: measure_or_warn(uos, local_centers, local_radii, progress, name))
             if warning:
                 warnings.append(warning)
         return Job(obj=obj, matrix=matrix, scale=scale, centers=local_centers, radii=local_radii,
@@ -283,7 +277,7 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
                 self.report({'ERROR'}, f"Cannot simplify '{obj.name}': {ex}")
                 return {'CANCELLED'}
 
-        computed = jobs.compute_all(
+        computed = yield from jobs.compute_all(
             self, context.window_manager, uos, targets,
             lambda obj: reduce.STAGES[self.mode] + (1 if self.measure else 0),
             lambda obj, progress: self._compute(uos, obj, inputs[targets.index(obj)], progress),
@@ -301,7 +295,7 @@ class OBJECT_OT_uos_simplify(reduce.ReductionProperties, bpy.types.Operator):
         return {'FINISHED'}
 
 
-class OBJECT_OT_uos_measure(bpy.types.Operator):
+class OBJECT_OT_uos_measure(jobs.BackgroundOperator, bpy.types.Operator):
     """Measure the selected union-of-spheres objects for the sidebar panel."""
 
     bl_idname = "object.uos_measure"
@@ -316,7 +310,7 @@ class OBJECT_OT_uos_measure(bpy.types.Operator):
     def poll(cls, context):
         return any(is_sphere_set(obj) for obj in context.selected_objects)
 
-    def execute(self, context):
+    def _execute(self, context):
         targets = [obj for obj in context.selected_objects if is_sphere_set(obj)]
         if not targets:
             self.report({'ERROR'}, "Select at least one union-of-spheres object to measure")
@@ -331,9 +325,10 @@ class OBJECT_OT_uos_measure(bpy.types.Operator):
             radii = mesh_data.read_radii(obj.data)
             if radii is None or len(radii) == 0:
                 raise SimplifyError("it has no spheres")
-            return obj, stats.measure(uos, mesh_data.read_vertices(obj.data), radii, progress)
+            centers = mesh_data.read_vertices(obj.data)
+            return obj, (yield lambda: stats.measure(uos, centers, radii, progress))
 
-        results = jobs.compute_all(
+        results = yield from jobs.compute_all(
             self, context.window_manager, uos, targets, lambda obj: 1, measure,
             cancelled="Measuring '{}' was cancelled; nothing was changed",
             failed="Cannot measure '{}'", errors=(SimplifyError, stats.MeasureUnavailable))

@@ -21,7 +21,7 @@ SURFACE_ITEMS = (
 )
 
 
-class OBJECT_OT_uos_mesh_from_spheres(bpy.types.Operator):
+class OBJECT_OT_uos_mesh_from_spheres(jobs.BackgroundOperator, bpy.types.Operator):
     """Make a closed mesh of each selected sphere set's union or blobby surface."""
 
     bl_idname = "object.uos_mesh_from_spheres"
@@ -58,9 +58,6 @@ class OBJECT_OT_uos_mesh_from_spheres(bpy.types.Operator):
     def poll(cls, context):
         return context.mode == 'OBJECT' and any(is_sphere_set(obj) for obj in context.selected_objects)
 
-    def execute(self, context):
-        return jobs.guarded_execute(self, context, "Mesh from Sphere Set")
-
     def _execute(self, context):
         targets = [obj for obj in context.selected_objects if is_sphere_set(obj)]
         if not targets:
@@ -70,20 +67,21 @@ class OBJECT_OT_uos_mesh_from_spheres(bpy.types.Operator):
         if uos is None:
             return {'CANCELLED'}
 
+        kind, blend, keywords = self.surface, self.blend, dict(voxel_size=self.voxel_size,
+                                                               adaptivity=self.adaptivity)
+
         def surface(obj, progress):
             centers, radii, _matrix, _scale = world_spheres(obj)
-            if self.surface == 'UNION':
-                return uos.union_mesh(centers, radii, voxel_size=self.voxel_size,
-                                      adaptivity=self.adaptivity, progress=progress)
-            blend = self.blend
-            if blend <= 0.0:  # default: 2% of the bounding-box diagonal
+            if kind == 'UNION':
+                return (yield lambda: uos.union_mesh(centers, radii, progress=progress, **keywords))
+            width = blend
+            if width <= 0.0:  # default: 2% of the bounding-box diagonal
                 lo = (centers - radii[:, None]).min(axis=0)
                 hi = (centers + radii[:, None]).max(axis=0)
-                blend = 0.02 * float(((hi - lo) ** 2).sum() ** 0.5)
-            return uos.blobby_mesh(centers, radii, blend, voxel_size=self.voxel_size,
-                                   adaptivity=self.adaptivity, progress=progress)
+                width = 0.02 * float(((hi - lo) ** 2).sum() ** 0.5)
+            return (yield lambda: uos.blobby_mesh(centers, radii, width, progress=progress, **keywords))
 
-        meshes = jobs.compute_all(
+        meshes = yield from jobs.compute_all(
             self, context.window_manager, uos, targets, lambda obj: 2, surface,
             cancelled="Meshing '{}' was cancelled; nothing was created",
             failed="Cannot mesh '{}'", errors=(SimplifyError,))

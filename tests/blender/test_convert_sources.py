@@ -243,7 +243,7 @@ def test_points_without_normals_fail_cleanly(factory_scene, uos, addon):
     for name, value in vars(operators.ConvertOptions(source='POINTS')).items():
         setattr(stand, name, value)
     stand.simplify, stand.measure = 'NONE', False
-    assert stand._execute(bpy.context) == {'CANCELLED'}
+    assert sys.modules[ADDON + ".jobs"].run(stand._execute(bpy.context)) == {'CANCELLED'}
     errors = [message for kind, message in reports if 'ERROR' in kind]
     assert len(errors) == 1 and "'Bare'" in errors[0] and "'normal'" in errors[0]
     assert set(bpy.data.objects.keys()) == before

@@ -1,8 +1,8 @@
-"""Tests that need a window: undo of Convert, Simplify and Morph, and a screenshot of the
-sidebar panel. Run in a windowed Blender under Xvfb (Blender 3.4; the bpy wheels have no
+"""Tests that need a window: undo of Convert, Simplify and Morph; Convert invoked from the UI
+running in the background and stopped by Esc; a screenshot of the sidebar panel. Run in a windowed Blender under Xvfb (Blender 3.4; the bpy wheels have no
 window):
 
-    bash scripts/test-windowed.sh   # xvfb-run ... blender --factory-startup START.blend --python THIS
+    bash scripts/test-windowed.sh   # xvfb-run ... blender --factory-startup --enable-event-simulate START.blend --python THIS
 
 Each step runs from a timer on the main thread with the 3D view as context. An operator
 called from Python pushes no undo step of its own (the UI pushes one when an operator
@@ -55,7 +55,8 @@ def sphere_count(name):
     return len(bpy.data.objects[name].data.vertices)
 
 
-# Each step returns nothing; state is kept here between steps.
+# Each step returns nothing, or AGAIN to be run again 0.5 s later; state is kept here between steps.
+AGAIN = "again"
 state = {}
 
 
@@ -106,6 +107,58 @@ def step_morph():
 def step_undo_morph():
     check(bpy.ops.ed.undo() == {'FINISHED'}, "undo after Morph")
     check(scene_state() == state["before_morph"], "undo of Morph: the scene is back")
+
+
+def _jobs():
+    return sys.modules["union_of_spheres.jobs"]
+
+
+def step_modal_convert():
+    """Convert as the UI invokes it: a job of several seconds (Suzanne, subdivided once, by ray
+    casting at 256 rays across) that returns at once and runs in the background."""
+    bpy.ops.mesh.primitive_monkey_add(location=(0.0, -4.0, 0.0))
+    monkey = bpy.context.active_object
+    monkey.modifiers.new("Subdivision", 'SUBSURF').levels = 1
+    bpy.ops.ed.undo_push(message="Add Monkey")
+    state["before_modal"] = scene_state()
+    select(monkey)
+    result = bpy.ops.object.uos_convert('INVOKE_DEFAULT', source='RAYCAST', resolution=256)
+    check(result == {'RUNNING_MODAL'}, f"Convert invoked from the UI runs in the background ({result})")
+    running = _jobs().running()
+    check(len(running) == 1, "one background job is running")
+    state["job"] = running[-1] if running else None
+
+
+def step_modal_escape():
+    job = state["job"]
+    check(job is not None and not job.done, "the conversion is still running while the window is alive")
+    window = bpy.context.window_manager.windows[0]
+    window.event_simulate(type='ESC', value='PRESS')
+    window.event_simulate(type='ESC', value='RELEASE')
+
+
+def step_modal_cancelled():
+    job = state["job"]
+    check(job.state.cancel_requested, "Esc asked the job to cancel")
+    check(job.done and job.result == {'CANCELLED'}, f"the job ended cancelled ({job.result})")
+    if job.done and job.state.cancelled_at is not None:
+        stopped = job.finished_at - job.state.cancelled_at
+        check(stopped <= 0.5, f"it stopped {stopped:.3f} s after Esc (at most 0.5 s)")
+    check(scene_state() == state["before_modal"], "after Esc the scene is as it was")
+    check(not _jobs().running(), "no job is left running")
+    select(bpy.data.objects["Suzanne"])
+    result = bpy.ops.object.uos_convert('INVOKE_DEFAULT', source='WINDING', resolution=24)
+    state["finishing"] = _jobs().running()
+    check(result in ({'RUNNING_MODAL'}, {'FINISHED'}), f"a short Convert invoked from the UI starts ({result})")
+
+
+def step_modal_finished():
+    if any(not job.done for job in state["finishing"]) and state.setdefault("waits", 0) < 40:
+        state["waits"] += 1
+        return AGAIN  # give it up to 20 s more
+    for job in state["finishing"]:
+        check(job.done and job.result == {'FINISHED'}, f"the short background Convert finished ({job.result})")
+    check("Suzanne UoS" in bpy.data.objects, "it made 'Suzanne UoS' on the main thread")
 
 
 def step_sidebar():
@@ -166,6 +219,7 @@ def step_screenshot():
 
 
 STEPS = [step_convert, step_undo_convert, step_simplify, step_undo_simplify, step_morph, step_undo_morph,
+         step_modal_convert, step_modal_escape, step_modal_cancelled, step_modal_finished,
          step_sidebar, step_screenshot]
 
 
@@ -178,7 +232,8 @@ def run_next():
     step = STEPS.pop(0)
     try:
         with bpy.context.temp_override(**view3d()):
-            step()
+            if step() == AGAIN:
+                STEPS.insert(0, step)
     except Exception:
         traceback.print_exc()
         failures.append(f"{step.__name__} raised")
