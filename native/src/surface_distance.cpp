@@ -32,10 +32,29 @@ using Search = CGAL::Orthogonal_k_neighbor_search<KdTraits>;
 
 }  // namespace
 
+UnionSurfaceSamples union_surface_samples(const SphereSet& spheres, double spacing) {
+    if (spheres.empty()) throw Error("surface distance: the sphere set is empty");
+    UnionSurfaceSamples samples;
+    samples.spacing = spacing;
+    samples.points = sample_union_surface(spheres, spacing, &samples.owners);
+    if (samples.points.empty()) throw Error("surface distance: the union has no surface samples");
+    return samples;
+}
+
 SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing,
                                     double mesh_spacing, double far_distance) {
     validate_mesh(mesh, "mesh");
-    if (spheres.empty()) throw Error("surface distance: the sphere set is empty");
+    return union_mesh_distance(union_surface_samples(spheres, spacing), mesh, mesh_spacing, far_distance);
+}
+
+SurfaceDistance union_mesh_distance(const UnionSurfaceSamples& samples, const TriangleMesh& mesh,
+                                    double mesh_spacing, double far_distance) {
+    validate_mesh(mesh, "mesh");
+    const auto& union_samples = samples.points;
+    const auto& owners = samples.owners;
+    if (union_samples.empty()) throw Error("surface distance: the union has no surface samples");
+    if (owners.size() != union_samples.size()) throw Error("surface distance: one owner per union sample is needed");
+    const double spacing = samples.spacing;
     SurfaceDistance d;
     if (!(mesh_spacing > 0)) mesh_spacing = spacing;
     d.accuracy = std::max(spacing, mesh_spacing);
@@ -49,10 +68,7 @@ SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh
     Tree tree(triangles.begin(), triangles.end());
     tree.accelerate_distance_queries();
 
-    std::vector<std::uint32_t> owners;
-    const auto union_samples = sample_union_surface(spheres, spacing, &owners);
     d.union_samples = union_samples.size();
-    if (union_samples.empty()) throw Error("surface distance: the union has no surface samples");
     std::vector<double> du(union_samples.size());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, du.size(), 1024), [&](const auto& range) {
         for (std::size_t i = range.begin(); i != range.end(); ++i) {

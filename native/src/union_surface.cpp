@@ -13,17 +13,30 @@
 
 namespace uos {
 
+namespace {
+
 /// A hierarchy of uniform grids: a sphere of radius r sits in the level whose cells are
 /// at least 2r wide, in the (at most 8) cells its bounding box meets; a query visits one
-/// cell per level.
-struct UnionIndex::Impl {
+/// cell per level, found in a hash table.
+struct SphereGrid {
     const SphereSet& spheres;
     Vec3 origin;
     double base = 1.0;  // cell size of level 0
     int levels = 0;
-    std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;  // (level + cell key, sphere), sorted
-
-    explicit Impl(const SphereSet& s) : spheres(s) {}
+    std::vector<double> cell;  // cell size of each level: ldexp(base, level)
+    std::vector<std::uint32_t> ids;  // sphere indices, by cell key, then radius (descending), then index
+    struct Ball {
+        double x, y, z, r;
+    };
+    std::vector<Ball> balls;  // the spheres of ids, copied so that a cell's spheres are contiguous
+    /// Open addressing: each non-empty cell's key and its range of ids.
+    struct Slot {
+        std::uint64_t key = kEmpty;
+        std::uint32_t begin = 0, end = 0;
+    };
+    static constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
+    std::vector<Slot> table;
+    int shift = 64;
 
     static std::uint64_t key(int level, std::int64_t i, std::int64_t j, std::int64_t k) {
         const std::uint64_t m = (1u << 19) - 1;
@@ -31,66 +44,129 @@ struct UnionIndex::Impl {
                ((std::uint64_t(k) & m) << 38);
     }
     std::int64_t coord(double x, int axis, int level) const {
-        return static_cast<std::int64_t>(std::floor((x - origin[axis]) / std::ldexp(base, level)));
+        return static_cast<std::int64_t>(std::floor((x - origin[axis]) / cell[std::size_t(level)]));
     }
+    std::size_t home(std::uint64_t k) const {
+        return std::size_t((k * 0x9E3779B97F4A7C15ull) >> shift);
+    }
+
+    explicit SphereGrid(const SphereSet& s) : spheres(s) {
+        const auto n = spheres.size();
+        if (n == 0) return;
+        const double rmax = spheres.radii.maxCoeff();
+        const double extent =
+            (spheres.centers.colwise().maxCoeff() - spheres.centers.colwise().minCoeff()).maxCoeff();
+        // Level 0 no finer than 2^-20 of the largest radius or of the extent (zero radii allowed).
+        base = std::max({2.0 * spheres.radii.minCoeff(), 2.0 * rmax * std::ldexp(1.0, -20),
+                         extent * std::ldexp(1.0, -18), 1e-12});
+        origin = spheres.centers.colwise().minCoeff().transpose() - Vec3::Constant(rmax);
+        std::vector<int> level_of(n);
+        for (std::size_t s = 0; s < n; ++s) {
+            const double rs = spheres.radii[Eigen::Index(s)];
+            level_of[s] = std::max(0, int(std::ceil(std::log2(std::max(2.0 * rs / base, 1.0)))));
+            levels = std::max(levels, level_of[s] + 1);
+        }
+        for (int l = 0; l < levels; ++l) cell.push_back(std::ldexp(base, l));
+        std::vector<std::pair<std::uint64_t, std::uint32_t>> entries;  // (level + cell key, sphere)
+        entries.reserve(n * 4);
+        for (std::size_t s = 0; s < n; ++s) {
+            const Vec3 c = spheres.centers.row(Eigen::Index(s)).transpose();
+            const double rs = spheres.radii[Eigen::Index(s)];
+            const int level = level_of[s];
+            for (std::int64_t i = coord(c.x() - rs, 0, level); i <= coord(c.x() + rs, 0, level); ++i)
+                for (std::int64_t j = coord(c.y() - rs, 1, level); j <= coord(c.y() + rs, 1, level); ++j)
+                    for (std::int64_t k = coord(c.z() - rs, 2, level); k <= coord(c.z() + rs, 2, level); ++k)
+                        entries.emplace_back(key(level, i, j, k), std::uint32_t(s));
+        }
+        // In a cell, the larger spheres first: they are the likelier to hold a point.
+        tbb::parallel_sort(entries.begin(), entries.end(), [&](const auto& a, const auto& b) {
+            if (a.first != b.first) return a.first < b.first;
+            const double ra = spheres.radii[Eigen::Index(a.second)], rb = spheres.radii[Eigen::Index(b.second)];
+            return ra != rb ? ra > rb : a.second < b.second;
+        });
+        ids.resize(entries.size());
+        balls.resize(entries.size());
+        std::size_t cells = 0;
+        for (std::size_t e = 0; e < entries.size(); ++e) {
+            ids[e] = entries[e].second;
+            const Eigen::Index s = Eigen::Index(ids[e]);
+            balls[e] = Ball{spheres.centers(s, 0), spheres.centers(s, 1), spheres.centers(s, 2), spheres.radii[s]};
+            cells += e == 0 || entries[e].first != entries[e - 1].first;
+        }
+        std::size_t size = 16;
+        shift = 60;
+        while (size < 2 * cells) size *= 2, --shift;
+        table.assign(size, Slot{});
+        for (std::size_t e = 0; e < entries.size();) {
+            std::size_t f = e;
+            while (f < entries.size() && entries[f].first == entries[e].first) ++f;
+            std::size_t h = home(entries[e].first);
+            while (table[h].key != kEmpty) h = (h + 1) & (size - 1);
+            table[h] = Slot{entries[e].first, std::uint32_t(e), std::uint32_t(f)};
+            e = f;
+        }
+    }
+
+    /// Calls f(entry) for the entries (ids[entry], balls[entry]) of the cells holding @p p,
+    /// one cell per level, until f returns false.
     template <typename F>
     void for_each_candidate(const Vec3& p, F&& f) const {
+        const std::size_t mask = table.size() - 1;
         for (int level = 0; level < levels; ++level) {
             const auto k = key(level, coord(p.x(), 0, level), coord(p.y(), 1, level), coord(p.z(), 2, level));
-            auto it = std::lower_bound(entries.begin(), entries.end(), std::make_pair(k, std::uint32_t(0)));
-            for (; it != entries.end() && it->first == k; ++it)
-                if (!f(Eigen::Index(it->second))) return;
+            for (std::size_t h = home(k);; h = (h + 1) & mask) {
+                const Slot& slot = table[h];
+                if (slot.key == k) {
+                    for (std::uint32_t e = slot.begin; e != slot.end; ++e)
+                        if (!f(e)) return;
+                    break;
+                }
+                if (slot.key == kEmpty) break;
+            }
         }
+    }
+
+    /// A sphere other than @p skip holding @p p deeper than @p eps, or -1.
+    std::int64_t holder(const Vec3& p, double eps, std::size_t skip) const {
+        std::int64_t found = -1;
+        if (table.empty()) return found;
+        for_each_candidate(p, [&](std::uint32_t e) {
+            const Ball& b = balls[e];
+            const double r = b.r - eps;
+            if (r > 0 && (p - Vec3(b.x, b.y, b.z)).squaredNorm() < r * r && ids[e] != skip) found = ids[e];
+            return found < 0;
+        });
+        return found;
+    }
+
+    /// max over the candidates of r - |p - c|.
+    double depth(const Vec3& p) const {
+        double best = -std::numeric_limits<double>::infinity();
+        if (table.empty()) return best;
+        for_each_candidate(p, [&](std::uint32_t e) {
+            const Ball& b = balls[e];
+            best = std::max(best, b.r - (p - Vec3(b.x, b.y, b.z)).norm());
+            return true;
+        });
+        return best;
     }
 };
 
-UnionIndex::UnionIndex(const SphereSet& spheres) : impl_(std::make_unique<Impl>(spheres)) {
-    const auto n = spheres.size();
-    if (n == 0) return;
-    auto& I = *impl_;
-    const double rmax = spheres.radii.maxCoeff();
-    const double extent = (spheres.centers.colwise().maxCoeff() - spheres.centers.colwise().minCoeff()).maxCoeff();
-    // Level 0 no finer than 2^-20 of the largest radius or of the extent (zero radii allowed).
-    I.base = std::max({2.0 * spheres.radii.minCoeff(), 2.0 * rmax * std::ldexp(1.0, -20),
-                       extent * std::ldexp(1.0, -18), 1e-12});
-    I.origin = spheres.centers.colwise().minCoeff().transpose() - Vec3::Constant(rmax);
-    I.entries.reserve(n * 4);
-    for (std::size_t s = 0; s < n; ++s) {
-        const Vec3 c = spheres.centers.row(Eigen::Index(s)).transpose();
-        const double rs = spheres.radii[Eigen::Index(s)];
-        const int level = std::max(0, int(std::ceil(std::log2(std::max(2.0 * rs / I.base, 1.0)))));
-        I.levels = std::max(I.levels, level + 1);
-        for (std::int64_t i = I.coord(c.x() - rs, 0, level); i <= I.coord(c.x() + rs, 0, level); ++i)
-            for (std::int64_t j = I.coord(c.y() - rs, 1, level); j <= I.coord(c.y() + rs, 1, level); ++j)
-                for (std::int64_t k = I.coord(c.z() - rs, 2, level); k <= I.coord(c.z() + rs, 2, level); ++k)
-                    I.entries.emplace_back(Impl::key(level, i, j, k), std::uint32_t(s));
-    }
-    tbb::parallel_sort(I.entries.begin(), I.entries.end());
-}
+}  // namespace
+
+struct UnionIndex::Impl : SphereGrid {
+    using SphereGrid::SphereGrid;
+};
+
+UnionIndex::UnionIndex(const SphereSet& spheres) : impl_(std::make_unique<Impl>(spheres)) {}
 
 UnionIndex::~UnionIndex() = default;
 UnionIndex::UnionIndex(UnionIndex&&) noexcept = default;
 
-double UnionIndex::depth(const Vec3& p) const {
-    const auto& I = *impl_;
-    double best = -std::numeric_limits<double>::infinity();
-    I.for_each_candidate(p, [&](Eigen::Index s) {
-        best = std::max(best, I.spheres.radii[s] - (p - I.spheres.centers.row(s).transpose()).norm());
-        return true;
-    });
-    return best;
-}
+double UnionIndex::depth(const Vec3& p) const { return impl_->depth(p); }
 
 bool UnionIndex::inside(const Vec3& p, double eps, std::size_t skip) const {
-    const auto& I = *impl_;
-    bool found = false;
-    I.for_each_candidate(p, [&](Eigen::Index s) {
-        if (std::size_t(s) == skip) return true;
-        const double r = I.spheres.radii[s] - eps;
-        if (r > 0 && (p - I.spheres.centers.row(s).transpose()).squaredNorm() < r * r) found = true;
-        return !found;
-    });
-    return found;
+    return impl_->holder(p, eps, skip) >= 0;
 }
 
 namespace {
@@ -113,15 +189,20 @@ std::vector<std::vector<std::uint32_t>> small_set_neighbours(const SphereSet& sp
     return out;
 }
 
-/// Whether q lies deeper than eps inside one of @p candidates, skipping @p skip.
-bool inside_some(const SphereSet& spheres, const std::vector<std::uint32_t>& candidates, const Vec3& q, double eps,
-                 std::size_t skip) {
+/// One of @p candidates other than @p skip holding q deeper than eps, or -1.
+std::int64_t holder_among(const SphereSet& spheres, const std::vector<std::uint32_t>& candidates, const Vec3& q,
+                          double eps, std::size_t skip) {
     for (std::uint32_t j : candidates) {
         if (j == skip) continue;
         const double r = spheres.radii[Eigen::Index(j)] - eps;
-        if (r > 0 && (q - spheres.centers.row(Eigen::Index(j)).transpose()).squaredNorm() < r * r) return true;
+        if (r > 0 && (q - spheres.centers.row(Eigen::Index(j)).transpose()).squaredNorm() < r * r) return j;
     }
-    return false;
+    return -1;
+}
+
+bool inside_some(const SphereSet& spheres, const std::vector<std::uint32_t>& candidates, const Vec3& q, double eps,
+                 std::size_t skip) {
+    return holder_among(spheres, candidates, q, eps, skip) >= 0;
 }
 
 }  // namespace
@@ -133,8 +214,8 @@ std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing,
     if (area / (spacing * spacing) > 2e9)
         throw Error("union surface sampling: spacing " + std::to_string(spacing) + " would need over 2e9 samples");
     const auto neighbours = small_set_neighbours(spheres);
-    std::optional<UnionIndex> index;
-    if (neighbours.empty()) index.emplace(spheres);
+    std::optional<SphereGrid> grid;
+    if (neighbours.empty()) grid.emplace(spheres);
     const std::size_t n = spheres.size();
     std::vector<std::vector<Vec3>> per_sphere(n);
     const double golden = M_PI * (3.0 - std::sqrt(5.0));
@@ -145,13 +226,36 @@ std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing,
             const double eps = 1e-9 * std::max(1.0, r);
             const auto m = std::max<std::size_t>(
                 12, static_cast<std::size_t>(std::ceil(4 * M_PI * r * r / (spacing * spacing))));
+            // The spheres that held this sphere's latest points, most recent first, are tried
+            // before the lookup: in a dense set a few of them hold most of its points. A point
+            // none of them holds is looked up, so the result is the lookup's.
+            constexpr int kRecent = 16;
+            std::int64_t recent[kRecent];
+            std::fill(recent, recent + kRecent, -1);
             for (std::size_t i = 0; i < m; ++i) {
                 const double z = 1.0 - (2.0 * double(i) + 1.0) / double(m);
                 const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
                 const double phi = golden * double(i);
                 const Vec3 q = c + r * Vec3(rho * std::cos(phi), rho * std::sin(phi), z);
-                const bool covered = index ? index->inside(q, eps, s) : inside_some(spheres, neighbours[s], q, eps, s);
-                if (!covered) per_sphere[s].push_back(q);
+                int hit = -1;
+                for (int t = 0; t < kRecent && recent[t] >= 0; ++t) {
+                    const double rj = spheres.radii[Eigen::Index(recent[t])] - eps;
+                    if (rj > 0 && (q - spheres.centers.row(Eigen::Index(recent[t])).transpose()).squaredNorm() < rj * rj) {
+                        hit = t;
+                        break;
+                    }
+                }
+                std::int64_t holder = hit >= 0 ? recent[hit] : -1;
+                if (hit < 0) {
+                    holder = grid ? grid->holder(q, eps, s) : holder_among(spheres, neighbours[s], q, eps, s);
+                    hit = kRecent - 1;
+                }
+                if (holder < 0) {
+                    per_sphere[s].push_back(q);
+                    continue;
+                }
+                for (int t = hit; t > 0; --t) recent[t] = recent[t - 1];
+                recent[0] = holder;
             }
         }
     });
@@ -168,8 +272,8 @@ std::vector<Vec3> sample_union_creases(const SphereSet& spheres, double spacing,
                                        std::vector<std::array<std::uint32_t, 2>>* owners) {
     if (!(spacing > 0)) throw Error("union crease sampling: spacing must be positive");
     const auto neighbours = small_set_neighbours(spheres);
-    std::optional<UnionIndex> index;
-    if (neighbours.empty()) index.emplace(spheres);
+    std::optional<SphereGrid> grid;
+    if (neighbours.empty()) grid.emplace(spheres);
     const std::size_t n = spheres.size();
     std::vector<std::vector<Vec3>> points(n);
     std::vector<std::vector<std::uint32_t>> partner(n);
@@ -194,7 +298,7 @@ std::vector<Vec3> sample_union_creases(const SphereSet& spheres, double spacing,
                 for (std::size_t k = 0; k < m; ++k) {
                     const double t = 2 * M_PI * (double(k) + 0.5) / double(m);
                     const Vec3 q = centre + rc * (std::cos(t) * a + std::sin(t) * b);
-                    const bool covered = index ? index->inside(q, eps)
+                    const bool covered = grid ? grid->holder(q, eps, std::size_t(-1)) >= 0
                                                             : inside_some(spheres, neighbours[i], q, eps, std::size_t(-1));
                     if (!covered) {
                         points[i].push_back(q);

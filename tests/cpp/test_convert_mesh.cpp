@@ -43,6 +43,17 @@ public:
         if (d > far) return d;
         return (*side_)(p) == CGAL::ON_BOUNDED_SIDE ? -d : d;
     }
+    /// The closest mesh point to @p v and the outward normal there, (v - q) / |v - q| signed
+    /// by the side v is on (false when v lies on the mesh: no direction).
+    bool project(const Vec3& v, Vec3& q, Vec3& normal) const {
+        const Point p(v.x(), v.y(), v.z());
+        const Point c = tree_->closest_point(p);
+        q = Vec3(c.x(), c.y(), c.z());
+        const double d = (v - q).norm();
+        if (!(d > 1e-9)) return false;
+        normal = (v - q) / d * ((*side_)(p) == CGAL::ON_BOUNDED_SIDE ? -1.0 : 1.0);
+        return true;
+    }
 
 private:
     Mesh mesh_;
@@ -68,8 +79,10 @@ TEST(MeshRoute, BunnyTheorem3AndCounts) {
     // It needs an r-regular solid: at 80 voxels the bunny's ear tips are too thin for it
     // (one surface point fails), at 128 they are not.
     const double bound = std::sqrt(3.0) * v, w = v / 2;
-    EXPECT_EQ(test::hausdorff_violations(r.spheres, [&](const Vec3& p) { return sdf(p, bound + 5 * w); }, bound,
-                                         w, lo - Vec3::Constant(2 * v), hi + Vec3::Constant(2 * v)),
+    EXPECT_EQ(test::hausdorff_violations(
+                  r.spheres, [&](const Vec3& p) { return sdf(p, bound + 5 * w); }, bound, w,
+                  lo - Vec3::Constant(2 * v), hi + Vec3::Constant(2 * v), true,
+                  [&](const Vec3& p, Vec3& q, Vec3& n) { return sdf.project(p, q, n); }),
               0u);
 }
 

@@ -168,9 +168,13 @@ namespace uos::test {
 ///    within eps: the segment from p to p -/+ eps n (n the outward normal) leaves / enters
 ///    the union.
 /// Returns the number of violations (and reports the first few).
+/// @p project, when given, puts a point near the surface onto it directly (the closest
+/// surface point q and the outward unit normal there; false when it cannot), instead of
+/// Newton steps along the sdf's finite-difference gradient (costly for a mesh's sdf).
+using SurfaceProjection = std::function<bool(const Vec3& p, Vec3& q, Vec3& normal)>;
 inline std::size_t hausdorff_violations(const SphereSet& spheres, const std::function<double(const Vec3&)>& sdf,
                                         double eps, double w, const Vec3& lo, const Vec3& hi,
-                                        bool report = true) {
+                                        bool report = true, const SurfaceProjection& project = {}) {
     const UnionIndex index(spheres);
     std::atomic<std::size_t> bad{0}, surface{0}, shell{0};
     const double h = 1e-6;
@@ -204,13 +208,20 @@ inline std::size_t hausdorff_violations(const SphereSet& spheres, const std::fun
                         ADD_FAILURE() << "union misses a point " << -f << " inside the surface at " << p.transpose();
                 }
                 if (std::abs(f) < w) {  // project onto the surface
-                    for (int it = 0; it < 10 && std::abs(sdf(p)) > 1e-9; ++it) {
-                        const Vec3 g = gradient(p);
-                        p -= sdf(p) * g / std::max(g.squaredNorm(), 1e-12);
+                    Vec3 n;
+                    if (project) {
+                        Vec3 q;
+                        if (!project(p, q, n)) continue;
+                        p = q;
+                    } else {
+                        for (int it = 0; it < 10 && std::abs(sdf(p)) > 1e-9; ++it) {
+                            const Vec3 g = gradient(p);
+                            p -= sdf(p) * g / std::max(g.squaredNorm(), 1e-12);
+                        }
+                        if (std::abs(sdf(p)) > 1e-7) continue;
+                        n = gradient(p).normalized();
                     }
-                    if (std::abs(sdf(p)) > 1e-7) continue;
                     ++surface;
-                    const Vec3 n = gradient(p).normalized();
                     const bool in = index.depth(p) > 0;
                     const bool crosses = in ? !index.inside(p + eps * n) : index.depth(p - eps * n) > 0;
                     if (!crosses && ++bad <= 5 && report)

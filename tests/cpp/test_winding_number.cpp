@@ -9,6 +9,7 @@
 #include <random>
 #include <map>
 
+#include "test_sampling.h"
 #include "test_shapes.h"
 #include "test_support.h"
 #include "uos/conversion_route.h"
@@ -23,32 +24,9 @@
 namespace uos {
 namespace {
 
-/// Volume IoU of two unions by sampling a lattice of spacing @p cell over their bounds.
-double union_iou(const SphereSet& a, const SphereSet& b, double cell) {
-    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-    for (const SphereSet* s : {&a, &b})
-        for (Eigen::Index i = 0; i < s->centers.rows(); ++i) {
-            const Vec3 c = s->centers.row(i).transpose();
-            lo = lo.cwiseMin(c - Vec3::Constant(s->radii[i]));
-            hi = hi.cwiseMax(c + Vec3::Constant(s->radii[i]));
-        }
-    const UnionIndex ia(a), ib(b);
-    const Eigen::Vector3i n = ((hi - lo) / cell).array().ceil().cast<int>();
-    std::atomic<std::size_t> both{0}, either{0};
-    tbb::parallel_for(0, n.x(), [&](int i) {
-        std::size_t bo = 0, ei = 0;
-        for (int j = 0; j < n.y(); ++j)
-            for (int k = 0; k < n.z(); ++k) {
-                const Vec3 p = lo + cell * Vec3(i + 0.5, j + 0.5, k + 0.5);
-                const bool x = ia.inside(p), y = ib.inside(p);
-                bo += x && y;
-                ei += x || y;
-            }
-        both += bo;
-        either += ei;
-    });
-    return either ? double(both) / double(either) : 0.0;
-}
+using test::surface_samples;
+using test::union_iou;
+
 
 ConvertOptions at_resolution(int resolution) {
     ConvertOptions o;
@@ -56,28 +34,6 @@ ConvertOptions at_resolution(int resolution) {
     return o;
 }
 
-/// Random points on the triangles of @p mesh (area-weighted).
-std::vector<Vec3> surface_samples(const TriangleMesh& mesh, std::size_t count, unsigned seed) {
-    std::vector<double> cumulative;
-    double total = 0;
-    for (const auto& t : mesh.triangles) {
-        total += 0.5 * (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]).norm();
-        cumulative.push_back(total);
-    }
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(0, 1);
-    std::vector<Vec3> out;
-    for (std::size_t s = 0; s < count; ++s) {
-        const auto f = std::size_t(std::lower_bound(cumulative.begin(), cumulative.end(), u(rng) * total) -
-                                   cumulative.begin());
-        const auto& t = mesh.triangles[std::min(f, mesh.triangles.size() - 1)];
-        double x = u(rng), y = u(rng);
-        if (x + y > 1) x = 1 - x, y = 1 - y;
-        out.push_back(mesh.vertices[t[0]] + x * (mesh.vertices[t[1]] - mesh.vertices[t[0]]) +
-                      y * (mesh.vertices[t[2]] - mesh.vertices[t[0]]));
-    }
-    return out;
-}
 
 /// Largest distance from a sample of @p points to the union (0 when inside it).
 double farthest_outside(const SphereSet& spheres, const std::vector<Vec3>& points) {
@@ -93,6 +49,40 @@ double farthest_outside(const SphereSet& spheres, const std::vector<Vec3>& point
 const std::vector<std::string>& real_meshes() {
     static const std::vector<std::string> names = {"bunny00.off", "knot1.off", "hand.off"};
     return names;
+}
+
+// The lattice IoU of the tests (row runs) against the point-by-point test it stands for.
+TEST(UnionIou, AgreesWithThePointByPointLattice) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    SphereSet a, b;
+    for (SphereSet* s : {&a, &b}) {
+        s->centers.resize(40, 3);
+        s->radii.resize(40);
+        for (int i = 0; i < 40; ++i) {
+            s->centers.row(i) << u(rng), u(rng), 0.5 * u(rng);
+            s->radii[i] = 0.05 + 0.2 * u(rng);
+        }
+    }
+    const double cell = 0.013;
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (const SphereSet* s : {&a, &b})
+        for (Eigen::Index i = 0; i < s->centers.rows(); ++i) {
+            lo = lo.cwiseMin(s->centers.row(i).transpose() - Vec3::Constant(s->radii[i]));
+            hi = hi.cwiseMax(s->centers.row(i).transpose() + Vec3::Constant(s->radii[i]));
+        }
+    const UnionIndex ia(a), ib(b);
+    const Eigen::Vector3i n = ((hi - lo) / cell).array().ceil().cast<int>();
+    std::size_t both = 0, either = 0;
+    for (int i = 0; i < n.x(); ++i)
+        for (int j = 0; j < n.y(); ++j)
+            for (int k = 0; k < n.z(); ++k) {
+                const Vec3 p = lo + cell * Vec3(i + 0.5, j + 0.5, k + 0.5);
+                const bool x = ia.inside(p), y = ib.inside(p);
+                both += x && y;
+                either += x || y;
+            }
+    EXPECT_DOUBLE_EQ(union_iou(a, b, cell), double(both) / double(either));
 }
 
 TEST(FastWindingNumber, SolidAngleOfATriangleAndOfAClosedMesh) {
@@ -202,7 +192,9 @@ TEST_P(HolesPunched, IntoAClosedMeshGiveItsSolid) {
                         }
                 return false;
             };
-            const auto d = union_mesh_distance(r.spheres, mesh, v, v / 2, 2 * v);
+            // The union's surface sampled once, measured against the closed mesh and the kept part.
+            const auto samples = union_surface_samples(r.spheres, v);
+            const auto d = union_mesh_distance(samples, mesh, v / 2, 2 * v);
             std::size_t far = 0;
             for (auto s : d.far_spheres) {
                 const Vec3 c = r.spheres.centers.row(s).transpose();
@@ -218,7 +210,7 @@ TEST_P(HolesPunched, IntoAClosedMeshGiveItsSolid) {
                 if (!near_removed(mesh.vertices[t[0]], 2 * v) && !near_removed(mesh.vertices[t[1]], 2 * v) &&
                     !near_removed(mesh.vertices[t[2]], 2 * v))
                     kept.triangles.push_back(t);
-            const auto back = union_mesh_distance(r.spheres, kept, v, v / 2);
+            const auto back = union_mesh_distance(samples, kept, v / 2);
             std::printf("  mesh to union away from the patches: %.2f voxels\n", back.mesh_to_union / v);
             EXPECT_LE(back.mesh_to_union, 2 * v) << name << " " << fraction;
         }

@@ -31,6 +31,23 @@ struct SurfaceDistance {
 SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing,
                                     double mesh_spacing = 0.0, double far_distance = 0.0);
 
+/// @brief A union's surface samples for union_mesh_distance, taken once to measure the union
+/// against several meshes (sampling a dense union is most of the cost).
+struct UnionSurfaceSamples {
+    std::vector<Vec3> points;            ///< sample_union_surface at the spacing
+    std::vector<std::uint32_t> owners;  ///< the sphere each point lies on
+    double spacing = 0;
+};
+
+/// @brief The union's surface sampled at @p spacing, as union_mesh_distance samples it.
+/// @throws uos::Error for an empty sphere set or a union with no surface samples.
+UnionSurfaceSamples union_surface_samples(const SphereSet& spheres, double spacing);
+
+/// @brief union_mesh_distance with the union's samples given: the same result as sampling
+/// the spheres at @p samples.spacing.
+SurfaceDistance union_mesh_distance(const UnionSurfaceSamples& samples, const TriangleMesh& mesh,
+                                    double mesh_spacing = 0.0, double far_distance = 0.0);
+
 /// @brief A union sampling spacing for union_mesh_distance: 1/500 of the mesh's bounding-box
 /// diagonal, coarser when the spheres' total area would need more than about 4 million
 /// samples (dense sets overlap heavily, and every sphere is sampled). The mesh itself can
