@@ -21,8 +21,10 @@ set_target_properties(uos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR
 
 # The Python module, for /usr/bin/python3 (the interpreter Blender 3.4 embeds).
 if(UOS_BUILD_PYTHON)
-  set(PYTHON_EXECUTABLE /usr/bin/python3)
-  set(Python_EXECUTABLE /usr/bin/python3)
+  if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND NOT DEFINED Python_EXECUTABLE)
+    set(PYTHON_EXECUTABLE /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
   find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 REQUIRED CONFIG)
   pybind11_add_module(uos_python MODULE python/uos_module.cpp python/match_bindings.cpp python/surface_bindings.cpp
@@ -35,17 +37,13 @@ if(UOS_BUILD_PYTHON)
     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/python/uos.pyi ${CMAKE_BINARY_DIR}/python/uos.pyi)
 endif()
 
-if(TARGET uos_python)
-  # The installable add-on: build/union_of_spheres.zip holds the add-on with the module and
-  # libuos.so in its lib/ folder (they need Debian's OpenVDB, TBB and Boost at run time).
-  set(UOS_ADDON_STAGE ${CMAKE_BINARY_DIR}/addon/union_of_spheres)
-  add_custom_target(uos_addon_zip ALL
-    COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/addon
-    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/addon/union_of_spheres ${UOS_ADDON_STAGE}
-    COMMAND ${CMAKE_COMMAND} -E rm -rf ${UOS_ADDON_STAGE}/__pycache__ ${UOS_ADDON_STAGE}/lib
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${UOS_ADDON_STAGE}/lib
-    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:uos_python> $<TARGET_FILE:uos_core> ${CMAKE_CURRENT_SOURCE_DIR}/python/uos.pyi ${UOS_ADDON_STAGE}/lib/
-    COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_BINARY_DIR}/addon ${CMAKE_COMMAND} -E tar cf ${CMAKE_BINARY_DIR}/union_of_spheres.zip --format=zip union_of_spheres
+if(TARGET uos_python AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  # The installable packages (scripts/make_wheel.py): build/dist/uos-*.whl (the module with
+  # every library it needs beyond glibc and libstdc++, vendored with $ORIGIN run paths), the
+  # Blender 4.2+ extension build/union_of_spheres-<version>.zip (its manifest lists the wheel)
+  # and the Blender 3.x add-on build/union_of_spheres.zip (the same files in its lib/).
+  add_custom_target(uos_packages ALL
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/make_wheel.py ${CMAKE_BINARY_DIR}
     DEPENDS uos_python uos_core
-    COMMENT "Packaging the Blender add-on as union_of_spheres.zip")
+    COMMENT "Packaging the uos wheel, the Blender extension and the Blender 3.x add-on")
 endif()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test: install, build, then C++ (GoogleTest via CTest), the Python module and CLI
-# (pytest on /usr/bin/python3) and the Blender add-on (pytest inside headless Blender 3.4,
-# and the bpy wheels 4.5 LTS and 5.0: scripts/test-blender.sh).
+# (pytest on /usr/bin/python3, the wheel in a fresh venv too), the Blender add-on (pytest inside
+# headless Blender 3.4, and the bpy wheels 4.5 LTS and 5.0: scripts/test-blender.sh), the
+# packaged add-on installed in each (scripts/test-extension.sh) and a windowed Blender under Xvfb.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh || exit 1
@@ -17,6 +18,9 @@ echo "== Python module and CLI tests (pytest)"
 
 echo "== Blender add-on tests (headless: Blender 3.4, bpy 4.5 LTS and 5.0)"
 bash scripts/test-blender.sh || failed+=("blender")
+
+echo "== Packages as users install them (extension in bpy 4.5 and 5.0, 3.x zip in Blender 3.4)"
+bash scripts/test-extension.sh || failed+=("extension")
 
 echo "== Windowed Blender under Xvfb (undo, sidebar screenshot in build/windowed/)"
 bash scripts/test-windowed.sh || failed+=("windowed")

@@ -3,10 +3,11 @@
 
 Two places are tried, in order:
 
-1. ``lib/`` inside this add-on (a packaged zip ships ``uos.cpython-*.so`` and
-   ``libuos.so`` there);
-2. a normal ``import uos`` through ``sys.path`` (a developer build, e.g. with
-   ``<repo>/build/python`` on ``PYTHONPATH``).
+1. ``lib/`` inside this add-on (the Blender 3.x zip ships ``uos.cpython-*.so`` there,
+   with the libraries it needs in ``lib/uos.libs/``, found by its run path);
+2. a normal ``import uos`` through ``sys.path``: the wheel a Blender 4.2+ extension installs
+   from its manifest, ``pip install uos-*.whl``, or a developer build (``<repo>/build/python``
+   on ``PYTHONPATH``).
 
 Nothing is imported at register time: the add-on always registers, and the
 operators call :func:`load`, which raises :class:`NativeMissing` with one clear
