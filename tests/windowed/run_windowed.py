@@ -1,5 +1,6 @@
 """Tests that need a window: undo of Convert, Simplify and Morph; Convert invoked from the UI
-running in the background and stopped by Esc; a screenshot of the sidebar panel. Run in a windowed Blender under Xvfb (Blender 3.4; the bpy wheels have no
+running in the background and stopped by Esc; View Selected framing a sphere set; a
+screenshot of the sidebar panel. Run in a windowed Blender under Xvfb (Blender 3.4; the bpy wheels have no
 window):
 
     bash scripts/test-windowed.sh   # xvfb-run ... blender --factory-startup --enable-event-simulate START.blend --python THIS
@@ -161,6 +162,32 @@ def step_modal_finished():
     check("Suzanne UoS" in bpy.data.objects, "it made 'Suzanne UoS' on the main thread")
 
 
+def _frame(obj):
+    """(view location, view distance) after View Selected on ``obj`` alone."""
+    ctx = view3d()
+    area = ctx["area"]
+    region = next(r for r in area.regions if r.type == 'WINDOW')
+    view = area.spaces[0].region_3d
+    view.view_location = (40.0, -30.0, 25.0)  # somewhere else first
+    view.view_distance = 300.0
+    select(obj)
+    with bpy.context.temp_override(window=ctx["window"], area=area, region=region):
+        bpy.ops.view3d.view_selected()
+    return tuple(view.view_location), float(view.view_distance)
+
+
+def step_view_selected():
+    """A sphere set frames like the mesh it was made from (its evaluated geometry is instances,
+    whose bounds the display group's corner points give)."""
+    bpy.context.preferences.view.smooth_view = 0  # jump, do not animate
+    (cx, cy, cz), cube_distance = _frame(bpy.data.objects["Cube"])
+    (ux, uy, uz), spheres_distance = _frame(bpy.data.objects["Cube UoS"])
+    off = ((ux - cx) ** 2 + (uy - cy) ** 2 + (uz - cz) ** 2) ** 0.5
+    check(off < 0.2, f"View Selected centres the sphere set where it centres the cube ({off:.3f} apart)")
+    check(0.8 * cube_distance < spheres_distance < 1.25 * cube_distance,
+          f"View Selected frames the sphere set as the cube (distance {spheres_distance:.2f} vs {cube_distance:.2f})")
+
+
 def step_sidebar():
     """Show the sidebar with the add-on's tab; count the panel's draws."""
     from union_of_spheres import ui
@@ -220,7 +247,7 @@ def step_screenshot():
 
 STEPS = [step_convert, step_undo_convert, step_simplify, step_undo_simplify, step_morph, step_undo_morph,
          step_modal_convert, step_modal_escape, step_modal_cancelled, step_modal_finished,
-         step_sidebar, step_screenshot]
+         step_view_selected, step_sidebar, step_screenshot]
 
 
 def run_next():
