@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
+#include <algorithm>
 #include <numeric>
 #include <tuple>
 
@@ -57,9 +58,21 @@ std::vector<DelaunaySphere> delaunay_spheres(const std::vector<Vec3>& points, co
         box += input.back().first.bbox();
     }
     Delaunay::Lock_data_structure locks(box, 50);
-    Delaunay dt(input.begin(), input.end(), &locks);
+    Delaunay dt(&locks);
+    // Inserted in interleaved chunks (every k-th point), with a report after each, so that a
+    // cancel is seen within a fraction of a second. The Delaunay triangulation does not depend
+    // on the insertion order (CGAL's symbolic perturbation settles degenerate cases), so the
+    // cells are those of one insertion of every point.
+    const std::size_t chunks = std::clamp<std::size_t>(input.size() / 100000, 1, 16);
+    std::vector<std::pair<Point, std::uint32_t>> chunk;
+    chunk.reserve(input.size() / chunks + 1);
+    for (std::size_t k = 0; k < chunks; ++k) {
+        chunk.clear();
+        for (std::size_t i = k; i < input.size(); i += chunks) chunk.push_back(input[i]);
+        dt.insert(chunk.begin(), chunk.end());
+        progress.report("delaunay", k + 1 == chunks ? 1.0 : double(k + 1) / double(chunks));
+    }
     if (dt.dimension() < 3) throw Error("delaunay: all boundary points are coplanar");
-    progress.report("delaunay", 1.0);
 
     progress.report("circumspheres", 0.0);
     std::vector<Delaunay::Cell_handle> cells;

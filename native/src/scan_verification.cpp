@@ -10,6 +10,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -73,18 +74,27 @@ void bounds(const KeptSpheres& kept, const std::vector<Vec3>& points, Vec3& cent
     radius = 0.5 * (hi - lo).norm();
 }
 
-/// Run @p body(i) for i in [0, n) in parallel, in batches, reporting @p stage between them.
+/// Run @p body(i) for i in [0, n) in parallel, in batches, reporting @p stage at fractions
+/// from @p from towards @p to between them (not at @p to: the caller reports the end). A
+/// batch is sized to take about 0.1 s and holds at most 8192 items (rays that cost little in
+/// one region may cost a hundred times more in the next), so that a cancel is seen soon.
 template <class Body>
-void batched(std::size_t n, const std::string& stage, const Progress& progress, const Body& body) {
-    const std::size_t batch = std::max<std::size_t>(4096, n / 20 + 1);
-    for (std::size_t start = 0; start < n; start += batch) {
-        progress.report(stage, double(start) / double(std::max<std::size_t>(n, 1)));
+void batched(std::size_t n, const std::string& stage, const Progress& progress, const Body& body, double from = 0.0,
+             double to = 1.0) {
+    using Clock = std::chrono::steady_clock;
+    std::size_t batch = 1024;
+    for (std::size_t start = 0; start < n;) {
+        progress.report(stage, from + (to - from) * double(start) / double(n));
         const std::size_t end = std::min(n, start + batch);
+        const auto began = Clock::now();
         tbb::parallel_for(tbb::blocked_range<std::size_t>(start, end, 256), [&](const auto& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
         });
+        const double seconds = std::chrono::duration<double>(Clock::now() - began).count();
+        const double scale = seconds > 0 ? std::clamp(0.1 / seconds, 0.25, 4.0) : 4.0;
+        batch = std::clamp<std::size_t>(std::size_t(double(batch) * scale), 256, 8192);
+        start = end;
     }
-    progress.report(stage, 1.0);
 }
 
 /// The rays of one view over the disc of radius @p radius about @p center, @p h apart.
@@ -143,9 +153,11 @@ std::size_t verify_by_sight_lines(const std::vector<DelaunaySphere>& spheres, st
                                   const RangeScan& scan, double tolerance, double spacing,
                                   const Progress& progress) {
     if (!(tolerance > 0) || !(spacing > 0)) throw Error("sight lines need a positive tolerance and spacing");
+    progress.report("sight lines", 0.0);  // each setup step of a big set takes seconds: a report between
     const KeptSpheres kept = kept_spheres(spheres, inside);
     if (kept.centers.empty()) return 0;
     const SphereRayTree tree(kept.centers, kept.radii);
+    progress.report("sight lines", 0.0);
     Vec3 center;
     double radius;
     bounds(kept, scan.points, center, radius);
@@ -157,6 +169,7 @@ std::size_t verify_by_sight_lines(const std::vector<DelaunaySphere>& spheres, st
     for (auto v : scan.view) any_unviewed = any_unviewed || v < 0;
     std::unique_ptr<SphereRayTree> splats;
     if (any_unviewed) splats = std::make_unique<SphereRayTree>(scan.points, std::vector<double>(scan.points.size(), 0.5 * spacing));
+    progress.report("sight lines", 0.0);
 
     tbb::enumerable_thread_specific<std::vector<std::uint32_t>> found;
     batched(scan.points.size(), "sight lines", progress, [&](std::size_t i) {
@@ -177,6 +190,7 @@ std::size_t verify_by_sight_lines(const std::vector<DelaunaySphere>& spheres, st
         auto& local = found.local();
         tree.crossed(ray, tolerance, [&](std::uint32_t id) { local.push_back(id); });
     });
+    progress.report("sight lines", 1.0);
     std::size_t removed = 0;
     for (const auto& local : found)
         for (auto id : local) {
@@ -192,9 +206,11 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
                                 double ray_spacing, VerificationReport* report, const Progress& progress) {
     if (!(delta > 0) || !(ray_spacing > 0)) throw Error("view rays need a positive delta and ray spacing");
     if (views.empty()) throw Error("view rays need at least one view");
+    progress.report("view rays", 0.0);  // reports between the setup steps, as for sight lines
     const KeptSpheres kept = kept_spheres(spheres, inside);
     if (kept.centers.empty()) return 0;
     const SphereRayTree tree(kept.centers, kept.radii);
+    progress.report("view rays", 0.0);
     Vec3 center;
     double radius;
     bounds(kept, scan.points, center, radius);
@@ -209,9 +225,13 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
     for (const auto& p : scan.points) pts.push_back(to_point(p));
     KdTree points(pts.begin(), pts.end());
     points.build();
+    progress.report("view rays", 0.0);
 
     std::vector<RaySegment> rays;
-    for (std::size_t k = 0; k < views.size(); ++k) view_rays(views[k], k, center, radius, ray_spacing, rays);
+    for (std::size_t k = 0; k < views.size(); ++k) {
+        view_rays(views[k], k, center, radius, ray_spacing, rays);
+        progress.report("view rays", 0.0);
+    }
 
     std::vector<std::uint8_t> removed(kept.centers.size(), 0);
     std::vector<std::uint32_t> active(rays.size());
@@ -222,14 +242,19 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
         ++rounds;
         // Each ray in this round sees the removals of the rounds before only.
         std::vector<std::int64_t> rejected(active.size(), -1);
-        batched(active.size(), "view rays", rounds == 1 ? progress : Progress(), [&](std::size_t a) {
-            const RaySegment& ray = rays[active[a]];
-            const auto hit = tree.first_hit(ray, skip);
-            if (hit.first < 0) return;
-            const Vec3 q = ray.origin + hit.second * ray.direction;
-            if (points.search_any_point(FuzzySphere(to_point(q), delta, 0.0))) return;
-            rejected[a] = hit.first;
-        });
+        // The first round is most of the work (0 to 0.9); later rounds report 0.9 (and can be
+        // cancelled all the same).
+        batched(
+            active.size(), "view rays", progress,
+            [&](std::size_t a) {
+                const RaySegment& ray = rays[active[a]];
+                const auto hit = tree.first_hit(ray, skip);
+                if (hit.first < 0) return;
+                const Vec3 q = ray.origin + hit.second * ray.direction;
+                if (points.search_any_point(FuzzySphere(to_point(q), delta, 0.0))) return;
+                rejected[a] = hit.first;
+            },
+            rounds == 1 ? 0.0 : 0.9, 0.9);
         std::vector<std::uint32_t> next;
         for (std::size_t a = 0; a < active.size(); ++a)
             if (rejected[a] >= 0) {
@@ -241,6 +266,7 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
             }
         active.swap(next);
     }
+    progress.report("view rays", 1.0);
     for (std::size_t id = 0; id < removed.size(); ++id)
         if (removed[id]) inside[kept.index[id]] = 0;
     if (report) {

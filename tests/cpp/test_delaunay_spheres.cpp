@@ -2,10 +2,13 @@
 // (the empty-sphere property), checked by brute force on random points.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <random>
 
 #include "uos/delaunay_spheres.h"
 #include "uos/error.h"
+#include "uos/progress.h"
 
 namespace uos {
 namespace {
@@ -41,6 +44,41 @@ TEST(DelaunaySpheres, SameSpheresInTheSameOrderEveryRun) {
         ASSERT_EQ(a[k].center, b[k].center);
         ASSERT_EQ(a[k].radius, b[k].radius);
     }
+}
+
+// Large inputs are inserted in interleaved chunks (with a progress report between): the
+// triangulation must not depend on which points land in which chunk, even on a lattice, where
+// every cell is degenerate (8 cospherical points). The progress sees each chunk.
+TEST(DelaunaySpheres, ALatticeGivesTheSameCellsInAnyOrder) {
+    std::vector<Vec3> pts;
+    for (int i = 0; i < 60; ++i)
+        for (int j = 0; j < 60; ++j)
+            for (int k = 0; k < 60; ++k) pts.emplace_back(i, j, k);
+    std::vector<std::uint32_t> perm(pts.size());
+    for (std::uint32_t i = 0; i < perm.size(); ++i) perm[i] = i;
+    std::shuffle(perm.begin(), perm.end(), std::mt19937(5));
+    std::vector<Vec3> shuffled(pts.size());
+    for (std::size_t i = 0; i < perm.size(); ++i) shuffled[i] = pts[perm[i]];
+    std::size_t reports = 0;
+    const Progress progress([&](const std::string& stage, double) {
+        reports += stage == "delaunay";
+        return true;
+    });
+    const auto a = delaunay_spheres(pts, progress);
+    EXPECT_GE(reports, 3u);  // the start, and after each of at least 2 chunks
+    const auto b = delaunay_spheres(shuffled);
+    ASSERT_EQ(a.size(), b.size());
+    std::vector<std::array<std::uint32_t, 4>> ca, cb;
+    for (const auto& s : a) ca.push_back(s.vertices);
+    for (const auto& s : b) {
+        std::array<std::uint32_t, 4> v;
+        for (int j = 0; j < 4; ++j) v[j] = perm[s.vertices[j]];
+        std::sort(v.begin(), v.end());
+        cb.push_back(v);
+    }
+    std::sort(ca.begin(), ca.end());
+    std::sort(cb.begin(), cb.end());
+    EXPECT_TRUE(ca == cb);
 }
 
 TEST(DelaunaySpheres, TooFewOrCoplanarPointsAreErrors) {
