@@ -13,13 +13,14 @@
 #include <string>
 
 #include "file_replace.h"
+#include "ply_header.h"
+#include "ply_values.h"
 #include "uos/error.h"
 
 namespace uos {
 namespace {
 
 using FloatPoint = CGAL::Simple_cartesian<float>::Point_3;
-using DoublePoint = CGAL::Exact_predicates_inexact_constructions_kernel::Point_3;
 
 }  // namespace
 
@@ -49,64 +50,21 @@ void write_spheres(const std::string& path, const SphereSet& spheres, bool ascii
 }
 
 SphereSet read_spheres(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
-    std::ifstream is(path, std::ios::binary);
-    if (!is) throw Error(path + ": cannot open");
-    CGAL::Point_set_3<DoublePoint> ps;
-    bool ok = false;
-    try {
-        ok = CGAL::IO::read_PLY(is, ps);
-    } catch (const std::exception& e) {
-        throw Error(path + ": not a readable PLY file: " + e.what());
-    }
-    if (!ok) {
-        // Say what is wrong when an ascii file holds words where numbers belong (nan, inf).
-        std::ifstream text(path);
-        std::string line;
-        bool body = false, ascii = false;
-        for (std::size_t n = 1; std::getline(text, line); ++n) {
-            if (!body) {
-                if (line.rfind("format ascii", 0) == 0) ascii = true;
-                if (line.rfind("end_header", 0) == 0) body = true;
-                if (body && !ascii) break;
-                continue;
-            }
-            std::istringstream words(line);
-            std::string w;
-            while (words >> w) {
-                char* end = nullptr;
-                std::strtod(w.c_str(), &end);
-                const bool finite_number = end && *end == '\0' && w.find_first_of("nNiI") == std::string::npos;
-                if (!finite_number)
-                    throw Error(path + ": line " + std::to_string(n) + ": '" + w + "' is not a finite number");
-            }
-        }
-        throw Error(path + ": not a readable PLY file");
-    }
-
-    std::vector<double> radii(ps.size());
-    if (auto rf = ps.property_map<float>("radius"); rf.second) {
-        std::size_t k = 0;
-        for (auto i : ps) radii[k++] = rf.first[i];
-    } else if (auto rd = ps.property_map<double>("radius"); rd.second) {
-        std::size_t k = 0;
-        for (auto i : ps) radii[k++] = rd.first[i];
-    } else {
-        throw Error(path + ": the PLY vertices have no float or double 'radius' property");
-    }
-    std::vector<Vec3> centers;
-    centers.reserve(ps.size());
-    for (auto i : ps) {
-        const auto& p = ps.point(i);
-        centers.emplace_back(p.x(), p.y(), p.z());
-    }
-    for (std::size_t k = 0; k < centers.size(); ++k) {
-        if (!centers[k].allFinite() || !std::isfinite(radii[k]))
-            throw Error(path + ": sphere " + std::to_string(k) + " has a NaN or infinite value");
-        if (radii[k] < 0)
-            throw Error(path + ": sphere " + std::to_string(k) + " has a negative radius");
-    }
+    // The header first, then the values of x, y, z and radius of any numeric type (CGAL's
+    // reader crashes on a property before any element and on integer coordinates, and takes
+    // a missing z for 0).
+    const detail::PlyHeader h = detail::read_ply_header(path);
+    const detail::PlyElement* vertex = h.vertices();
+    if (!vertex) throw Error(path + ": the PLY file has no vertex element (one vertex per sphere)");
+    for (const char* name : {"x", "y", "z", "radius"})
+        if (!vertex->property(name))
+            throw Error(path + ": the PLY vertices have no '" + name + "' property (x, y, z and radius are needed)");
+    const auto values = detail::read_ply_values(path, h, *vertex, {"x", "y", "z", "radius"});
+    std::vector<Vec3> centers(values[0].size());
+    for (std::size_t k = 0; k < centers.size(); ++k) centers[k] = Vec3(values[0][k], values[1][k], values[2][k]);
+    const std::vector<double>& radii = values[3];
+    for (std::size_t k = 0; k < radii.size(); ++k)
+        if (radii[k] < 0) throw Error(path + ": sphere " + std::to_string(k) + " has a negative radius");
     return make_sphere_set(centers, radii);
 }
 

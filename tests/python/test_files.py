@@ -201,3 +201,77 @@ def test_convert_result_round_trip(uos, tmp_path):
     assert len(r) == len(res.radii)
     np.testing.assert_allclose(r, res.radii, rtol=1e-6)
     np.testing.assert_allclose(c, res.centers, rtol=1e-6, atol=1e-7)
+
+
+# -- what fuzzing found in the sphere reader (issue 14) -----------------------------------
+
+
+def test_property_before_any_element_is_an_error_not_a_crash(uos, tmp_path):
+    p = tmp_path / "early.ply"
+    p.write_text("ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nproperty float y\nend_header\n0 0\n")
+    with pytest.raises(uos.UosError, match=r"early\.ply: line 3 .*a property before any element"):
+        uos.read_spheres(str(p))
+
+
+@pytest.mark.parametrize("fmt", ["ascii", "binary_little_endian", "binary_big_endian"])
+def test_integer_coordinates_are_read_as_numbers(uos, tmp_path, fmt):
+    # x int, y uchar, z short, radius ushort: a valid PLY (CGAL's reader crashed on it).
+    rows = [(-3, 7, -2, 5), (100000, 255, 300, 65535)]
+    p = tmp_path / f"ints_{fmt}.ply"
+    header = (f"ply\nformat {fmt} 1.0\nelement vertex {len(rows)}\nproperty int x\nproperty uchar y\n"
+              "property short z\nproperty ushort radius\nend_header\n")
+    if fmt == "ascii":
+        p.write_text(header + "".join(" ".join(map(str, r)) + "\n" for r in rows))
+    else:
+        order = "<" if fmt.endswith("little_endian") else ">"
+        dtype = np.dtype([("x", order + "i4"), ("y", "u1"), ("z", order + "i2"), ("r", order + "u2")])
+        p.write_bytes(header.encode() + np.array(rows, dtype=dtype).tobytes())
+    c, r = uos.read_spheres(str(p))
+    np.testing.assert_array_equal(c, [[-3, 7, -2], [100000, 255, 300]])
+    np.testing.assert_array_equal(r, [5, 65535])
+
+
+def test_elements_before_the_vertices_are_skipped_lists_included(uos, tmp_path):
+    p = tmp_path / "faces_first.ply"
+    header = ("ply\nformat binary_little_endian 1.0\nelement face 2\nproperty list uchar int vertex_indices\n"
+              "element vertex 1\nproperty double x\nproperty double y\nproperty double z\nproperty float radius\n"
+              "end_header\n")
+    faces = bytes([3]) + np.array([0, 1, 2], "<i4").tobytes() + bytes([4]) + np.array([0, 1, 2, 3], "<i4").tobytes()
+    vertex = np.array([1.5, -2.5, 3.25], "<f8").tobytes() + np.array([0.5], "<f4").tobytes()
+    p.write_bytes(header.encode() + faces + vertex)
+    c, r = uos.read_spheres(str(p))
+    np.testing.assert_array_equal(c, [[1.5, -2.5, 3.25]])
+    np.testing.assert_array_equal(r, [0.5])
+
+
+@pytest.mark.parametrize("missing", ["x", "z", "radius"])
+def test_a_missing_coordinate_is_an_error_not_zero(uos, tmp_path, missing):
+    props = [n for n in ("x", "y", "z", "radius") if n != missing]
+    p = tmp_path / f"no_{missing}.ply"
+    p.write_text("ply\nformat ascii 1.0\nelement vertex 1\n" + "".join(f"property float {n}\n" for n in props)
+                 + "end_header\n" + " ".join("1" for _ in props) + "\n")
+    with pytest.raises(uos.UosError, match=rf"no_{missing}\.ply: .*no '{missing}' property"):
+        uos.read_spheres(str(p))
+
+
+@pytest.mark.parametrize("count", ["2000000000", "18446744073709551615"])
+def test_a_count_the_file_cannot_hold_is_refused_before_allocating(uos, tmp_path, count):
+    p = tmp_path / "claims.ply"
+    p.write_bytes(f"ply\nformat binary_little_endian 1.0\nelement vertex {count}\nproperty float x\n"
+                  "property float y\nproperty float z\nproperty float radius\nend_header\n".encode()
+                  + np.zeros(8, "<f4").tobytes())
+    with pytest.raises(uos.UosError, match=r"claims\.ply: the header declares .* more than its 32 bytes"):
+        uos.read_spheres(str(p))
+
+
+@pytest.mark.parametrize("fmt", ["ascii", "binary_little_endian"])
+def test_a_body_shorter_than_its_count_is_an_error(uos, tmp_path, fmt):
+    p = tmp_path / f"short_{fmt}.ply"
+    header = (f"ply\nformat {fmt} 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+              "property float radius\nend_header\n")
+    if fmt == "ascii":
+        p.write_text(header + "0 0 0 1\n1 1 1 1\n")
+    else:
+        p.write_bytes(header.encode() + np.ones(10, "<f4").tobytes())
+    with pytest.raises(uos.UosError, match=r"short_.*(ends before the 3 vertex elements|more than its)"):
+        uos.read_spheres(str(p))
