@@ -20,15 +20,29 @@ using Mesh = CGAL::Surface_mesh<Point>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 /// The soup as a CGAL surface mesh, each part consistently oriented (non-manifold
-/// vertices are duplicated by CGAL). Returns false when CGAL cannot make a mesh of it.
+/// vertices are duplicated by CGAL). Faces that repeat a vertex and vertices no face uses are
+/// left out (CGAL's orientation crashes on isolated vertices). Returns false when CGAL cannot
+/// make a mesh of it, or no face is left.
 bool soup_to_mesh(const TriangleMesh& in, Mesh& mesh) {
+    std::vector<std::size_t> index(in.vertices.size(), std::size_t(-1));  // in -> points
     std::vector<Point> points;
-    points.reserve(in.vertices.size());
-    for (const auto& v : in.vertices) points.emplace_back(v.x(), v.y(), v.z());
     std::vector<std::array<std::size_t, 3>> polygons;
     polygons.reserve(in.triangles.size());
-    for (const auto& t : in.triangles)
-        if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) polygons.push_back({t[0], t[1], t[2]});
+    for (const auto& t : in.triangles) {
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+        std::array<std::size_t, 3> f;
+        for (int j = 0; j < 3; ++j) {
+            auto& k = index[t[j]];
+            if (k == std::size_t(-1)) {
+                k = points.size();
+                const Vec3& v = in.vertices[t[j]];
+                points.emplace_back(v.x(), v.y(), v.z());
+            }
+            f[j] = k;
+        }
+        polygons.push_back(f);
+    }
+    if (polygons.empty()) return false;
     // Orienting a soup is costly; most inputs are already polygon meshes.
     if (!PMP::is_polygon_soup_a_polygon_mesh(polygons)) {
         PMP::orient_polygon_soup(points, polygons);

@@ -152,3 +152,30 @@ def test_module_still_works_after_errors(uos):
             uos.convert_mesh(vv, ff, **kw)
     r = uos.convert_mesh(v, f, resolution=16)
     assert len(r.radii) > 0
+
+
+# -- what fuzzing found in the vertex route (issue 14, cause 3) -------------------------------
+
+
+def _tetrahedron():
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    t = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    return v, t
+
+
+@pytest.mark.parametrize("source", ["vertices", "auto", "volume"])
+def test_a_vertex_no_face_uses_is_ignored(uos, source):
+    v, t = _tetrahedron()
+    with_stray = np.vstack([v, [[5.0, 5.0, 5.0]]])  # CGAL's orientation crashed on it
+    a = uos.convert_mesh(v, t, source=source, resolution=24)
+    b = uos.convert_mesh(with_stray, t, source=source, resolution=24)
+    assert len(b.radii) > 0
+    if source == "vertices":  # the stray point is no boundary point: the same spheres
+        np.testing.assert_array_equal(a.radii, b.radii)
+
+
+def test_faces_that_all_repeat_one_vertex_are_an_error(uos):
+    v, _ = _tetrahedron()
+    t = np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2]])
+    with pytest.raises(uos.UosError):
+        uos.convert_mesh(v, t, source="vertices")
