@@ -19,6 +19,7 @@
 #include "uos/error.h"
 #include "uos/mesh_io.h"
 #include "uos/mesh_topology.h"
+#include "uos/output_path.h"
 #include "uos/point_cloud_io.h"
 #include "uos/range_scan.h"
 #include "uos/fit_spheres.h"
@@ -139,6 +140,7 @@ std::string out_of_memory(const std::string& route) {
 }
 
 int run_convert(const ConvertArgs& a) {
+    uos::check_output_path(a.output, uos::OutputKind::Spheres);  // before any work
     const std::string& input = a.inputs.front();
     const std::string ext = lower_extension(input);
 
@@ -364,6 +366,7 @@ uos::TriangleMesh read_source_mesh(const std::string& path) {
 }
 
 int run_simplify(const SimplifyArgs& a) {
+    uos::check_output_path(a.output, uos::OutputKind::Spheres);  // before any work
     const auto spheres = uos::read_spheres(a.input);
     if (spheres.empty()) throw uos::Error(a.input + ": holds no spheres");
     const auto progress = stderr_progress(a.quiet);

@@ -1,12 +1,18 @@
 // `uos match` and `uos morph`.
 #include "match_commands.h"
 
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "uos/error.h"
 #include "uos/morph.h"
+#include "uos/output_path.h"
 #include "uos/registration.h"
 #include "uos/shape_distance.h"
 #include "uos/sphere_io.h"
@@ -86,6 +92,7 @@ std::pair<CLI::App*, CLI::App*> add_match_commands(CLI::App& app, MatchArgs& m, 
 }
 
 int run_match(const MatchArgs& a) {
+    if (!a.pairs.empty()) check_output_path(a.pairs, OutputKind::Table);  // before any work
     const auto models = read_all(a.inputs);
     const MatchOptions o = match_options(a);
     if (models.size() > 2) {
@@ -113,11 +120,14 @@ int run_match(const MatchArgs& a) {
                 reg.converged ? ", converged" : "", reg.rms);
     print_matrix(reg.transform);
     if (!a.pairs.empty()) {
-        std::ofstream out(a.pairs);
-        if (!out) throw Error(a.pairs + ": cannot write");
-        out << "a,b,distance\n";
-        for (std::size_t k = 0; k < m.pairs.size(); ++k) out << m.pairs[k][0] << ',' << m.pairs[k][1] << ',' << m.cost[k] << '\n';
-        if (!out) throw Error(a.pairs + ": write failed");
+        replace_output_file(a.pairs, OutputKind::Table, [&](const std::string& temp) {
+            std::ofstream out(temp);
+            out << "a,b,distance\n";
+            for (std::size_t k = 0; k < m.pairs.size(); ++k)
+                out << m.pairs[k][0] << ',' << m.pairs[k][1] << ',' << m.cost[k] << '\n';
+            out.close();
+            return !out.fail();
+        });
         std::printf("wrote %zu pairs to %s\n", m.pairs.size(), a.pairs.c_str());
     }
     return 0;
@@ -125,6 +135,7 @@ int run_match(const MatchArgs& a) {
 
 int run_morph(const MatchArgs& a) {
     namespace fs = std::filesystem;
+    if (a.output.empty()) throw Error("no output folder given (the --output path is empty)");
     const auto models = read_all(a.inputs);
     if (fs::exists(a.output) && !fs::is_directory(a.output)) throw Error(a.output + ": exists and is not a folder");
     if (fs::exists(a.output))
@@ -138,10 +149,22 @@ int run_morph(const MatchArgs& a) {
     const Morph m = build_morph(models, o);  // everything computed before any file is written
     // Frames go to a sibling folder first and move in at the end, so a failure leaves no
     // partial set behind.
-    const fs::path target = fs::absolute(a.output);
-    const fs::path staging = target.parent_path() / ("." + target.filename().string() + ".part");
-    fs::remove_all(staging);
-    fs::create_directories(staging);
+    // The staging folder is a new one of our own, .NAME.uos-XXXXXX.tmp: no folder of the
+    // user's is reused or removed. Beside the real folder when --output is a link to one.
+    fs::path target = fs::absolute(a.output);
+    if (target.filename().empty()) target = target.parent_path();  // "frames/"
+    if (fs::exists(target)) target = fs::canonical(target);
+    fs::path staging;
+    std::random_device random;
+    for (int attempt = 0;; ++attempt) {
+        std::string tag;
+        for (int i = 0; i < 6; ++i) tag += "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789"[random() % 62];
+        staging = target.parent_path() / ("." + target.filename().string() + ".uos-" + tag + ".tmp");
+        if (::mkdir(staging.c_str(), 0777) == 0) break;
+        if (errno != EEXIST || attempt == 100)
+            throw Error(a.output + ": cannot make a folder in " + target.parent_path().string() + ": " +
+                        std::strerror(errno));
+    }
     try {
         for (int f = 0; f < a.frames; ++f) {
             char name[32];

@@ -10,6 +10,7 @@
 #include "uos/error.h"
 #include "uos/mesh_io.h"
 #include "uos/mesh_topology.h"
+#include "uos/output_path.h"
 #include "uos/sphere_io.h"
 #include "uos/union_mesh.h"
 
@@ -34,10 +35,7 @@ CLI::App* add_mesh_command(CLI::App& app, MeshArgs& a) {
 }
 
 int run_mesh(const MeshArgs& a) {
-    std::string ext = a.output.substr(std::min(a.output.size(), a.output.rfind('.') == std::string::npos ? a.output.size() : a.output.rfind('.')));
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
-        throw Error(a.output + ": write .obj, .off, .ply or .stl");
+    check_output_path(a.output, OutputKind::Mesh);  // before any work
     const SphereSet spheres = read_spheres(a.input);
     if (spheres.empty()) throw Error(a.input + ": has no spheres");
     validate_spheres(spheres, a.input);

@@ -20,6 +20,7 @@
 #include "uos/mesh_io.h"
 #include "uos/mesh_to_level_set.h"
 #include "uos/mesh_topology.h"
+#include "uos/output_path.h"
 #include "uos/radius_histogram.h"
 #include "uos/redundant_spheres.h"
 #include "uos/simplify.h"
@@ -455,12 +456,17 @@ PYBIND11_MODULE(uos, m) {
     m.def("mesh_to_vdb",
           [](const std::string& path, const DoubleArray& vertices, const IndexArray& triangles,
              double voxel_size, const std::string& grid_name) {
+              check_output_path(path, OutputKind::Volume);  // before the work
               TriangleMesh mesh = to_mesh(vertices, triangles);
               without_gil([&] {
                   validate_mesh(mesh, "mesh");
                   auto grid = mesh_to_level_set(mesh, voxel_size);
                   grid->setName(grid_name);
-                  openvdb::io::File(path).write({grid});
+                  // io::File writes by path: to the temporary file, renamed into place.
+                  replace_output_file(path, OutputKind::Volume, [&](const std::string& temp) {
+                      openvdb::io::File(temp).write({grid});
+                      return true;
+                  });
                   return 0;
               });
           },
@@ -470,12 +476,19 @@ PYBIND11_MODULE(uos, m) {
     m.def("dense_to_vdb",
           [](const std::string& path, const FloatArray& values, double voxel_size, std::array<double, 3> origin,
              const std::string& grid_name, float background, bool level_set) {
+              check_output_path(path, OutputKind::Volume);  // before the work
               if (values.ndim() != 3) throw Error("values must be an (nx, ny, nz) array");
               auto grid = grid_from_dense(values.data(), int(values.shape(0)), int(values.shape(1)),
                                           int(values.shape(2)), voxel_size, origin.data(), background);
               grid->setName(grid_name);
               grid->setGridClass(level_set ? openvdb::GRID_LEVEL_SET : openvdb::GRID_FOG_VOLUME);
-              without_gil([&] { openvdb::io::File(path).write({grid}); return 0; });
+              without_gil([&] {
+                  replace_output_file(path, OutputKind::Volume, [&](const std::string& temp) {
+                      openvdb::io::File(temp).write({grid});
+                      return true;
+                  });
+                  return 0;
+              });
           },
           py::arg("path"), py::arg("values"), py::kw_only(), py::arg("voxel_size") = 1.0,
           py::arg("origin") = std::array<double, 3>{0, 0, 0}, py::arg("grid") = "density",

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "uos/error.h"
+#include "uos/output_path.h"
 
 namespace uos {
 namespace {
@@ -87,10 +88,9 @@ TriangleMesh read_mesh(const std::string& path) {
 
 void write_mesh(const std::string& path, const TriangleMesh& mesh) {
     namespace fs = std::filesystem;
+    check_output_path(path, OutputKind::Mesh);  // the extension picks the format
     std::string ext = fs::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
-        throw Error(path + ": write .obj, .off, .ply or .stl");
     using P = CGAL::Simple_cartesian<double>::Point_3;
     std::vector<P> points;
     points.reserve(mesh.vertices.size());
@@ -98,24 +98,19 @@ void write_mesh(const std::string& path, const TriangleMesh& mesh) {
     std::vector<std::array<std::size_t, 3>> faces;
     faces.reserve(mesh.triangles.size());
     for (const auto& t : mesh.triangles) faces.push_back({t[0], t[1], t[2]});
-    // The temporary keeps the extension CGAL picks the format by.
-    const fs::path part = fs::path(path).parent_path() / (".part-" + fs::path(path).filename().string());
-    bool ok = false;
-    try {
-        ok = CGAL::IO::write_polygon_soup(part.string(), points, faces, CGAL::parameters::stream_precision(9));
-    } catch (const std::exception& e) {
-        ok = false;
-    }
-    std::error_code ec;
-    if (!ok) {
-        fs::remove(part, ec);
-        throw Error(path + ": cannot write the mesh");
-    }
-    fs::rename(part, path, ec);
-    if (ec) {
-        fs::remove(part, ec);
-        throw Error(path + ": cannot write the mesh (" + ec.message() + ")");
-    }
+    // CGAL's writers by path, the ones CGAL::IO::write_polygon_soup picks by the extension
+    // (the temporary file's name has none of ours).
+    replace_output_file(path, OutputKind::Mesh, [&](const std::string& temp) {
+        const auto np = CGAL::parameters::stream_precision(9);
+        try {
+            if (ext == ".obj") return CGAL::IO::write_OBJ(temp, points, faces, np);
+            if (ext == ".off") return CGAL::IO::write_OFF(temp, points, faces, np);
+            if (ext == ".stl") return CGAL::IO::write_STL(temp, points, faces, np);
+            return CGAL::IO::write_PLY(temp, points, faces, np);
+        } catch (const std::exception&) {
+            return false;
+        }
+    });
 }
 
 }  // namespace uos

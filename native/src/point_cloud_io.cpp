@@ -348,7 +348,7 @@ void write_point_cloud(const std::string& path, const RangeScan& input, bool asc
         for (int c = 0; c < 3; ++c) dir[std::size_t(c)][*it] = static_cast<float>(d[c]);
     }
 
-    detail::replace_file(path, "point-cloud file", [&](std::ofstream& os) {
+    detail::replace_file(path, OutputKind::PointCloud, [&](std::ofstream& os) {
         if (ascii) {
             CGAL::IO::set_ascii_mode(os);
             return CGAL::IO::write_PLY(os, ps, comments, CGAL::parameters::stream_precision(17));

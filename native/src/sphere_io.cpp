@@ -39,7 +39,7 @@ void write_spheres(const std::string& path, const SphereSet& spheres, bool ascii
         auto it = ps.insert(FloatPoint(float(row(0)), float(row(1)), float(row(2))));
         radius[*it] = static_cast<float>(spheres.radii[static_cast<Eigen::Index>(i)]);
     }
-    detail::replace_file(path, "sphere file", [&](std::ofstream& os) {
+    detail::replace_file(path, OutputKind::Spheres, [&](std::ofstream& os) {
         if (ascii) {
             CGAL::IO::set_ascii_mode(os);
             return CGAL::IO::write_PLY(os, ps, CGAL::parameters::stream_precision(9));
