@@ -1,33 +1,53 @@
 #include "ply_values.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
-#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
+#include "text_words.h"
 #include "uos/error.h"
 
 namespace uos::detail {
 namespace {
 
-/// One binary value of canonical type @p type at @p p, as a double.
-double decode(const unsigned char* p, const std::string& type, bool swap) {
-    unsigned char b[8];
-    const std::size_t n = ply_type_size(type);
-    for (std::size_t i = 0; i < n; ++i) b[i] = swap ? p[n - 1 - i] : p[i];
-    if (type == "char") return double(std::int8_t(b[0]));
-    if (type == "uchar") return double(b[0]);
-    if (type == "short") { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-    if (type == "ushort") { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
-    if (type == "int") { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-    if (type == "uint") { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
-    if (type == "float") { float v; std::memcpy(&v, b, 4); return v; }
-    double v;
-    std::memcpy(&v, b, 8);
-    return v;
+enum class Type : unsigned char { i8, u8, i16, u16, i32, u32, f32, f64 };
+
+Type type_of(const std::string& t) {
+    if (t == "char") return Type::i8;
+    if (t == "uchar") return Type::u8;
+    if (t == "short") return Type::i16;
+    if (t == "ushort") return Type::u16;
+    if (t == "int") return Type::i32;
+    if (t == "uint") return Type::u32;
+    if (t == "float") return Type::f32;
+    return Type::f64;  // the header admits no other type
+}
+
+std::size_t size_of(Type t) {
+    switch (t) {
+        case Type::i8: case Type::u8: return 1;
+        case Type::i16: case Type::u16: return 2;
+        case Type::i32: case Type::u32: case Type::f32: return 4;
+        default: return 8;
+    }
+}
+
+/// One binary value at @p p (already in host byte order), as a double.
+double decode(const unsigned char* b, Type t) {
+    switch (t) {
+        case Type::i8: return double(std::int8_t(b[0]));
+        case Type::u8: return double(b[0]);
+        case Type::i16: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+        case Type::u16: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
+        case Type::i32: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+        case Type::u32: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
+        case Type::f32: { float v; std::memcpy(&v, b, 4); return v; }
+        default: { double v; std::memcpy(&v, b, 8); return v; }
+    }
 }
 
 bool little_endian_host() {
@@ -37,19 +57,102 @@ bool little_endian_host() {
     return first == 1;
 }
 
+/// A property as the body reader needs it: its types, and where its value goes.
+struct Column {
+    bool list = false;
+    Type type = Type::f64, item = Type::f64;  ///< scalar type or list count type; list item type
+    int slot = -1;                            ///< scalar: index into the requested names; -1 skipped
+    bool wanted_list = false;
+};
+
+/// Buffered binary reads of the body.
+class Bytes {
+public:
+    Bytes(const std::string& path, std::uint64_t offset) : is_(path, std::ios::binary) {
+        is_.seekg(std::streamoff(offset));
+    }
+    bool good() const { return static_cast<bool>(is_); }
+    bool read(unsigned char* dst, std::size_t n) {
+        for (std::size_t k = 0; k < n; ++k) {
+            if (pos_ == len_ && !fill()) return false;
+            dst[k] = buf_[pos_++];
+        }
+        return true;
+    }
+    bool skip(std::uint64_t n) {
+        while (n > 0) {
+            if (pos_ == len_ && !fill()) return false;
+            const std::uint64_t step = std::min<std::uint64_t>(n, len_ - pos_);
+            pos_ += std::size_t(step);
+            n -= step;
+        }
+        return true;
+    }
+    /// Bytes left after the current position (reads to the end).
+    std::uint64_t rest() {
+        std::uint64_t n = len_ - pos_;
+        pos_ = len_;
+        while (fill()) {
+            n += len_;
+            pos_ = len_;
+        }
+        return n;
+    }
+
+private:
+    bool fill() {
+        is_.read(reinterpret_cast<char*>(buf_), sizeof buf_);
+        len_ = std::size_t(is_.gcount());
+        pos_ = 0;
+        return len_ > 0;
+    }
+    std::ifstream is_;
+    unsigned char buf_[1 << 16];
+    std::size_t pos_ = 0, len_ = 0;
+};
+
+/// The next word of @p words as a finite number; false when the line has no more words.
+/// Throws for a word that is not a finite number.
+bool next_number(Words& words, double& v, const std::string& where) {
+    std::string_view w;
+    if (!words.next(w)) return false;
+    if (!parse_finite(w, v)) throw Error(where + "'" + std::string(w) + "' is not a finite number");
+    return true;
+}
+
 }  // namespace
 
-std::vector<std::vector<double>> read_ply_values(const std::string& path, const PlyHeader& h,
-                                                 const PlyElement& element, const std::vector<std::string>& names) {
-    std::vector<int> column(names.size(), -1);  // the property index of each name
-    for (std::size_t k = 0; k < names.size(); ++k) {
-        for (std::size_t p = 0; p < element.properties.size(); ++p)
-            if (element.properties[p].name == names[k]) column[k] = int(p);
-        if (column[k] < 0)
-            throw Error(path + ": the PLY " + element.name + " elements have no '" + names[k] + "' property");
-        if (element.properties[std::size_t(column[k])].type == "list")
-            throw Error(path + ": the PLY property '" + names[k] + "' is a list, not a number");
+std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHeader& h,
+                                            const std::vector<PlyColumns>& wanted) {
+    const std::size_t ne = h.elements.size();
+    std::vector<std::vector<Column>> columns(ne);
+    std::vector<PlyElementValues> out(ne);
+    for (std::size_t e = 0; e < ne; ++e) {
+        const PlyElement& el = h.elements[e];
+        const PlyColumns none;
+        const PlyColumns& want = e < wanted.size() ? wanted[e] : none;
+        for (const auto& p : el.properties) {
+            Column c;
+            c.list = p.type == "list";
+            c.type = type_of(c.list ? p.count_type : p.type);
+            if (c.list) c.item = type_of(p.item_type);
+            columns[e].push_back(c);
+        }
+        for (std::size_t k = 0; k < want.scalars.size(); ++k) {
+            const auto* p = el.property(want.scalars[k]);
+            if (!p) throw Error(path + ": the PLY " + el.name + " elements have no '" + want.scalars[k] + "' property");
+            if (p->type == "list") throw Error(path + ": the PLY property '" + want.scalars[k] + "' is a list, not a number");
+            columns[e][std::size_t(p - el.properties.data())].slot = int(k);
+        }
+        if (!want.list.empty()) {
+            const auto* p = el.property(want.list);
+            if (!p) throw Error(path + ": the PLY " + el.name + " elements have no '" + want.list + "' property");
+            if (p->type != "list") throw Error(path + ": the PLY property '" + want.list + "' is a number, not a list");
+            columns[e][std::size_t(p - el.properties.data())].wanted_list = true;
+        }
+        out[e].scalars.resize(want.scalars.size());
     }
+
     std::error_code ec;
     const auto file_size = std::filesystem::file_size(path, ec);
     if (ec) throw Error(path + ": cannot read its size");
@@ -58,100 +161,128 @@ std::vector<std::vector<double>> read_ply_values(const std::string& path, const 
     // Every element takes at least a byte per property (ascii: a digit and a space, binary: its
     // size; a list at least its count): a count the file cannot hold is refused before any
     // allocation.
-    for (const auto& e : h.elements) {
+    std::uint64_t claimed = 0;
+    for (std::size_t e = 0; e < ne; ++e) {
         std::uint64_t least = 0;
-        for (const auto& p : e.properties) least += ascii ? 2 : ply_type_size(p.type == "list" ? p.count_type : p.type);
-        if (least > 0 && e.count > body / least)
-            throw Error(path + ": the header declares " + std::to_string(e.count) + " " + e.name +
+        for (const auto& c : columns[e]) least += ascii ? 2 : size_of(c.type);
+        const auto& el = h.elements[e];
+        if (least > 0 && el.count > (body - std::min(body, claimed)) / least)
+            throw Error(path + ": the header declares " + std::to_string(el.count) + " " + el.name +
                         " elements, more than its " + std::to_string(body) + " bytes of data can hold");
-        if (&e == &element) break;
+        claimed += el.count * least;
     }
-    std::vector<std::vector<double>> out(names.size());
-    for (auto& v : out) v.reserve(element.count);
-    std::vector<double> row(element.properties.size());
-    std::ifstream is(path, std::ios::binary);
-    if (!is) throw Error(path + ": cannot open");
-    is.seekg(std::streamoff(h.body_offset));
-
-    const auto store = [&](std::uint64_t index) {
-        for (std::size_t k = 0; k < names.size(); ++k) {
-            const double v = row[std::size_t(column[k])];
-            if (!std::isfinite(v))
-                throw Error(path + ": " + element.name + " " + std::to_string(index) + " has a NaN or infinite '" +
-                            names[k] + "'");
-            out[k].push_back(v);
-        }
+    for (std::size_t e = 0; e < ne; ++e) {
+        for (auto& v : out[e].scalars) v.reserve(h.elements[e].count);
+        for (const auto& c : columns[e])
+            if (c.wanted_list) {
+                out[e].list_start.reserve(h.elements[e].count + 1);
+                out[e].list_start.push_back(0);
+            }
+    }
+    const auto truncated = [&](const PlyElement& el) {
+        return Error(path + ": the PLY data ends before the " + std::to_string(el.count) + " " + el.name +
+                     " elements the header declares");
     };
-    const std::string truncated = path + ": the PLY data ends before the " + std::to_string(element.count) + " " +
-                                  element.name + " elements the header declares";
+    const auto store = [&](std::size_t e, int slot, std::uint64_t index, double v) {
+        if (!std::isfinite(v))
+            throw Error(path + ": " + h.elements[e].name + " " + std::to_string(index) + " has a NaN or infinite '" +
+                        wanted[e].scalars[std::size_t(slot)] + "'");
+        out[e].scalars[std::size_t(slot)].push_back(v);
+    };
+
     if (ascii) {
-        std::string line;
-        std::uint64_t line_number = 1;  // of the body; header lines are counted below
-        {
-            std::ifstream text(path, std::ios::binary);
-            std::string l;
-            while (text.tellg() < std::streamoff(h.body_offset) && std::getline(text, l)) ++line_number;
-        }
-        // Values are read as words, an element per line (as the PLY spec writes them).
-        const auto word_value = [&](const std::string& w, std::uint64_t n) {
-            char* end = nullptr;
-            const double v = std::strtod(w.c_str(), &end);
-            if (!end || end == w.c_str() || *end != '\0' || w.find_first_of("nNiI") != std::string::npos)
-                throw Error(path + ": line " + std::to_string(n) + ": '" + w + "' is not a finite number");
-            return v;
-        };
-        for (const auto& e : h.elements) {
-            for (std::uint64_t i = 0; i < e.count; ++i) {
-                if (!std::getline(is, line)) throw Error(truncated);
-                const std::uint64_t n = line_number++;
-                std::istringstream words(line);
-                std::string w;
-                for (std::size_t p = 0; p < e.properties.size(); ++p) {
-                    const auto& prop = e.properties[p];
-                    if (!(words >> w)) throw Error(path + ": line " + std::to_string(n) + ": too few values");
-                    if (prop.type == "list") {
-                        const double count = word_value(w, n);
-                        if (!(count >= 0) || count != std::floor(count))
-                            throw Error(path + ": line " + std::to_string(n) + ": a list count must be a whole number");
-                        for (double c = 0; c < count; ++c)
-                            if (!(words >> w)) throw Error(path + ": line " + std::to_string(n) + ": too few values");
+        TextLines text(path);
+        text.skip_to(h.body_offset);  // the header, counted in the line numbers
+        std::string_view line;
+        for (std::size_t e = 0; e < ne; ++e) {
+            const PlyElement& el = h.elements[e];
+            PlyElementValues& o = out[e];
+            for (std::uint64_t i = 0; i < el.count; ++i) {
+                if (!text.next_nonblank(line, false)) throw truncated(el);
+                const std::string where = path + ": line " + std::to_string(text.number()) + ": ";
+                Words words(line);
+                double v;
+                for (const Column& c : columns[e]) {
+                    if (!next_number(words, v, where))
+                        throw Error(where + "too few values for a " + el.name + " element");
+                    if (!c.list) {
+                        // A float property holds a float: the text is rounded as a binary file stores it.
+                        if (c.slot >= 0) store(e, c.slot, i, c.type == Type::f32 ? double(float(v)) : v);
                         continue;
                     }
-                    // A float property holds a float: the text is rounded as a binary file stores it.
-                    if (&e == &element)
-                        row[p] = prop.type == "float" ? double(float(word_value(w, n))) : word_value(w, n);
+                    if (!(v >= 0) || v != std::floor(v) || v > double(line.size()))
+                        throw Error(where + "a list count must be a whole number no larger than the line");
+                    for (std::uint64_t k = 0; k < std::uint64_t(v); ++k) {
+                        double item;
+                        if (!next_number(words, item, where))
+                            throw Error(where + "too few values for a " + el.name + " element");
+                        if (c.wanted_list) o.list_items.push_back(item);
+                    }
+                    if (c.wanted_list) o.list_start.push_back(o.list_items.size());
                 }
-                if (&e == &element) store(i);
+                double extra;
+                if (next_number(words, extra, where))
+                    throw Error(where + "more values than the " + std::to_string(el.properties.size()) +
+                                " properties of a " + el.name + " element (one element per line)");
             }
-            if (&e == &element) break;
         }
+        if (text.next_nonblank(line, false))
+            throw Error(path + ": line " + std::to_string(text.number()) +
+                        ": data after the elements the header declares (is a count in the header too small?)");
         return out;
     }
+
     const bool swap = (h.format == "binary_big_endian") == little_endian_host();
-    std::vector<unsigned char> buffer;
-    for (const auto& e : h.elements) {
-        for (std::uint64_t i = 0; i < e.count; ++i) {
-            for (std::size_t p = 0; p < e.properties.size(); ++p) {
-                const auto& prop = e.properties[p];
-                const std::string& type = prop.type == "list" ? prop.count_type : prop.type;
-                unsigned char raw[8];
-                if (!is.read(reinterpret_cast<char*>(raw), std::streamsize(ply_type_size(type)))) throw Error(truncated);
-                const double v = decode(raw, type, swap);
-                if (prop.type == "list") {
-                    if (!(v >= 0)) throw Error(path + ": a negative list count in the PLY data");
-                    const auto skip = std::uint64_t(v) * ply_type_size(prop.item_type);
-                    if (skip > body) throw Error(truncated);
-                    is.seekg(std::streamoff(skip), std::ios::cur);
+    Bytes bytes(path, h.body_offset);
+    if (!bytes.good()) throw Error(path + ": cannot open");
+    unsigned char raw[8];
+    const auto value = [&](Type t, double& v) {
+        const std::size_t n = size_of(t);
+        if (!bytes.read(raw, n)) return false;
+        if (swap)
+            for (std::size_t k = 0; k < n / 2; ++k) std::swap(raw[k], raw[n - 1 - k]);
+        v = decode(raw, t);
+        return true;
+    };
+    for (std::size_t e = 0; e < ne; ++e) {
+        const PlyElement& el = h.elements[e];
+        PlyElementValues& o = out[e];
+        for (std::uint64_t i = 0; i < el.count; ++i) {
+            for (const Column& c : columns[e]) {
+                double v;
+                if (!value(c.type, v)) throw truncated(el);
+                if (!c.list) {
+                    if (c.slot >= 0) store(e, c.slot, i, v);
                     continue;
                 }
-                if (&e == &element) row[p] = v;
+                if (!(v >= 0)) throw Error(path + ": a negative list count in " + el.name + " " + std::to_string(i));
+                const auto count = std::uint64_t(v);
+                if (!c.wanted_list) {
+                    if (count * size_of(c.item) > body || !bytes.skip(count * size_of(c.item))) throw truncated(el);
+                    continue;
+                }
+                if (count * size_of(c.item) > body) throw truncated(el);
+                for (std::uint64_t k = 0; k < count; ++k) {
+                    double item;
+                    if (!value(c.item, item)) throw truncated(el);
+                    o.list_items.push_back(item);
+                }
+                o.list_start.push_back(o.list_items.size());
             }
-            if (&e == &element) store(i);
         }
-        if (&e == &element) break;
     }
-    if (!is) throw Error(truncated);
+    if (const std::uint64_t rest = bytes.rest(); rest > 0)
+        throw Error(path + ": " + std::to_string(rest) +
+                    " bytes after the elements the header declares (is a count in the header too small?)");
     return out;
+}
+
+std::vector<std::vector<double>> read_ply_values(const std::string& path, const PlyHeader& h,
+                                                 const PlyElement& element, const std::vector<std::string>& names) {
+    std::vector<PlyColumns> wanted(h.elements.size());
+    const std::size_t e = std::size_t(&element - h.elements.data());
+    wanted[e].scalars = names;
+    return std::move(read_ply_body(path, h, wanted)[e].scalars);
 }
 
 }  // namespace uos::detail

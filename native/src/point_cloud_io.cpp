@@ -19,6 +19,8 @@
 
 #include "file_replace.h"
 #include "ply_header.h"
+#include "ply_values.h"
+#include "text_words.h"
 #include "uos/error.h"
 
 namespace uos {
@@ -29,56 +31,6 @@ using PointSet = CGAL::Point_set_3<DoublePoint>;
 
 using detail::PlyElement;
 using detail::PlyHeader;
-using detail::PlyProperty;
-
-PlyHeader read_header(const std::string& path) { return detail::read_ply_header(path); }
-
-bool is_real(const PlyProperty* p) { return p && (p->type == "float" || p->type == "double"); }
-
-/// A finite number, or false (strtod alone would accept "nan" and "inf").
-bool parse_finite(const std::string& word, double& value) {
-    if (word.find_first_of("nNiI") != std::string::npos) return false;
-    char* end = nullptr;
-    value = std::strtod(word.c_str(), &end);
-    return end && end != word.c_str() && *end == '\0' && std::isfinite(value);
-}
-
-/// Throws naming the line when an ascii body holds a word that is not a finite number.
-void explain_unreadable(const std::string& path, const PlyHeader& h) {
-    if (h.format == "ascii") {
-        std::ifstream text(path);
-        std::string line;
-        bool body = false;
-        for (std::size_t n = 1; std::getline(text, line); ++n) {
-            if (!line.empty() && line.back() == '\r') line.pop_back();
-            if (!body) {
-                std::istringstream words(line);
-                std::string w;
-                body = (words >> w) && w == "end_header";
-                continue;
-            }
-            std::istringstream words(line);
-            std::string w;
-            double v;
-            while (words >> w)
-                if (!parse_finite(w, v))
-                    throw Error(path + ": line " + std::to_string(n) + ": '" + w + "' is not a finite number");
-        }
-    }
-    throw Error(path + ": not a readable PLY file (truncated, or fewer values than the header declares?)");
-}
-
-/// The values of a float or double vertex property, as doubles.
-std::vector<double> real_property(PointSet& ps, const std::string& name) {
-    std::vector<double> out;
-    out.reserve(ps.size());
-    if (auto f = ps.property_map<float>(name); f.second) {
-        for (auto i : ps) out.push_back(static_cast<double>(f.first[i]));
-    } else if (auto d = ps.property_map<double>(name); d.second) {
-        for (auto i : ps) out.push_back(d.first[i]);
-    }
-    return out;
-}
 
 /// Words of a header comment that starts with @p key, parsed as @p n finite numbers.
 /// Returns false when the comment is about something else.
@@ -90,7 +42,7 @@ bool comment_numbers(const std::string& path, const std::string& comment, const 
     values.clear();
     double v;
     while (words >> w) {
-        if (!parse_finite(w, v))
+        if (!detail::parse_finite(w, v))
             throw Error(path + ": 'comment " + comment + "': '" + w + "' is not a finite number");
         values.push_back(v);
     }
@@ -111,7 +63,7 @@ std::string g17(double v) {
 }  // namespace
 
 bool is_point_cloud_ply(const std::string& path) {
-    const PlyHeader h = read_header(path);
+    const PlyHeader h = detail::read_ply_header(path);
     const PlyElement* v = h.vertices();
     if (!v || v->count == 0) return false;
     const PlyElement* f = h.element("face", "faces");
@@ -120,34 +72,22 @@ bool is_point_cloud_ply(const std::string& path) {
 }
 
 RangeScan read_point_cloud(const std::string& path) {
-    const PlyHeader h = read_header(path);
+    const PlyHeader h = detail::read_ply_header(path);
     const PlyElement* vertex = h.vertices();
     if (!vertex || vertex->count == 0) throw Error(path + ": holds no points (no vertices in the PLY header)");
-
-    // CGAL reads x y z and nx ny nz as float when any of x y z is float and as double
-    // otherwise, and would misread (or crash on) other mixes: check the types first.
-    const PlyProperty* xyz[3] = {vertex->property("x"), vertex->property("y"), vertex->property("z")};
-    if (!is_real(xyz[0]) || !is_real(xyz[1]) || !is_real(xyz[2]))
-        throw Error(path + ": the vertices need float or double properties x, y and z");
-    const bool floats = xyz[0]->type == "float";
-    if (xyz[1]->type != xyz[0]->type || xyz[2]->type != xyz[0]->type)
-        throw Error(path + ": the vertex properties x, y and z should have one type (all float or all double)");
+    for (const char* c : {"x", "y", "z"})
+        if (!vertex->property(c))
+            throw Error(path + ": the PLY vertices have no '" + c + "' property (x, y and z are needed)");
     auto triple = [&](const char* a, const char* b, const char* c) {
-        const PlyProperty* p[3] = {vertex->property(a), vertex->property(b), vertex->property(c)};
-        const int present = (p[0] != nullptr) + (p[1] != nullptr) + (p[2] != nullptr);
+        const int present = (vertex->property(a) != nullptr) + (vertex->property(b) != nullptr) +
+                            (vertex->property(c) != nullptr);
         if (present == 0) return false;
-        const std::string names = std::string(a) + ", " + b + " and " + c;
-        if (present != 3) throw Error(path + ": the vertices have some but not all of " + names);
-        for (const PlyProperty* q : p)
-            if (!is_real(q)) throw Error(path + ": the vertex properties " + names + " should be float or double");
+        if (present != 3)
+            throw Error(path + ": the vertices have some but not all of " + a + ", " + b + " and " + c);
         return true;
     };
     const bool has_normals = triple("nx", "ny", "nz");
     const bool has_views = triple("view_x", "view_y", "view_z");
-    if (has_normals && floats)
-        for (const char* n : {"nx", "ny", "nz"})
-            if (vertex->property(n)->type != "float")
-                throw Error(path + ": the normals nx, ny, nz should be float when x, y, z are");
 
     // The header comments: the scanner position and the spacing.
     bool has_scanner = false, has_spacing = false;
@@ -173,30 +113,18 @@ RangeScan read_point_cloud(const std::string& path) {
                     ": the points say nothing of where they were seen from: give nx ny nz normals, view_x view_y "
                     "view_z directions or a 'comment scanner_position X Y Z' header line");
 
-    PointSet ps;
-    {
-        std::ifstream is(path, std::ios::binary);
-        if (!is) throw Error(path + ": cannot open");
-        bool ok = false;
-        try {
-            ok = CGAL::IO::read_PLY(is, ps);
-        } catch (const std::exception& e) {
-            throw Error(path + ": not a readable PLY file: " + e.what());
-        }
-        if (!ok) explain_unreadable(path, h);
-    }
-    const std::size_t n = ps.size();
+    // Any numeric types, checked against the file (counts, finite values, nothing left over).
+    std::vector<std::string> names = {"x", "y", "z"};
+    if (!has_scanner && has_views) names.insert(names.end(), {"view_x", "view_y", "view_z"});
+    else if (!has_scanner) names.insert(names.end(), {"nx", "ny", "nz"});
+    const auto values = detail::read_ply_values(path, h, *vertex, names);
+    const std::size_t n = values[0].size();
     if (n == 0) throw Error(path + ": holds no points");
 
     RangeScan scan;
     scan.spacing = spacing;
     scan.points.reserve(n);
-    for (auto i : ps) {
-        const auto& p = ps.point(i);
-        scan.points.emplace_back(p.x(), p.y(), p.z());
-        if (!scan.points.back().allFinite())
-            throw Error(path + ": " + point_name(scan.points.size() - 1) + " has a NaN or infinite coordinate");
-    }
+    for (std::size_t i = 0; i < n; ++i) scan.points.emplace_back(values[0][i], values[1][i], values[2][i]);
     scan.directions.resize(n);
     scan.view.assign(n, -1);
 
@@ -215,10 +143,7 @@ RangeScan read_point_cloud(const std::string& path) {
         }
     } else if (has_views) {
         // View directions win over normals; equal directions (bit for bit) are one view.
-        const std::vector<double> dx = real_property(ps, "view_x"), dy = real_property(ps, "view_y"),
-                                  dz = real_property(ps, "view_z");
-        if (dx.size() != n || dy.size() != n || dz.size() != n)
-            throw Error(path + ": cannot read the view_x, view_y, view_z properties");
+        const std::vector<double>&dx = values[3], &dy = values[4], &dz = values[5];
         std::map<std::array<std::uint64_t, 3>, std::int32_t> index;
         for (std::size_t i = 0; i < n; ++i) {
             const Vec3 d(dx[i], dy[i], dz[i]);
@@ -240,15 +165,11 @@ RangeScan read_point_cloud(const std::string& path) {
             scan.directions[i] = scan.views[static_cast<std::size_t>(it->second)].direction;
         }
     } else {
-        if (!ps.has_normal_map()) throw Error(path + ": cannot read the nx, ny, nz normals");
-        std::size_t i = 0;
-        for (auto k : ps) {
-            const auto& m = ps.normal(k);
-            const Vec3 d(m.x(), m.y(), m.z());
-            if (!d.allFinite()) throw Error(path + ": the normal of " + point_name(i) + " has a NaN or infinite value");
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3 d(values[3][i], values[4][i], values[5][i]);
             const double len = d.norm();
             if (!(len > 0.0)) throw Error(path + ": the normal of " + point_name(i) + " is zero");
-            scan.directions[i++] = d / len;
+            scan.directions[i] = d / len;
         }
     }
     // Everything validate_scan checks has been checked (calling it would normalise the unit

@@ -1,0 +1,157 @@
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <unordered_map>
+
+#include "mesh_file_readers.h"
+#include "text_words.h"
+#include "uos/error.h"
+
+namespace uos::detail {
+namespace {
+
+/// STL repeats every corner in each triangle: equal positions (bit for bit, -0 as 0) are one vertex.
+class CornerIndex {
+public:
+    explicit CornerIndex(TriangleMesh& mesh) : mesh_(mesh) {}
+    long long operator()(double x, double y, double z) {
+        Key k{bits(x), bits(y), bits(z)};
+        auto [it, added] = index_.emplace(k, static_cast<long long>(mesh_.vertices.size()));
+        if (added) mesh_.vertices.emplace_back(x, y, z);
+        return it->second;
+    }
+
+private:
+    struct Key {
+        std::uint64_t a, b, c;
+        bool operator==(const Key& o) const { return a == o.a && b == o.b && c == o.c; }
+    };
+    struct Hash {
+        std::size_t operator()(const Key& k) const {
+            return std::size_t(k.a * 0x9E3779B97F4A7C15ull ^ (k.b + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full ^
+                               (k.c >> 7) * 0x165667B19E3779F9ull ^ k.c);
+        }
+    };
+    static std::uint64_t bits(double v) {
+        if (v == 0) v = 0;  // -0 and 0 are one position
+        std::uint64_t b;
+        std::memcpy(&b, &v, 8);
+        return b;
+    }
+    TriangleMesh& mesh_;
+    std::unordered_map<Key, long long, Hash> index_;
+};
+
+bool keyword(std::string_view w, const char* k) {
+    const std::size_t n = std::strlen(k);
+    if (w.size() != n) return false;
+    for (std::size_t i = 0; i < n; ++i)
+        if (std::tolower(static_cast<unsigned char>(w[i])) != k[i]) return false;
+    return true;
+}
+
+TriangleMesh read_binary(const std::string& path, const std::string& bytes, std::uint32_t count) {
+    TriangleMesh mesh;
+    CornerIndex corner(mesh);
+    std::vector<long long> corners(3);
+    for (std::size_t t = 0; t < count; ++t) {
+        const char* record = bytes.data() + 84 + 50 * t + 12;  // after the normal
+        for (int k = 0; k < 3; ++k) {
+            float x[3];
+            std::memcpy(x, record + 12 * k, 12);
+            if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(x[2]))
+                throw Error(path + ": triangle " + std::to_string(t) + " has a NaN or infinite coordinate");
+            corners[std::size_t(k)] = corner(x[0], x[1], x[2]);
+        }
+        add_polygon(mesh, corners, path + ": triangle " + std::to_string(t) + ": ");
+    }
+    return mesh;
+}
+
+TriangleMesh read_ascii(const std::string& path) {
+    TextLines text(path);
+    TriangleMesh mesh;
+    CornerIndex corner(mesh);
+    std::string_view line, w;
+    Words words(line);
+    // The words of the file in order, across lines (solid's and endsolid's names excepted).
+    const auto word = [&](std::string_view& out) {
+        while (!words.next(out)) {
+            if (!text.next(line, false)) return false;
+            words = Words(line);
+        }
+        return true;
+    };
+    const auto at = [&] { return path + ": line " + std::to_string(text.number()) + ": "; };
+    const auto expect = [&](const char* k) {
+        if (!word(w)) throw Error(path + ": the file ends where '" + k + "' should be");
+        if (!keyword(w, k))
+            throw Error(at() + "'" + k + "' expected, not '" + std::string(w.substr(0, 40)) + "'");
+    };
+    const auto number = [&] {
+        double v;
+        if (!word(w)) throw Error(path + ": the file ends inside a facet");
+        if (!parse_finite(w, v)) throw Error(at() + "'" + std::string(w.substr(0, 40)) + "' is not a finite number");
+        return v;
+    };
+    std::vector<long long> corners;
+    bool any_solid = false;
+    while (word(w)) {
+        if (!keyword(w, "solid"))
+            throw Error(at() + "'solid' expected, not '" + std::string(w.substr(0, 40)) + "'");
+        any_solid = true;
+        words = Words(std::string_view());  // the rest of the line is the solid's name
+        for (;;) {
+            if (!word(w)) throw Error(path + ": the file ends before 'endsolid'");
+            if (keyword(w, "endsolid")) {
+                words = Words(std::string_view());  // its name
+                break;
+            }
+            if (!keyword(w, "facet"))
+                throw Error(at() + "'facet' or 'endsolid' expected, not '" + std::string(w.substr(0, 40)) + "'");
+            const std::string facet_at = at();
+            expect("normal");
+            for (int k = 0; k < 3; ++k) number();
+            expect("outer");
+            expect("loop");
+            corners.clear();
+            for (;;) {
+                if (!word(w)) throw Error(path + ": the file ends inside a facet");
+                if (keyword(w, "endloop")) break;
+                if (!keyword(w, "vertex"))
+                    throw Error(at() + "'vertex' or 'endloop' expected, not '" + std::string(w.substr(0, 40)) + "'");
+                const double x = number(), y = number(), z = number();
+                corners.push_back(corner(x, y, z));
+            }
+            expect("endfacet");
+            add_polygon(mesh, corners, facet_at);
+        }
+    }
+    if (!any_solid) throw Error(path + ": the file is empty");
+    return mesh;
+}
+
+}  // namespace
+
+TriangleMesh read_stl_mesh(const std::string& path) {
+    const std::string bytes = TextLines(path).text();
+    std::uint32_t count = 0;
+    if (bytes.size() >= 84) std::memcpy(&count, bytes.data() + 80, 4);
+    const bool sized_binary = bytes.size() >= 84 && bytes.size() == 84 + 50 * std::uint64_t(count);
+    std::size_t lead = 0;
+    while (lead < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[lead]))) ++lead;
+    const bool says_solid = bytes.size() - lead >= 5 && keyword(std::string_view(bytes).substr(lead, 5), "solid");
+    // Binary files may start with "solid" too: text is text all through its first 512 bytes.
+    const bool text = says_solid && std::all_of(bytes.begin(), bytes.begin() + std::min<std::size_t>(512, bytes.size()),
+                                                [](unsigned char c) { return c >= 32 || std::isspace(c); }) &&
+                      (!sized_binary || bytes.find("facet") != std::string::npos);
+    if (text) return read_ascii(path);
+    if (sized_binary) return read_binary(path, bytes, count);
+    if (bytes.size() < 84) throw Error(path + ": not an STL file (too short for a binary STL, and not 'solid' text)");
+    throw Error(path + ": not an STL file: a binary STL of " + std::to_string(count) + " triangles is " +
+                std::to_string(84 + 50 * std::uint64_t(count)) + " bytes, this file is " +
+                std::to_string(bytes.size()));
+}
+
+}  // namespace uos::detail
