@@ -643,6 +643,11 @@ int main(int argc, char** argv) {
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "uos: error: out of memory; use a larger --voxel-size\n");
         return 1;
+    } catch (const std::length_error&) {
+        // A size no vector can hold: the standard library's own text would say nothing useful.
+        std::fprintf(stderr, "uos: error: the work would need more memory than can be addressed; "
+                             "use a larger --voxel-size or check the input's counts and coordinates\n");
+        return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "uos: error: %s\n", e.what());
         return 1;

@@ -85,6 +85,10 @@ PYBIND11_MODULE(uos, m) {
             PyErr_SetString(uos_error.ptr(), e.what());
         } catch (const std::bad_alloc&) {
             PyErr_SetString(uos_error.ptr(), "out of memory: use a larger voxel size");
+        } catch (const std::length_error&) {
+            PyErr_SetString(uos_error.ptr(),
+                            "the work would need more memory than can be addressed: use a larger voxel size or "
+                            "check the input's counts and coordinates");
         }
     });
 

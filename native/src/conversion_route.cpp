@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cctype>
+#include <limits>
+#include <optional>
+#include <sstream>
 
 #include "uos/error.h"
 #include "uos/mesh_topology.h"
 #include "uos/point_splats.h"
 #include "uos/ray_cast_sampling.h"
+#include "model_scale.h"
 
 namespace uos {
 namespace {
@@ -95,24 +99,77 @@ RouteChoice choose_mesh_route(const TriangleMesh& mesh, Route requested) {
     return {Route::Winding, "mesh not closed (" + std::to_string(topo.border_edges) + " border edges)"};
 }
 
+namespace {
+
+/// The options of the point routes (vertices, ray casting, scans) in @p scale's working units.
+MeshConversionOptions working_options(MeshConversionOptions o, const detail::ModelScale& scale) {
+    o.convert = scale.options(o.convert);
+    auto& v = o.verification;
+    v.delta = scale.length(v.delta);
+    v.ray_spacing = scale.length(v.ray_spacing);
+    v.tolerance = scale.length(v.tolerance);
+    v.skin_radius = scale.length(v.skin_radius);
+    return o;
+}
+
+/// Run @p convert in @p scale's working units when it is not the identity, the result (and the
+/// numbers of any error, which say so) in model units.
+template <class Convert>
+ConvertResult in_model_units(const detail::ModelScale& scale, const MeshConversionOptions& options,
+                             Convert&& convert) {
+    if (scale.identity()) return convert(options);
+    ConvertResult result;
+    try {
+        result = convert(working_options(options, scale));
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const Error& e) {
+        std::ostringstream s;
+        s << e.what() << " (lengths in this message are in units of " << scale.factor
+          << " model units, from the model's centre: it was rescaled to work at its scale)";
+        throw Error(s.str());
+    }
+    scale.to_model(result);
+    detail::apply_min_radius(result, options.convert.min_radius, options.convert.histogram_bins);
+    return result;
+}
+
+}  // namespace
+
 ConvertResult convert_mesh_route(const TriangleMesh& mesh, const MeshConversionOptions& options,
                                  const Progress& progress) {
     validate_mesh(mesh, "mesh");
+    require_area(mesh, "mesh");
     const RouteChoice choice = choose_mesh_route(mesh, options.route);
+    // The grid routes rescale themselves (convert.cpp); the point routes work near unit size.
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const auto scale = detail::ModelScale::for_bounds(lo, hi);
+    std::optional<TriangleMesh> working;
+    const auto scaled_mesh = [&]() -> const TriangleMesh& {
+        if (scale.identity()) return mesh;
+        if (!working) working = scale.mesh(mesh);
+        return *working;
+    };
     ConvertResult result;
     switch (choice.route) {
         case Route::Volume: result = convert_mesh(mesh, options.convert, progress); break;
         case Route::Winding: result = convert_mesh_winding(mesh, options.convert, progress); break;
-        case Route::Vertices: result = convert_mesh_vertices(mesh, options.convert, progress); break;
-        case Route::RayCast: {
-            RayCastOptions rays;
-            rays.views = options.views;
-            rays.spacing = options.convert.voxel_size;
-            rays.resolution = options.convert.resolution;
-            rays.shell_thickness = options.convert.shell_thickness;
-            result = convert_mesh_raycast(mesh, options.convert, rays, options.verification, progress);
+        case Route::Vertices:
+            result = in_model_units(scale, options, [&](const MeshConversionOptions& o) {
+                return convert_mesh_vertices(scaled_mesh(), o.convert, progress);
+            });
             break;
-        }
+        case Route::RayCast:
+            result = in_model_units(scale, options, [&](const MeshConversionOptions& o) {
+                RayCastOptions rays;
+                rays.views = o.views;
+                rays.spacing = o.convert.voxel_size;
+                rays.resolution = o.convert.resolution;
+                rays.shell_thickness = o.convert.shell_thickness;
+                return convert_mesh_raycast(scaled_mesh(), o.convert, rays, o.verification, progress);
+            });
+            break;
         default: throw Error(std::string("route ") + route_name(choice.route) + " does not take a mesh");
     }
     result.route = route_name(choice.route);
@@ -131,7 +188,22 @@ ConvertResult convert_scan_route(const RangeScan& scan, const MeshConversionOpti
     const Route route = choose_scan_route(options.route);
     ConvertResult result;
     if (route == Route::Scan) {
-        result = convert_scan(scan, options.convert, options.verification, progress);
+        Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+        for (const Vec3& p : scan.points)
+            if (p.allFinite()) {
+                lo = lo.cwiseMin(p);
+                hi = hi.cwiseMax(p);
+            }
+        const auto scale = detail::ModelScale::for_bounds(lo, hi);
+        result = in_model_units(scale, options, [&](const MeshConversionOptions& o) {
+            if (scale.identity()) return convert_scan(scan, o.convert, o.verification, progress);
+            RangeScan working = scan;
+            for (Vec3& p : working.points) p = scale.point(p);
+            for (ScanView& v : working.views)
+                if (v.has_position) v.position = scale.point(v.position);
+            working.spacing = scale.length(working.spacing);
+            return convert_scan(working, o.convert, o.verification, progress);
+        });
     } else {
         RangeScan checked = scan;
         validate_scan(checked, "scan");

@@ -16,9 +16,11 @@
 #include "uos/mesh_topology.h"
 #include "uos/point_splats.h"
 #include "uos/winding_number_solid.h"
+#include "model_scale.h"
 #include "stage_timer.h"
 
 namespace uos {
+
 namespace {
 
 using detail::StageTimer;
@@ -40,17 +42,20 @@ void finish(ConvertResult& result, const std::vector<DelaunaySphere>& spheres,
             radii.push_back(spheres[k].radius);
         }
     result.delaunay_sphere_count = spheres.size();
-    result.spheres = filter_min_radius(make_sphere_set(centers, radii), options.min_radius);
-    const std::size_t small = radii.size() - result.spheres.size();
-    result.removed_small = small;
+    result.spheres = make_sphere_set(centers, radii);
     sort_canonical(result.spheres);
-    result.histogram = radius_histogram(result.spheres.radii, options.histogram_bins);
-    if (result.spheres.empty()) {
-        if (small > 0)
-            throw Error("all " + std::to_string(small) + " inside spheres are smaller than min radius " +
-                        fmt(options.min_radius));
-        throw Error("no Delaunay sphere is inside: the source encloses no volume at this resolution");
-    }
+    detail::apply_min_radius(result, options.min_radius, options.histogram_bins);
+}
+
+/// convert_volume on a grid built in @p scale's working units (model_scale.h), the result in
+/// model units.
+ConvertResult convert_scaled_volume(const VolumeGrid& volume, const detail::ModelScale& scale,
+                                    const ConvertOptions& options, const Progress& progress) {
+    if (scale.identity()) return convert_volume(volume, options, progress);
+    ConvertResult result = convert_volume(volume, scale.options(options), progress);
+    scale.to_model(result);
+    detail::apply_min_radius(result, options.min_radius, options.histogram_bins);
+    return result;
 }
 
 void check_options(const ConvertOptions& o) {
@@ -143,6 +148,7 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
                            const Progress& progress) {
     check_options(options);
     validate_mesh(mesh, "mesh");
+    require_area(mesh, "mesh");
     const double voxel = mesh_voxel_size(mesh, options);
     const double bytes = estimate_mesh_route_bytes(mesh, voxel);
     if (bytes > options.memory_limit_gb * 1e9)
@@ -160,9 +166,11 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
         t_topology = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     });
     const auto t0 = std::chrono::steady_clock::now();
+    const auto scale = detail::ModelScale::for_voxel(voxel);
     openvdb::FloatGrid::Ptr grid;
     try {
-        grid = mesh_to_level_set(mesh, voxel, progress);
+        grid = scale.identity() ? mesh_to_level_set(mesh, voxel, progress)
+                                : mesh_to_level_set(scale.mesh(mesh), voxel / scale.factor, progress);
     } catch (...) {
         checks.wait();
         throw;
@@ -178,7 +186,7 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
         const std::string not_closed = topo.is_polygon_mesh ? "the mesh is not closed (" +
                                                                   std::to_string(topo.border_edges) + " border edges)"
                                                             : "the mesh is not a closed manifold surface";
-        if (!(deepest < -0.5f * float(voxel)))
+        if (!(deepest < -0.5f * float(voxel / scale.factor)))
             throw Error(not_closed + " and encloses no volume at voxel size " + fmt(voxel) +
                         ": OpenVDB's flood fill leaks through its holes. Close the holes or use a larger voxel size");
         warnings.push_back(not_closed + "; holes wider than a voxel may leave parts hollow");
@@ -190,7 +198,7 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
     volume.grid = grid;
     volume.threshold = 0.0f;
     volume.rule = InsideRule::Below;
-    ConvertResult result = convert_volume(volume, options, progress);
+    ConvertResult result = convert_scaled_volume(volume, scale, options, progress);
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh to level set", t_level_set});
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh checks (concurrent)", t_topology});
     result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
@@ -211,23 +219,25 @@ ConvertResult convert_winding_solid(const TriangleMesh& mesh, bool orient, const
         throw Error("voxel size " + fmt(voxel) + " would need about " + fmt(bytes / 1e9) +
                     " GB, over the memory limit of " + fmt(options.memory_limit_gb) +
                     " GB: use a larger voxel size or a lower resolution");
+    const auto scale = detail::ModelScale::for_voxel(voxel);
     WindingSolidOptions wo;
-    wo.voxel_size = voxel;
-    wo.shell_thickness = options.shell_thickness;
+    wo.voxel_size = voxel / scale.factor;
+    wo.shell_thickness = options.shell_thickness > 0 ? options.shell_thickness / scale.factor : options.shell_thickness;
     wo.beta = options.winding_beta;
     wo.orient = orient;
     if (!orient) wo.subject = "the points";
-    WindingSolid solid = winding_number_solid(mesh, wo, progress);
+    WindingSolid solid = scale.identity() ? winding_number_solid(mesh, wo, progress)
+                                          : winding_number_solid(scale.mesh(mesh), wo, progress);
     solid.grid->setName("winding number");
     VolumeGrid volume;
     volume.grid = solid.grid;
     volume.threshold = 0.0f;
     volume.rule = InsideRule::Below;
-    ConvertResult result = convert_volume(volume, options, progress);
+    ConvertResult result = convert_scaled_volume(volume, scale, options, progress);
     stages.insert(stages.end(), solid.stage_seconds.begin(), solid.stage_seconds.end());
     result.stage_seconds.insert(result.stage_seconds.begin(), stages.begin(), stages.end());
     result.shell_voxels = solid.shell_voxels;
-    result.shell_thickness = solid.shell_thickness;
+    result.shell_thickness = solid.shell_thickness * scale.factor;
     if (solid.inside_out)
         warnings.push_back("the mesh faces inwards (its normals point into the solid): converted as if flipped");
     else if (solid.flipped_faces > 0)
@@ -235,8 +245,8 @@ ConvertResult convert_winding_solid(const TriangleMesh& mesh, bool orient, const
                            " faces faced inwards and were turned to face out");
     if (solid.shell_voxels > 0)
         warnings.push_back("surfaces that enclose nothing (sheets, fins or parts thinner than a voxel; about " +
-                           fmt(double(solid.shell_voxels) * voxel * voxel * voxel / solid.shell_thickness) +
-                           " square units) were made shells " + fmt(solid.shell_thickness) + " thick");
+                           fmt(double(solid.shell_voxels) * voxel * voxel * voxel / result.shell_thickness) +
+                           " square units) were made shells " + fmt(result.shell_thickness) + " thick");
     result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
     return result;
 }
@@ -247,7 +257,7 @@ ConvertResult convert_mesh_winding(const TriangleMesh& mesh, const ConvertOption
                                    const Progress& progress) {
     check_options(options);
     validate_mesh(mesh, "mesh");
-    if (!(mesh_area(mesh) > 0)) throw Error("the mesh has no area (every triangle is degenerate)");
+    require_area(mesh, "mesh");
     return convert_winding_solid(mesh, true, options, progress);
 }
 
@@ -383,5 +393,23 @@ ConvertResult convert_mesh_vertices(const TriangleMesh& mesh, const ConvertOptio
         result.warnings.push_back("the mesh is not closed: outward normals may be wrong on some parts");
     return result;
 }
+
+namespace detail {
+
+void apply_min_radius(ConvertResult& result, double min_radius, int bins) {
+    const std::size_t before = result.spheres.size();
+    if (min_radius > 0) result.spheres = filter_min_radius(result.spheres, min_radius);
+    const std::size_t small = before - result.spheres.size();
+    result.removed_small += small;
+    result.histogram = radius_histogram(result.spheres.radii, bins);
+    if (result.spheres.empty()) {
+        if (small > 0)
+            throw Error("all " + std::to_string(small) + " inside spheres are smaller than min radius " +
+                        fmt(min_radius));
+        throw Error("no Delaunay sphere is inside: the source encloses no volume at this resolution");
+    }
+}
+
+}  // namespace detail
 
 }  // namespace uos

@@ -414,13 +414,15 @@ TEST_F(PointCloudIo, ReadErrorsNameTheFile) {
     };
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
     const std::string nan_point = binary_file("nan_point.ply", normals, {0, 0, 0, 0, 0, 1, nan, 1, 1, 0, 0, 1});
-    expect_error(read(nan_point), nan_point, {"point 1"});
+    expect_error(read(nan_point), nan_point, {"vertex 1", "NaN or infinite 'x'"});
     const std::string inf_normal = binary_file("inf_normal.ply", normals, {0, 0, 0, 0, inf, 1, 1, 1, 1, 0, 0, 1});
-    expect_error(read(inf_normal), inf_normal, {"point 0"});
+    expect_error(read(inf_normal), inf_normal, {"vertex 0", "NaN or infinite 'ny'"});
     const std::string nan_view = binary_file("nan_view.ply", views, {0, 0, 0, 0, 0, 1, 1, 1, 1, nan, 0, 1});
-    expect_error(read(nan_view), nan_view, {"point 1"});
+    expect_error(read(nan_view), nan_view, {"vertex 1", "NaN or infinite 'view_x'"});
     const std::string truncated = binary_file("truncated.ply", normals, {0, 0, 0, 0, 0, 1, 1, 1});
-    expect_error(read(truncated), truncated, {"not a readable PLY file"});
+    expect_error(read(truncated), truncated, {"declares 2 vertex elements, more than its 32 bytes"});
+    const std::string trailing = binary_file("trailing.ply", normals, {0, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 1, 7});
+    expect_error(read(trailing), trailing, {"4 bytes after the elements"});
 
     const std::string at_scanner =
         ascii_file("at_scanner.ply", "comment scanner_position 1 1 1\n" + xyz, "0 0 0\n1 1 1\n");
@@ -442,16 +444,16 @@ TEST_F(PointCloudIo, ReadErrorsNameTheFile) {
         expect_error(read(spacing), spacing, {"scan_spacing"});
     }
 
-    // Property types CGAL cannot read as points and normals.
+    // Any numeric types (CGAL's reader refused or crashed on these).
     const std::string int_x = ascii_file(
-        "int_x.ply", "element vertex 1\nproperty int x\nproperty float y\nproperty float z\n" + normals, "0 0 0 0 0 1\n");
-    expect_error(read(int_x), int_x, {"x, y and z"});
+        "int_x.ply", "element vertex 1\nproperty int x\nproperty float y\nproperty float z\n" + normals, "3 0 0 0 0 1\n");
+    EXPECT_EQ(read_point_cloud(int_x).points.at(0), Vec3(3, 0, 0));
     const std::string no_z = ascii_file("no_z.ply", "element vertex 1\nproperty float x\nproperty float y\n" + normals,
                                         "0 0 0 0 1\n");
     expect_error(read(no_z), no_z, {"x, y and z"});
     const std::string mixed = ascii_file(
         "mixed.ply", xyz + "property double nx\nproperty double ny\nproperty double nz\n", "0 0 0 0 0 1\n1 1 1 0 0 1\n");
-    expect_error(read(mixed), mixed, {"nx, ny, nz"});
+    EXPECT_EQ(read_point_cloud(mixed).directions.at(1), Vec3(0, 0, 1));
     const std::string partial = ascii_file("partial.ply", xyz + "property float nx\nproperty float ny\n",
                                            "0 0 0 0 1\n1 1 1 0 1\n");
     expect_error(read(partial), partial, {"some but not all"});
@@ -540,10 +542,10 @@ TEST_F(PointCloudIo, FailedWriteLeavesTheExistingFileByteIdentical) {
     EXPECT_EQ(read_bytes(path), before);
     EXPECT_FALSE(fs::exists(path + ".part"));
 
-    // The temporary file cannot be created (a folder is in its way).
+    // A folder named like the old temporary file is not in the way (temporary names are unique).
     fs::create_directories(path + ".part");
-    expect_error([&] { write_point_cloud(path, normals_scan(), true); }, path, {"cannot write"});
-    EXPECT_EQ(read_bytes(path), before);
+    write_point_cloud(path, normals_scan(), true);
+    EXPECT_TRUE(fs::is_directory(path + ".part"));
     fs::remove_all(path + ".part");
 
     const std::string nowhere = file("no_such_folder/out.ply");

@@ -93,8 +93,8 @@ CASES = {
     "source_scan": ["scan", "not meshes"],
     "verification_bogus": ["sideways", "view-rays", "sight-lines"],
     "min_radius_negative": ["min radius"],
-    "single_point_mesh": ["no area"],  # auto: winding (the mesh is not closed)
-    "single_point_mesh_volume": ["zero size"],
+    "single_point_mesh": ["all its vertices are at one point"],
+    "single_point_mesh_volume": ["all its vertices are at one point"],
     "flat_square_volume": ["encloses no volume"],
     "flat_square_without_shells": ["encloses nothing", "no sheet"],
 }

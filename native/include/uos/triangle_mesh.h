@@ -19,6 +19,11 @@ struct TriangleMesh {
 /// an index out of range. @p what names the mesh in the message (a file or object name).
 void validate_mesh(const TriangleMesh& mesh, const std::string& what);
 
+/// @brief Throws uos::Error (starting with @p what) when the mesh has no area: all its
+/// vertices at one point, or every triangle degenerate (corners collinear or repeated, up to
+/// rounding: a total area below 1e-12 of its bounding box's longest side squared).
+void require_area(const TriangleMesh& mesh, const std::string& what);
+
 /// @brief Axis-aligned bounds of the vertices that triangles use.
 void mesh_bounds(const TriangleMesh& mesh, Vec3& lo, Vec3& hi);
 
