@@ -71,3 +71,13 @@ def test_scale_and_offset_give_the_unit_result_moved(uos, route, scale, offset):
     reach = np.linalg.norm(back_c, axis=1) + back_r
     assert reach.max() <= 1.0 + 2.0 / res * 2, reach.max()
     assert moved.voxel_size == pytest.approx(unit.voxel_size * scale, rel=1e-6) or route in ("vertices",)
+
+
+@pytest.mark.parametrize("route", ROUTES)
+def test_coordinates_beyond_1e30_are_refused(uos, route):
+    # 1e300 went through ray casting to "cannot create std::vector larger than max_size()".
+    v, t = icosphere(1)
+    v = v.copy()
+    v[3] = (1e300, 0.0, 0.0)
+    with pytest.raises(uos.UosError, match="vertex 3 has a coordinate beyond 1e30"):
+        uos.convert_mesh(v, t, source=route, resolution=16)
