@@ -6,17 +6,12 @@
 # Usage: bash scripts/test-blender.sh [PYTEST_ARGS...]
 set -uo pipefail
 cd "$(dirname "$0")/.."
-source scripts/cache-dir.sh
-export UOS_BUILD_DIR=$(realpath "${UOS_BUILD_DIR:-build}")
+source scripts/blender-versions.sh
 failed=()
-bash scripts/install-bpy.sh 4.5 5.0 || failed+=("bpy install")
-
-echo "== Blender 3.4 (Debian)"
-UOS_EXPECT_BLENDER=3.4 blender -b --factory-startup --python-exit-code 1 --python tests/blender/run_tests.py -- "$@" ||
-  failed+=("3.4")
-for v in 4.5 5.0; do
-  echo "== Blender $v (bpy wheel)"
-  UOS_EXPECT_BLENDER=$v "$UOS_CACHE/bpy-$v/bin/python" tests/blender/run_tests.py -- "$@" || failed+=("$v")
+bash scripts/install-bpy.sh "${BPY_VERSIONS[@]}" || failed+=("bpy install")
+for v in "${BLENDER_VERSIONS[@]}"; do
+  echo "== Blender $v"
+  UOS_EXPECT_BLENDER=$v run_in_blender "$v" tests/blender/run_tests.py "$@" || failed+=("$v")
 done
 if [ ${#failed[@]} -gt 0 ]; then
   echo "FAILED Blender versions: ${failed[*]}"

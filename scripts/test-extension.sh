@@ -4,20 +4,14 @@
 # Blender 3.4.1, each with fresh user settings; every check fails the run, none is skipped.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-source scripts/cache-dir.sh
-export UOS_BUILD_DIR=$(realpath "${UOS_BUILD_DIR:-build}")
+source scripts/blender-versions.sh
 failed=()
-bash scripts/install-bpy.sh 4.5 5.0 || failed+=("bpy install")
-run() {  # NAME COMMAND...: with user resources in a temporary folder
-  local user
-  user=$(mktemp -d)
-  echo "== extension: $1"
-  BLENDER_USER_RESOURCES=$user "${@:2}" || failed+=("$1")
+bash scripts/install-bpy.sh "${BPY_VERSIONS[@]}" || failed+=("bpy install")
+for v in "${BLENDER_VERSIONS[@]}"; do
+  echo "== extension: $v"
+  user=$(mktemp -d)  # user resources of its own
+  BLENDER_USER_RESOURCES=$user run_in_blender "$v" tests/extension/run_extension.py || failed+=("$v")
   rm -rf "$user"
-}
-run 3.4 blender -b --factory-startup --python-exit-code 1 --python tests/extension/run_extension.py
-for v in 4.5 5.0; do
-  run "$v" "$UOS_CACHE/bpy-$v/bin/python" tests/extension/run_extension.py
 done
 if [ ${#failed[@]} -gt 0 ]; then
   echo "FAILED extension installs: ${failed[*]}"

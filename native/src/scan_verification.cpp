@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "sphere_ray_tree.h"
+#include "parallel_batches.h"
 #include "uos/error.h"
 #include "uos/ray_cast_sampling.h"
 
@@ -74,28 +75,7 @@ void bounds(const KeptSpheres& kept, const std::vector<Vec3>& points, Vec3& cent
     radius = 0.5 * (hi - lo).norm();
 }
 
-/// Run @p body(i) for i in [0, n) in parallel, in batches, reporting @p stage at fractions
-/// from @p from towards @p to between them (not at @p to: the caller reports the end). A
-/// batch is sized to take about 0.1 s and holds at most 8192 items (rays that cost little in
-/// one region may cost a hundred times more in the next), so that a cancel is seen soon.
-template <class Body>
-void batched(std::size_t n, const std::string& stage, const Progress& progress, const Body& body, double from = 0.0,
-             double to = 1.0) {
-    using Clock = std::chrono::steady_clock;
-    std::size_t batch = 1024;
-    for (std::size_t start = 0; start < n;) {
-        progress.report(stage, from + (to - from) * double(start) / double(n));
-        const std::size_t end = std::min(n, start + batch);
-        const auto began = Clock::now();
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(start, end, 256), [&](const auto& r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
-        });
-        const double seconds = std::chrono::duration<double>(Clock::now() - began).count();
-        const double scale = seconds > 0 ? std::clamp(0.1 / seconds, 0.25, 4.0) : 4.0;
-        batch = std::clamp<std::size_t>(std::size_t(double(batch) * scale), 256, 8192);
-        start = end;
-    }
-}
+using detail::parallel_batches;
 
 /// The rays of one view over the disc of radius @p radius about @p center, @p h apart.
 void view_rays(const ScanView& view, std::size_t k, const Vec3& center, double radius, double h,
@@ -172,7 +152,7 @@ std::size_t verify_by_sight_lines(const std::vector<DelaunaySphere>& spheres, st
     progress.report("sight lines", 0.0);
 
     tbb::enumerable_thread_specific<std::vector<std::uint32_t>> found;
-    batched(scan.points.size(), "sight lines", progress, [&](std::size_t i) {
+    parallel_batches(scan.points.size(), "sight lines", progress, [&](std::size_t i) {
         RaySegment ray;
         ray.origin = scan.points[i];
         const Vec3 end = sight_line_end(scan, i, reach);
@@ -244,7 +224,7 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
         std::vector<std::int64_t> rejected(active.size(), -1);
         // The first round is most of the work (0 to 0.9); later rounds report 0.9 (and can be
         // cancelled all the same).
-        batched(
+        parallel_batches(
             active.size(), "view rays", progress,
             [&](std::size_t a) {
                 const RaySegment& ray = rays[active[a]];

@@ -5,10 +5,12 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <functional>
 #include <atomic>
 #include <cmath>
 #include <memory>
 
+#include "parallel_batches.h"
 #include "uos/error.h"
 #include "uos/fast_winding_number.h"
 #include "uos/mesh_orientation.h"
@@ -90,16 +92,10 @@ SignedBlock sign_block(const openvdb::Coord& origin, const Leaf* band, const Win
     return block;
 }
 
-/// Run @p body(i) for i in [0, n) in parallel, in batches with a progress report between.
-template <typename Body>
+/// Band blocks and grid slabs cost milliseconds each: small batches, one item per task.
 void batched(std::size_t n, const Progress& progress, const std::string& stage, double from, double to,
-             Body body) {
-    for (std::size_t b = 0; b < n; b += kBatch) {
-        progress.report(stage, from + (to - from) * double(b) / double(std::max<std::size_t>(n, 1)));
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(b, std::min(n, b + kBatch), 1), [&](const auto& r) {
-            for (std::size_t i = r.begin(); i != r.end(); ++i) body(i);
-        });
-    }
+             const std::function<void(std::size_t)>& body) {
+    detail::parallel_batches(n, stage, progress, body, from, to, {kBatch, 16, 4 * kBatch, 1});
 }
 
 }  // namespace
