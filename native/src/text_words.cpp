@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -17,6 +18,10 @@ TextLines::TextLines(const std::string& path) {
     if (!in) throw Error(path + ": cannot open");
     text_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     if (in.bad()) throw Error(path + ": cannot read");
+    const auto starts = [&](const char* bom) { return text_.compare(0, std::strlen(bom), bom) == 0; };
+    if (starts("\xFE\xFF") || starts("\xFF\xFE"))
+        throw Error(path + ": the file is UTF-16 text; save it as UTF-8 or ASCII");
+    if (starts("\xEF\xBB\xBF")) at_ = 3;  // a UTF-8 byte order mark
 }
 
 bool TextLines::next(std::string_view& line, bool comments) {

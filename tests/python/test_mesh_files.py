@@ -224,3 +224,9 @@ def test_cli_reports_the_file_and_writes_nothing(cli, tmp_path, name, text):
     assert any(str(src) in l for l in lines), r.stderr
     assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [name]
+
+
+def test_text_encodings(uos, tmp_path):
+    obj = "".join(f"v {a} {b} {c}\n" for a, b, c in TET_V) + "".join(f"f {a+1} {b+1} {c+1}\n" for a, b, c in TET_F)
+    _same_tet(*_read(uos, tmp_path / "bom.obj", b"\xef\xbb\xbf" + obj.encode()))  # a UTF-8 mark is skipped
+    _refused(uos, tmp_path / "u16.obj", obj.encode("utf-16"), "UTF-16")  # Assimp's box_UTF16BE.obj
