@@ -41,6 +41,24 @@ std::vector<SphereSet> read_all(const std::vector<std::string>& paths) {
     return out;
 }
 
+/// Runs @p work, naming the files in its errors ("a.ply (A), b.ply (B): ..." for two).
+template <class Work>
+auto naming_files(const std::vector<std::string>& paths, const Work& work) {
+    try {
+        return work();
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const Error& e) {
+        std::string names;
+        for (std::size_t i = 0; i < paths.size(); ++i) {
+            if (i) names += ", ";
+            names += paths[i];
+            if (paths.size() == 2) names += i == 0 ? " (A)" : " (B)";
+        }
+        throw Error(names + ": " + e.what());
+    }
+}
+
 void print_matrix(const Eigen::Matrix4d& m) {
     for (int r = 0; r < 4; ++r)
         std::printf("  %12.6f %12.6f %12.6f %12.6f\n", m(r, 0), m(r, 1), m(r, 2), m(r, 3));
@@ -97,7 +115,7 @@ int run_match(const MatchArgs& a) {
     const MatchOptions o = match_options(a);
     if (models.size() > 2) {
         if (!a.pairs.empty()) throw Error("--pairs needs exactly two files");
-        const Eigen::MatrixXd d = distance_matrix(models, o);
+        const Eigen::MatrixXd d = naming_files(a.inputs, [&] { return distance_matrix(models, o); });
         std::printf("shape distances (%zu models):\n", models.size());
         for (std::size_t i = 0; i < models.size(); ++i) {
             std::printf("  %-24s", std::filesystem::path(a.inputs[i]).filename().string().c_str());
@@ -106,7 +124,7 @@ int run_match(const MatchArgs& a) {
         }
         return 0;
     }
-    const SphereMatch m = match_spheres(models[0], models[1], o);
+    const SphereMatch m = naming_files(a.inputs, [&] { return match_spheres(models[0], models[1], o); });
     std::printf("%s: %zu spheres, %s: %zu spheres\n", a.inputs[0].c_str(), models[0].size(), a.inputs[1].c_str(),
                 models[1].size());
     std::printf("shape distance %.6f (%zu pairs, %zu optimal)\n", m.shape_distance, m.pairs.size(), m.optimal_pairs);
@@ -115,7 +133,7 @@ int run_match(const MatchArgs& a) {
     ro.kind = a.kind == "rigid" ? TransformKind::Rigid : a.kind == "affine" ? TransformKind::Affine : TransformKind::Similarity;
     ro.match.alignment = o.alignment;
     ro.match.segmentation = o.segmentation;
-    const Registration reg = register_spheres(models[0], models[1], ro);
+    const Registration reg = naming_files(a.inputs, [&] { return register_spheres(models[0], models[1], ro); });
     std::printf("%s registration A -> B (%d fits%s, RMS %.6g):\n", a.kind.c_str(), reg.iterations,
                 reg.converged ? ", converged" : "", reg.rms);
     print_matrix(reg.transform);
@@ -146,7 +164,7 @@ int run_morph(const MatchArgs& a) {
     MorphOptions o;
     o.match = match_options(a);
     o.path = a.path == "arc" ? MorphPathKind::Arc : MorphPathKind::Straight;
-    const Morph m = build_morph(models, o);  // everything computed before any file is written
+    const Morph m = naming_files(a.inputs, [&] { return build_morph(models, o); });  // all before any file is written
     // Frames go to a sibling folder first and move in at the end, so a failure leaves no
     // partial set behind.
     // The staging folder is a new one of our own, .NAME.uos-XXXXXX.tmp: no folder of the

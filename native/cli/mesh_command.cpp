@@ -43,7 +43,14 @@ int run_mesh(const MeshArgs& a) {
     o.voxel_size = a.voxel_size;
     o.adaptivity = a.adaptivity;
     const auto t0 = std::chrono::steady_clock::now();
-    const TriangleMesh mesh = a.blobby ? blobby_mesh(spheres, *a.blobby, o) : union_mesh(spheres, o);
+    TriangleMesh mesh;
+    try {
+        mesh = a.blobby ? blobby_mesh(spheres, *a.blobby, o) : union_mesh(spheres, o);
+    } catch (const Cancelled&) {
+        throw;
+    } catch (const Error& e) {
+        throw Error(a.input + ": " + e.what());
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     write_mesh(a.output, mesh);
     if (!a.quiet)

@@ -74,6 +74,7 @@ public:
         tree_ = std::make_unique<KdTree>(ids.begin(), ids.end(), KdTree::Splitter(),
                                          KdTraits(PointMap(points_.data())));
         tree_->build();
+        rmin_ = n_ > 0 ? *std::min_element(radii_.begin(), radii_.end()) : 0.0;
         order_.resize(n_);
         std::iota(order_.begin(), order_.end(), std::size_t(0));
         std::stable_sort(order_.begin(), order_.end(),
@@ -97,7 +98,12 @@ public:
             result.sigma = std::min(result.sigma, sigma);
             const double rb = ra * (2.0 / sigma - 1.0);
             found.clear();
-            tree_->search(std::back_inserter(found), Fuzzy(points_[a], rb, 0.0, KdTraits(PointMap(points_.data()))));
+            // A candidate i needs |c_i - c_a| + r_i <= r_b, so |c_i - c_a| <= r_b - r_min
+            // (with a rounding allowance): at sigma near 1 that is far smaller than r_b, and
+            // a crowd of nearly equal spheres is not scanned once per sphere.
+            const double slack = 1e-14 * (rb + std::abs(points_[a].x()) + std::abs(points_[a].y()) + std::abs(points_[a].z()));
+            const double within = std::min(rb, std::max(0.0, rb - rmin_) + slack);
+            tree_->search(std::back_inserter(found), Fuzzy(points_[a], within, 0.0, KdTraits(PointMap(points_.data()))));
             // Members inside a never change the enclosing sphere (a is enclosed anyway), so
             // only the others take part in the enclosing sphere and in the removal of supports.
             inner.clear();
@@ -219,7 +225,9 @@ private:
     /// encloses every member.
     Enclosing enclose(std::size_t a, std::vector<std::size_t> work, std::size_t skip) {
         const double ra = radii_[a];
-        const double tol = 1e-10 * (ra + origin_.norm());
+        // Rounding allowance: far above double rounding of the coordinates (1e-16 |c|), and
+        // small beside the spheres even far from the origin (1e-10 |c| was 1e-3 at 1e7).
+        const double tol = 1e-10 * ra + 1e-13 * origin_.norm();
         if (std::find(work.begin(), work.end(), a) == work.end()) work.push_back(a);
         std::vector<std::pair<double, std::size_t>> outside;
         const std::size_t m = members_.size();
@@ -297,9 +305,26 @@ private:
     std::vector<float> mx_, my_, mz_, mr_;
     std::vector<unsigned char> flags_;
     std::vector<std::size_t> frontier_;  ///< members that were once outside a trial sphere
+    double rmin_ = 0.0;                  ///< the smallest radius
     Vec3 origin_ = Vec3::Zero();
 };
 
+
+/// Cluster @p spheres with one sphere per distinct centre (merge_concentric: the Kd-tree
+/// recursed once per repeated point, so 100,000 identical spheres overflowed the stack, and
+/// the smaller of concentric spheres lies inside the larger, so it joins the larger's
+/// cluster), then give every input sphere its representative's cluster.
+ClusterResult cluster_distinct(const SphereSet& spheres, const std::function<double(double)>& sigma_of,
+                               const Progress& progress) {
+    std::vector<std::uint32_t> representative;
+    const SphereSet distinct = merge_concentric(spheres, &representative);
+    Clusterer clusterer(distinct);
+    ClusterResult r = clusterer.run(sigma_of, progress);
+    std::vector<std::uint32_t> cluster(spheres.size());
+    for (std::size_t i = 0; i < spheres.size(); ++i) cluster[i] = r.cluster[representative[i]];
+    r.cluster = std::move(cluster);
+    return r;
+}
 
 }  // namespace
 
@@ -312,8 +337,7 @@ ClusterResult cluster_by_sphericity(const SphereSet& spheres, double sigma, cons
         r.sigma = sigma;
         return r;
     }
-    Clusterer clusterer(spheres);
-    ClusterResult r = clusterer.run([sigma](double) { return sigma; }, progress);
+    ClusterResult r = cluster_distinct(spheres, [sigma](double) { return sigma; }, progress);
     r.sigma = sigma;
     r.added_error_bound = 2.0 * spheres.radii.maxCoeff() * (1.0 - sigma) / sigma;
     return r;
@@ -325,9 +349,8 @@ ClusterResult cluster_by_tolerance(const SphereSet& spheres, double tolerance, c
     validate_spheres(spheres, "clustering");
     ClusterResult r;
     if (!spheres.empty()) {
-        Clusterer clusterer(spheres);
         // 2 r_a (1 - s) / s = tolerance: each cluster sphere stays within the tolerance of a.
-        r = clusterer.run([tolerance](double ra) { return 2.0 * ra / (2.0 * ra + tolerance); }, progress);
+        r = cluster_distinct(spheres, [tolerance](double ra) { return 2.0 * ra / (2.0 * ra + tolerance); }, progress);
     }
     r.added_error_bound = tolerance;
     return r;

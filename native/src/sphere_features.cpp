@@ -129,7 +129,7 @@ double missing_arm_length() { return 1.0 + std::sin(std::atan(-1.0)); }
 
 std::vector<SphereFeature> sphere_features(const SphereSet& spheres) {
     validate_spheres(spheres, "features");
-    const auto neighbours = power_neighbours(spheres);
+    const auto neighbours = local_power_neighbours(spheres, kFeatureReach);
     const std::size_t n = spheres.size();
     std::vector<SphereFeature> out(n);
     const double missing = missing_arm_length();
@@ -142,9 +142,14 @@ std::vector<SphereFeature> sphere_features(const SphereSet& spheres) {
                        return (spheres.centers.row(Eigen::Index(j)).transpose() - c).squaredNorm() == 0.0;
                    }),
                    list.end());
+        // Largest first; of equal radii the nearest (the order of the input must not
+        // matter: equal spheres are common), then by index.
+        auto dist2 = [&](std::uint32_t j) { return (spheres.centers.row(Eigen::Index(j)).transpose() - c).squaredNorm(); };
         std::sort(list.begin(), list.end(), [&](std::uint32_t a, std::uint32_t b) {
             const double ra = spheres.radii[Eigen::Index(a)], rb = spheres.radii[Eigen::Index(b)];
-            return ra != rb ? ra > rb : a < b;
+            if (ra != rb) return ra > rb;
+            const double da = dist2(a), db = dist2(b);
+            return da != db ? da < db : a < b;
         });
         SphereFeature& f = out[i];
         f.present = int(std::min<std::size_t>(list.size(), kFeatureArms));

@@ -163,7 +163,7 @@ void nearest(std::uint32_t n, std::size_t count, const Dist& dist, std::vector<s
 constexpr std::size_t kMaxPairs = std::size_t(64) << 20;
 
 /// Exact minimum-cost matching of every row; returns the column of each row.
-std::vector<std::int32_t> optimal_matching(const Problem& p, const Progress& progress) {
+std::vector<std::int32_t> optimal_matching(const Problem& p, const Progress& progress, MatchCandidates* carry) {
     const std::uint32_t rows = p.rows(), cols = p.cols();
     const std::size_t pairs = std::size_t(rows) * cols;
     if (pairs > kMaxPairs)
@@ -202,6 +202,13 @@ std::vector<std::int32_t> optimal_matching(const Problem& p, const Progress& pro
         for (const std::uint32_t c : near_cols[r]) join(r, c);
     for (std::uint32_t c = 0; c < cols; ++c)
         for (const std::uint32_t r : near_rows[c]) join(r, c);
+    // The graph a previous matching of these models ended with (a registration's last
+    // round): after a small move it holds most of the pairs this one needs.
+    if (carry)
+        for (const auto& [ia, ib] : carry->pairs) {
+            const std::uint32_t r = p.b_rows ? ib : ia, c = p.b_rows ? ia : ib;
+            if (r < rows && c < cols) join(r, c);
+        }
     {
         std::vector<std::uint8_t> taken(cols, 0);
         for (std::uint32_t r = 0; r < rows; ++r) {
@@ -226,6 +233,26 @@ std::vector<std::int32_t> optimal_matching(const Problem& p, const Progress& pro
     const bool square = std::size_t(dummies) * cols <= (std::size_t(4) << 20);
 
     Assignment sol;
+    // A carried solution of the same shape starts the first round on a dense carried graph
+    // (see MatchCandidates::warm_above). Its edges are all in the graph.
+    if (carry && carry->solution.ok() && carry->pairs.size() > carry->warm_above * rows &&
+        carry->solution.col_of_row.size() == (square ? cols : rows) && carry->solution.row_of_col.size() == cols &&
+        carry->b_rows == p.b_rows) {
+        sol = carry->solution;
+        // The costs moved: give each row the largest dual its edges allow under the carried
+        // column duals (the solver only lowers them), so that it keeps its assignment where
+        // that is still its cheapest edge.
+        for (std::uint32_t r = 0; r < rows; ++r) {
+            double low = std::numeric_limits<double>::infinity();
+            for (const std::uint32_t c : graph[r]) low = std::min(low, exact[at(r, c)] - sol.col_dual[c]);
+            sol.row_dual[r] = low;
+        }
+        if (square && dummies > 0) {
+            double low = std::numeric_limits<double>::infinity();
+            for (std::uint32_t c = 0; c < cols; ++c) low = std::min(low, -sol.col_dual[c]);
+            for (std::uint32_t d = 0; d < dummies; ++d) sol.row_dual[rows + d] = low;
+        }
+    }
     std::vector<std::size_t> want(rows, kRowCandidates);
     for (int round = 0;; ++round) {
         if (round > 500) throw Error("match: the optimal matching did not settle (internal error)");
@@ -306,6 +333,13 @@ std::vector<std::int32_t> optimal_matching(const Problem& p, const Progress& pro
                 changed = true;
             }
         if (!changed) {
+            if (carry) {
+                carry->pairs.clear();
+                for (std::uint32_t r = 0; r < rows; ++r)
+                    for (const std::uint32_t c : graph[r]) carry->pairs.push_back({p.a_of(r, c), p.b_of(r, c)});
+                carry->solution = sol;
+                carry->b_rows = p.b_rows;
+            }
             sol.col_of_row.resize(rows);
             return sol.col_of_row;
         }
@@ -364,7 +398,8 @@ std::vector<std::uint8_t> match_parts(const SphereSet& a, const SphereSet& b, co
 
 /// Match normalised sets; fills pairs, costs, rotations (relative to @p prior), sums.
 SphereMatch match_normalised(const SphereSet& an, const SphereSet& bn, const MatchModel& ma, const MatchModel& mb,
-                             const MatchOptions& options, const Eigen::Matrix3d& prior, const Progress& progress) {
+                             const MatchOptions& options, const Eigen::Matrix3d& prior, const Progress& progress,
+                             MatchCandidates* carry = nullptr) {
     Problem p;
     p.a = &an;
     p.b = &bn;
@@ -380,7 +415,7 @@ SphereMatch match_normalised(const SphereSet& an, const SphereSet& bn, const Mat
     }
     p.ea = embed(an, ma.features, p.w);
     p.eb = embed(bn, mb.features, p.w);
-    const std::vector<std::int32_t> col_of_row = optimal_matching(p, progress);
+    const std::vector<std::int32_t> col_of_row = optimal_matching(p, progress, carry);
     const std::uint32_t rows = p.rows(), cols = p.cols();
     const SphereSet& colset = p.b_rows ? an : bn;
 
@@ -574,12 +609,12 @@ SphereMatch match_spheres(const SphereSet& a, const SphereSet& b, const MatchOpt
 }
 
 SphereMatch match_models_in_frame(const MatchModel& a, const MatchModel& b, const Eigen::Matrix4d& a_to_b,
-                                  const MatchOptions& options) {
+                                  const MatchOptions& options, MatchCandidates* candidates) {
     check_weights(options.weights);
     const Eigen::Matrix4d fb = normalising_frame(b, Eigen::Matrix3d::Identity());
     const SphereSet bn = transform_spheres(b.spheres, fb);
     const SphereSet an = transform_spheres(a.spheres, Eigen::Matrix4d(fb * a_to_b));
-    SphereMatch m = match_normalised(an, bn, a, b, options, rotation_part(a_to_b), Progress());
+    SphereMatch m = match_normalised(an, bn, a, b, options, rotation_part(a_to_b), Progress(), candidates);
     m.alignment = a_to_b;
     return m;
 }

@@ -3,6 +3,7 @@
 #include "uos/transform_fit.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include <cmath>
@@ -13,7 +14,8 @@
 namespace uos {
 
 Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst, const Eigen::VectorXd& weights,
-                              TransformKind kind, const Eigen::VectorXd* src_radii, const Eigen::VectorXd* dst_radii) {
+                              TransformKind kind, const Eigen::VectorXd* src_radii, const Eigen::VectorXd* dst_radii,
+                              const Eigen::Matrix3d* prior) {
     const Eigen::Index n = src.rows();
     if (dst.rows() != n || weights.size() != n)
         throw Error("fit transform: " + std::to_string(n) + " source points, " + std::to_string(dst.rows()) +
@@ -47,11 +49,24 @@ Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst, cons
         t.topRightCorner<3, 1>() = md - l * ms;
         return t;
     }
-    if (n < 2 || !(var_s > 0)) throw Error("fit transform: needs at least 2 distinct matched points");
+    const Eigen::Matrix3d p = prior ? *prior : Eigen::Matrix3d::Identity();
+    // The rotation maximising tr(R^T cov) (Kabsch, never a reflection). Where the points
+    // leave it open, the one closest to the prior: cov of rank <= 1 (collinear points) only
+    // fixes R a = b for its singular vectors a, b (then R is the smallest turn taking P a
+    // onto b, times P), and cov = 0 (all at one point) nothing (then R = P).
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-    if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1.0;
-    const Eigen::Matrix3d r = svd.matrixU() * d * svd.matrixV().transpose();
+    const Eigen::Vector3d sv = svd.singularValues();
+    Eigen::Matrix3d r;
+    if (!(sv[0] > 0)) {
+        r = p;
+    } else if (!(sv[1] > 1e-9 * sv[0])) {
+        const Vec3 from = p * svd.matrixV().col(0), to = svd.matrixU().col(0);
+        r = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * p;
+    } else {
+        Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+        if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1.0;
+        r = svd.matrixU() * d * svd.matrixV().transpose();
+    }
     double scale = 1.0;
     if (kind == TransformKind::Similarity) {
         // Horn's symmetric scale: the ratio of the spreads (with the radii when given),
@@ -61,6 +76,11 @@ Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst, cons
         if (src_radii) {
             num += (weights.array() * dst_radii->array().square()).sum();
             den += (weights.array() * src_radii->array().square()).sum();
+        }
+        if (!(den > 0)) {
+            // One distinct source point and no radii: no spread to scale.
+            if (num > 0) throw Error("fit transform: the source points coincide, so no scale fits them");
+            num = den = 1.0;
         }
         scale = std::sqrt(num / den);
         if (!(scale > 0)) throw Error("fit transform: the matched points give no positive scale");

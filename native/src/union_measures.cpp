@@ -496,7 +496,9 @@ SphereSet jittered(const SphereSet& s) {
 
 UnionMeasures measure_union(const SphereSet& input, double relative_accuracy, const Progress& progress) {
     validate_spheres(input, "measure union");
-    const SphereSet spheres = jittered(input);
+    // Of spheres sharing a centre only the largest adds to the union; jittering copies apart
+    // would leave clusters of nearly identical spheres, slow to cut and ill-conditioned.
+    const SphereSet spheres = jittered(merge_concentric(input));
     if (!(relative_accuracy > 0))
         throw Error("measure union: relative accuracy must be positive, got " + std::to_string(relative_accuracy));
     UnionMeasures out;

@@ -207,8 +207,13 @@ bool inside_some(const SphereSet& spheres, const std::vector<std::uint32_t>& can
 
 }  // namespace
 
-std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing, std::vector<std::uint32_t>* owners) {
+std::vector<Vec3> sample_union_surface(const SphereSet& input, double spacing, std::vector<std::uint32_t>* owners) {
     if (!(spacing > 0)) throw Error("union surface sampling: spacing must be positive");
+    // Identical or nearly identical spheres (within 1e-6 of the spacing of a larger one) are
+    // sampled once: copies would each keep all their points (no copy holds another's points
+    // strictly inside) and each lookup would scan all of them.
+    std::vector<std::uint32_t> kept;
+    const SphereSet spheres = merge_within(input, 1e-6 * spacing, &kept);
     double area = 0;
     for (Eigen::Index s = 0; s < spheres.radii.size(); ++s) area += 4 * M_PI * spheres.radii[s] * spheres.radii[s];
     if (area / (spacing * spacing) > 2e9)
@@ -263,7 +268,7 @@ std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing,
     if (owners) owners->clear();
     for (std::size_t s = 0; s < n; ++s) {
         out.insert(out.end(), per_sphere[s].begin(), per_sphere[s].end());
-        if (owners) owners->insert(owners->end(), per_sphere[s].size(), std::uint32_t(s));
+        if (owners) owners->insert(owners->end(), per_sphere[s].size(), kept[s]);
     }
     return out;
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <vector>
@@ -47,12 +48,18 @@ struct Counts {
 };
 
 
+std::string number(double x) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", x);
+    return buf;
+}
+
 }  // namespace
 
-VolumeOverlap union_mesh_overlap(const SphereSet& spheres, const TriangleMesh& mesh, double cell_size,
+VolumeOverlap union_mesh_overlap(const SphereSet& input, const TriangleMesh& mesh, double cell_size,
                                  const Progress& progress) {
     validate_mesh(mesh, "volume overlap mesh");
-    validate_spheres(spheres, "volume overlap");
+    validate_spheres(input, "volume overlap");
     if (!(cell_size >= 0) || !std::isfinite(cell_size))
         throw Error("volume overlap: cell size must be 0 (automatic) or positive, got " + std::to_string(cell_size));
     progress.report("overlap", 0.0);
@@ -60,13 +67,39 @@ VolumeOverlap union_mesh_overlap(const SphereSet& spheres, const TriangleMesh& m
 
     Vec3 lo, hi;
     mesh_bounds(mesh, lo, hi);
-    for (Eigen::Index i = 0; i < spheres.radii.size(); ++i) {
-        const Vec3 c = spheres.centers.row(i).transpose();
-        lo = lo.cwiseMin(c - Vec3::Constant(spheres.radii[i]));
-        hi = hi.cwiseMax(c + Vec3::Constant(spheres.radii[i]));
+    for (Eigen::Index i = 0; i < input.radii.size(); ++i) {
+        const Vec3 c = input.centers.row(i).transpose();
+        lo = lo.cwiseMin(c - Vec3::Constant(input.radii[i]));
+        hi = hi.cwiseMax(c + Vec3::Constant(input.radii[i]));
     }
-    const double h = cell_size > 0 ? cell_size : (hi - lo).maxCoeff() / 256.0;
-    if (!(h > 0)) throw Error("volume overlap: the mesh and the spheres have zero extent");
+    const double world_h = cell_size > 0 ? cell_size : (hi - lo).maxCoeff() / 256.0;
+    if (!(world_h > 0)) throw Error("volume overlap: the mesh and the spheres have zero extent");
+    // Identical or nearly identical spheres (within 1e-6 of a cell of a larger one: far below
+    // the stated accuracy) are sampled once; each ball costs the cube of its size in cells.
+    const SphereSet merged = merge_within(input, 1e-6 * world_h);
+    // Everything below is in cell units about the middle of the bounds (OpenVDB refuses
+    // voxel sizes below about 1e-8 and its grid coordinates are 32-bit): x' = (x - o) / h.
+    const Vec3 o = 0.5 * (lo + hi);
+    const double h = 1.0;
+    SphereSet spheres;
+    spheres.centers = (merged.centers.rowwise() - o.transpose()) / world_h;
+    spheres.radii = merged.radii / world_h;
+    TriangleMesh unit_mesh = mesh;
+    for (Vec3& v : unit_mesh.vertices) v = (v - o) / world_h;
+    lo = (lo - o) / world_h;
+    hi = (hi - o) / world_h;
+    {
+        double work = 0.0;
+        for (Eigen::Index i = 0; i < spheres.radii.size(); ++i) work += std::pow(2.0 * spheres.radii[i] / h + 3.0, 3);
+        if (work > 2e11) {  // about 2.5 minutes (a dense bunny of 200,000 spheres: 4e10, 30 s)
+            char buf[200];
+            std::snprintf(buf, sizeof buf,
+                          "volume overlap: at cell size %.3g the spheres would fill about %.3g cells (over 2e11): "
+                          "simplify them first or use a larger cell size",
+                          world_h, work);
+            throw Error(buf);
+        }
+    }
     // Samples at integer multiples of h (the level set's voxel centres), one cell of margin.
     std::int64_t first[3], count[3];
     double cells = 1;
@@ -76,12 +109,12 @@ VolumeOverlap union_mesh_overlap(const SphereSet& spheres, const TriangleMesh& m
         cells *= double(count[a]);
     }
     if (cells > std::ldexp(1.0, 31))
-        throw Error("volume overlap: cell size " + std::to_string(h) + " needs " + std::to_string(cells) +
+        throw Error("volume overlap: cell size " + number(world_h) + " needs " + number(cells) +
                     " cells, over 2^31; use a larger cell size");
 
     // The mesh's solid, as the sign of its level set at the same voxel size.
     double reported = 0;  // OpenVDB's fractions may go back: report the most so far
-    const auto grid = mesh_to_level_set(mesh, h, Progress([&](const std::string&, double f) {
+    const auto grid = mesh_to_level_set(unit_mesh, h, Progress([&](const std::string&, double f) {
                                             reported = std::max(reported, 0.3 * f);
                                             progress.report("overlap", reported);
                                             return true;
@@ -180,12 +213,12 @@ VolumeOverlap union_mesh_overlap(const SphereSet& spheres, const TriangleMesh& m
         total.add(part);
     }
     if (!(total.lowest < -0.5 * h))  // no sample half a cell deep: flat, or leaked through
-        throw Error("volume overlap: the mesh encloses no volume at cell size " + std::to_string(h) +
+        throw Error("volume overlap: the mesh encloses no volume at cell size " + number(world_h) +
                     ": is it flat, or thinner than a cell?");
 
-    const double cell = h * h * h;
+    const double cell = world_h * world_h * world_h;
     VolumeOverlap out;
-    out.cell_size = h;
+    out.cell_size = world_h;
     out.mesh_volume = double(total.mesh) * cell;
     out.union_volume = double(total.spheres) * cell;
     out.intersection = double(total.both) * cell;

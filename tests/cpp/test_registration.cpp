@@ -113,3 +113,45 @@ TEST(Registration, RejectsBadOptions) {
     o.max_iterations = -1;
     EXPECT_THROW(register_spheres(a, a, o), Error);
 }
+
+TEST(Registration, CollinearSetOntoItsShiftedCopy) {
+    std::mt19937 rng(6);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Vec3> c;
+    std::vector<double> r;
+    const Vec3 d = Vec3(1, 2, 3).normalized();
+    for (int i = 0; i < 300; ++i) {
+        c.push_back(10 * u(rng) * d);
+        r.push_back(0.1 + 0.2 * u(rng));
+    }
+    const SphereSet a = make_sphere_set(c, r);
+    Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
+    shift.topRightCorner<3, 1>() = Vec3(0.5, 0.3, -0.2);
+    const SphereSet b = transform_spheres(a, shift);
+    const Registration reg = register_spheres(a, b);
+    // The turn about the line is free; every centre must land on its copy.
+    const SphereSet moved = transform_spheres(a, reg.transform);
+    EXPECT_LT((moved.centers - b.centers).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT(reg.rms, 1e-9);
+    EXPECT_NEAR(transform_scale(reg.transform), 1.0, 1e-9);
+    EXPECT_LT(reg.match.shape_distance, 1e-12);
+}
+
+TEST(Registration, IdenticalSpheresRegisterByTheirOffset) {
+    // All spheres at one point: the fit had "no 2 distinct points"; it is a translation
+    // (any turn about the point fits as well).
+    const std::size_t n = 200;
+    const SphereSet a = make_sphere_set(std::vector<Vec3>(n, Vec3(1, 2, 3)), std::vector<double>(n, 0.5));
+    const SphereSet b = make_sphere_set(std::vector<Vec3>(n, Vec3(1.5, 2.3, 2.8)), std::vector<double>(n, 0.5));
+    for (const TransformKind kind : {TransformKind::Rigid, TransformKind::Similarity}) {
+        RegistrationOptions o;
+        o.kind = kind;
+        const Registration reg = register_spheres(a, b, o);
+        const SphereSet moved = transform_spheres(a, reg.transform);
+        EXPECT_LT((moved.centers - b.centers).cwiseAbs().maxCoeff(), 1e-9);
+        EXPECT_NEAR(moved.radii[0], 0.5, 1e-9);
+    }
+    RegistrationOptions affine;
+    affine.kind = TransformKind::Affine;
+    EXPECT_THROW(register_spheres(a, b, affine), Error);
+}

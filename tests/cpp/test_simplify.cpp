@@ -240,5 +240,28 @@ TEST(SimplifySpheres, BadInputIsAnError) {
     EXPECT_EQ(simplify(s, SimplifyMode::Sphericity, 1.0).spheres.size(), 2u);
 }
 
+TEST(SimplifySpheres, IdenticalSpheresSimplifyToThatSphereInEveryMode) {
+    const std::size_t n = 100000;
+    const SphereSet s = make_sphere_set(std::vector<Vec3>(n, Vec3(-3, 0.5, 7)), std::vector<double>(n, 0.25));
+    std::vector<SimplifyOptions> modes(5);
+    modes[1].mode = SimplifyMode::Tolerance;
+    modes[1].value = 0.01;
+    modes[2].mode = SimplifyMode::Count;
+    modes[2].value = 1;
+    modes[3].value = 1.0;
+    modes[4].remove_redundant = false;
+    for (const SimplifyOptions& o : modes) {
+        const SimplifyResult r = simplify_spheres(s, o);
+        ASSERT_EQ(r.spheres.size(), 1u);
+        EXPECT_EQ(r.spheres.centers.row(0), s.centers.row(0));
+        EXPECT_EQ(r.spheres.radii[0], 0.25);
+        EXPECT_EQ(r.cluster.size(), n);
+    }
+    SimplifyOptions two;
+    two.mode = SimplifyMode::Count;
+    two.value = 2;
+    EXPECT_THROW(simplify_spheres(s, two), Error);  // more than the set reduces to
+}
+
 }  // namespace
 }  // namespace uos

@@ -158,5 +158,60 @@ TEST(SphericityClustering, ToleranceBoundsTheReachOfEveryCluster) {
     }
 }
 
+TEST(SphericityClustering, HundredThousandIdenticalSpheresAreOneCluster) {
+    // Issue 14: CGAL's Kd_tree split off one repeated point per level, so 100,000 identical
+    // spheres overflowed the stack (and 20,000 took seconds). Copies are merged first.
+    const std::size_t n = 100000;
+    const SphereSet s = make_sphere_set(std::vector<Vec3>(n, Vec3(1, 2, 3)), std::vector<double>(n, 0.5));
+    for (double sigma : {0.95, 1.0}) {
+        const auto r = cluster_by_sphericity(s, sigma);
+        ASSERT_EQ(r.spheres.size(), 1u) << "sigma " << sigma;
+        EXPECT_EQ(r.spheres.centers.row(0), s.centers.row(0));
+        EXPECT_EQ(r.spheres.radii[0], 0.5);
+        EXPECT_EQ(r.cluster, std::vector<std::uint32_t>(n, 0));
+    }
+    const auto t = cluster_by_tolerance(s, 0.0);
+    ASSERT_EQ(t.spheres.size(), 1u);
+    EXPECT_EQ(t.cluster, std::vector<std::uint32_t>(n, 0));
+}
+
+TEST(SphericityClustering, ConcentricSpheresJoinTheLargestOnesCluster) {
+    // Two far apart groups: each a sphere, copies of it and smaller concentric ones.
+    std::vector<Vec3> c;
+    std::vector<double> r;
+    for (int g = 0; g < 2; ++g)
+        for (int k = 0; k < 500; ++k) {
+            c.emplace_back(10.0 * g, 0, 0);
+            r.push_back(k % 2 ? 1.0 : 0.2 + 0.001 * k);
+        }
+    const SphereSet s = make_sphere_set(c, r);
+    const auto res = cluster_by_sphericity(s, 1.0);
+    ASSERT_EQ(res.spheres.size(), 2u);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        const auto k = Eigen::Index(res.cluster[i]);
+        EXPECT_EQ(res.spheres.centers.row(k), s.centers.row(Eigen::Index(i))) << i;
+        EXPECT_EQ(res.spheres.radii[k], 1.0) << i;
+    }
+}
+
+TEST(SphericityClustering, NearlyIdenticalSpheresStayApartAtSphericityOne) {
+    // 20,000 spheres within 1e-12 of one point: distinct, so sphericity 1 keeps them all
+    // (each cluster is its sphere: none holds another), and any lower sphericity gives one.
+    // The search for candidates is bounded by r_b - r_min, so this takes no n^2 scan.
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(-1e-12, 1e-12);
+    const std::size_t n = 20000;
+    std::vector<Vec3> c;
+    for (std::size_t i = 0; i < n; ++i) c.push_back(Vec3(1, 2, 3) + Vec3(u(rng), u(rng), u(rng)));
+    const SphereSet s = make_sphere_set(c, std::vector<double>(n, 0.5));
+    const auto all = cluster_by_sphericity(s, 1.0);
+    EXPECT_GE(all.spheres.size(), n - n / 100);  // all but copies made by rounding
+    const auto one = cluster_by_sphericity(s, 0.95);
+    ASSERT_EQ(one.spheres.size(), 1u);
+    for (std::size_t i = 0; i < n; ++i)
+        ASSERT_LE((s.centers.row(Eigen::Index(i)) - one.spheres.centers.row(0)).norm() + 0.5,
+                  one.spheres.radii[0] + 1e-10 * (0.5 + Vec3(1, 2, 3).norm()));  // the clustering's rounding allowance
+}
+
 }  // namespace
 }  // namespace uos

@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <numeric>
 #include <random>
 
 #include "uos/error.h"
@@ -172,4 +173,87 @@ TEST(FeatureDistance, TiesGoToThePriorRotation) {
 
 TEST(SphereFeatures, RejectsBadSpheres) {
     EXPECT_THROW(sphere_features(make_sphere_set({Vec3(0, 0, 0)}, {-1.0})), Error);
+}
+
+namespace {
+
+/// 400 spheres on the line through the origin along (1, 2, 3), their centres then moved by
+/// @p offset (which rounds them off the line by about 1e-16) and radii between 0.1 and 0.3.
+SphereSet collinear(const Vec3& offset, bool equal_radii) {
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<double> t(400);
+    for (double& x : t) x = 10 * u(rng);
+    std::sort(t.begin(), t.end());
+    std::vector<Vec3> c;
+    std::vector<double> r;
+    const Vec3 d = Vec3(1, 2, 3).normalized();
+    for (const double x : t) {
+        c.push_back(x * d + offset);
+        r.push_back(equal_radii ? 0.2 : 0.1 + 0.2 * u(rng));
+    }
+    return make_sphere_set(c, r);
+}
+
+}  // namespace
+
+TEST(SphereFeatures, NearlyCollinearCentresKeepOnlyTheirChainNeighbours) {
+    // Issue 14: centres a rounding error off a line triangulate into slivers whose power
+    // cells also meet far away; those neighbours (and so the features) depended on the
+    // rounding, and a shifted copy matched itself at 0.2 instead of 0.
+    const SphereSet exact = collinear(Vec3::Zero(), true), moved = collinear(Vec3(0.5, 0.3, -0.2), true);
+    const auto all = power_neighbours(moved);
+    std::size_t spurious = 0;
+    for (std::size_t i = 0; i < all.size(); ++i) spurious += all[i].size() > 2;
+    EXPECT_GT(spurious, 0u);  // the rounding's neighbours are there in the full diagram
+    const auto local = local_power_neighbours(moved, kFeatureReach);
+    for (std::uint32_t i = 0; i < local.size(); ++i) {
+        std::vector<std::uint32_t> chain;
+        if (i > 0) chain.push_back(i - 1);
+        if (i + 1 < local.size()) chain.push_back(i + 1);
+        EXPECT_EQ(local[i], chain) << "sphere " << i;
+    }
+    const auto fa = sphere_features(exact), fb = sphere_features(moved);
+    for (std::size_t i = 0; i < fa.size(); ++i) {
+        ASSERT_EQ(fa[i].present, fb[i].present) << i;
+        EXPECT_LT(feature_distance(fa[i], fb[i]), 1e-12) << i;
+    }
+}
+
+TEST(SphereFeatures, LocalNeighboursOfAGenericSetAreAlmostAllOfThem) {
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> u(0.0, 10.0);
+    std::vector<Vec3> c;
+    std::vector<double> r;
+    for (int i = 0; i < 1000; ++i) {
+        c.emplace_back(u(rng), u(rng), u(rng));
+        r.push_back(0.2 + 0.04 * u(rng));
+    }
+    const SphereSet s = make_sphere_set(c, r);
+    const auto all = power_neighbours(s), local = local_power_neighbours(s, kFeatureReach);
+    std::size_t n_all = 0, n_local = 0;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        n_all += all[i].size();
+        n_local += local[i].size();
+        EXPECT_TRUE(std::includes(all[i].begin(), all[i].end(), local[i].begin(), local[i].end()));
+    }
+    EXPECT_GE(double(n_local), 0.999 * double(n_all));
+    EXPECT_THROW(local_power_neighbours(s, -1.0), Error);
+}
+
+TEST(SphereFeatures, EqualRadiiTakeTheNearestNeighboursWhateverTheOrder) {
+    // Ties in radius were broken by index: the features (and the distance of a set to its
+    // own permutation) depended on the order of the input.
+    std::mt19937 rng(2);
+    std::uniform_real_distribution<double> u(0.0, 10.0);
+    std::vector<Vec3> c;
+    for (int i = 0; i < 300; ++i) c.emplace_back(u(rng), u(rng), u(rng));
+    const SphereSet s = make_sphere_set(c, std::vector<double>(c.size(), 0.6));
+    std::vector<std::size_t> perm(c.size());
+    std::iota(perm.begin(), perm.end(), std::size_t(0));
+    std::shuffle(perm.begin(), perm.end(), rng);
+    std::vector<Vec3> pc;
+    for (const std::size_t p : perm) pc.push_back(c[p]);
+    const auto f = sphere_features(s), g = sphere_features(make_sphere_set(pc, std::vector<double>(c.size(), 0.6)));
+    for (std::size_t k = 0; k < perm.size(); ++k) EXPECT_LT(feature_distance(f[perm[k]], g[k]), 1e-12) << k;
 }

@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 
 #include <random>
+#include <tuple>
+#include <utility>
 
 #include "test_support.h"
 #include "uos/assignment.h"
@@ -188,4 +190,60 @@ TEST(SphereMatching, SegmentationKeepsPairsWithinMatchedParts) {
     EXPECT_GE(with, 0.9);
     std::printf("    pairs within one part: %.1f%% without segmentation, %.1f%% with (%u and %u parts)\n",
                 100 * without, 100 * with, pa.count, pb.count);
+}
+
+TEST(SphereMatching, CollinearSetMatchesItsShiftedCopyAtDistanceZero) {
+    // The shift rounds the centres off their line; the features used to pick up neighbours
+    // from the slivers that made, and the copy matched at about 0.2.
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Vec3> c;
+    std::vector<double> r;
+    const Vec3 d = Vec3(1, 2, 3).normalized();
+    for (int i = 0; i < 400; ++i) {
+        c.push_back(10 * u(rng) * d);
+        r.push_back(0.1 + 0.2 * u(rng));
+    }
+    const SphereSet a = make_sphere_set(c, r);
+    SphereSet b = a;
+    b.centers = b.centers.rowwise() + Eigen::RowVector3d(0.5, 0.3, -0.2);
+    const SphereMatch m = match_spheres(a, b);
+    EXPECT_LT(m.shape_distance, 1e-12);
+    for (std::size_t k = 0; k < m.pairs.size(); ++k) EXPECT_EQ(m.pairs[k][0], m.pairs[k][1]);
+}
+
+TEST(SphereMatching, CarriedCandidatesGiveTheSameOptimum) {
+    // Registration's rounds start each matching from the last one's graph and duals; the
+    // certificate still runs over all pairs, so the optimum is the one found from scratch.
+    // A line against a cube (a dense graph) and the hand against itself (a sparse one),
+    // starting from the carried solution always (warm_above 0) and by default (only on
+    // graphs of over 100 pairs a row).
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Vec3> line, cube;
+    for (int i = 0; i < 400; ++i) {
+        line.push_back(10 * u(rng) * Vec3(1, 2, 3).normalized());
+        cube.emplace_back(10 * u(rng), 10 * u(rng), 10 * u(rng));
+    }
+    const SphereSet a = make_sphere_set(line, std::vector<double>(400, 0.2));
+    const SphereSet cubic = make_sphere_set(cube, std::vector<double>(400, 0.3));
+    const SphereSet hand = fitted_spheres(hand_mesh(), 48, 150);
+    for (const auto& [x, y, warm_above] :
+         {std::tuple{&a, &cubic, 0}, std::tuple{&a, &cubic, 100}, std::tuple{&hand, &hand, 0}}) {
+        const MatchModel ma = prepare_match_model(*x), mb = prepare_match_model(*y);
+        MatchOptions o;
+        o.weights = {1.0, 0.0, 0.0};
+        MatchCandidates carry;
+        carry.warm_above = std::size_t(warm_above);
+        Eigen::Matrix4d t = match_models(ma, mb, o).alignment;
+        for (int round = 0; round < 4; ++round) {
+            const SphereMatch warm = match_models_in_frame(ma, mb, t, o, &carry);
+            const SphereMatch cold = match_models_in_frame(ma, mb, t, o);
+            EXPECT_NEAR(warm.optimal_cost, cold.optimal_cost, 1e-9 * (1 + cold.optimal_cost)) << round;
+            EXPECT_FALSE(carry.pairs.empty());
+            Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
+            step.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.02, Vec3(0, 0, 1)).toRotationMatrix();
+            t = step * t;
+        }
+    }
 }

@@ -93,3 +93,47 @@ TEST(TransformFit, RejectsWhatCannotFixTheClass) {
     EXPECT_THROW(fit_transform(flat, flat, Eigen::VectorXd::Zero(5), TransformKind::Rigid), Error);
     EXPECT_THROW(fit_transform(flat, flat, -w, TransformKind::Rigid), Error);
 }
+
+TEST(TransformFit, CollinearPointsKeepThePriorsTurnAboutTheirLine) {
+    // Collinear points fix the rotation up to a turn about their line: the fit takes the
+    // rotation closest to the prior, not one that rounding picks (registration of a
+    // collinear set wandered about the line from round to round).
+    const Vec3 d = Vec3(1, 2, 3).normalized();
+    PointArray src(50, 3);
+    for (int i = 0; i < 50; ++i) src.row(i) = (0.1 * i * d).transpose();
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.7, d).toRotationMatrix();
+    const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.4, Vec3(1, 0, 0)).toRotationMatrix();
+    Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
+    t.topLeftCorner<3, 3>() = tilt;
+    t.topRightCorner<3, 1>() = Vec3(0.5, 0.3, -0.2);
+    const PointArray dst = apply(t, src);
+    const Eigen::VectorXd w = Eigen::VectorXd::Ones(50);
+    for (const TransformKind kind : {TransformKind::Rigid, TransformKind::Similarity}) {
+        const Eigen::Matrix3d prior = tilt * turn;  // maps the line as the truth does
+        const Eigen::Matrix4d fit = fit_transform(src, dst, w, kind, nullptr, nullptr, &prior);
+        EXPECT_LT((apply(fit, src) - dst).norm(), 1e-9);
+        EXPECT_LT((fit.topLeftCorner<3, 3>() - prior).norm(), 1e-6);
+        const Eigen::Matrix4d plain = fit_transform(src, dst, w, kind);  // prior: the identity
+        EXPECT_LT((apply(plain, src) - dst).norm(), 1e-9);
+    }
+}
+
+TEST(TransformFit, CoincidentPointsGiveATranslation) {
+    PointArray src(5, 3), dst(5, 3);
+    for (int i = 0; i < 5; ++i) {
+        src.row(i) = Eigen::RowVector3d(1, 2, 3);
+        dst.row(i) = Eigen::RowVector3d(1.5, 2.3, 2.8);
+    }
+    const Eigen::VectorXd w = Eigen::VectorXd::Ones(5);
+    const Eigen::Matrix4d rigid = fit_transform(src, dst, w, TransformKind::Rigid);
+    EXPECT_LT((rigid.topLeftCorner<3, 3>() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    EXPECT_LT((apply(rigid, src) - dst).norm(), 1e-12);
+    const Eigen::VectorXd rs = Eigen::VectorXd::Constant(5, 0.5), rd = Eigen::VectorXd::Constant(5, 1.0);
+    const Eigen::Matrix4d sim = fit_transform(src, dst, w, TransformKind::Similarity, &rs, &rd);
+    EXPECT_NEAR(transform_scale(sim), 2.0, 1e-12);  // from the radii
+    EXPECT_LT((apply(sim, src) - dst).norm(), 1e-12);
+    EXPECT_THROW(fit_transform(src, apply(Eigen::Matrix4d::Identity(), PointArray::Random(5, 3)), w,
+                               TransformKind::Similarity),
+                 Error);  // no spread and no radii: no scale
+    EXPECT_THROW(fit_transform(src, dst, w, TransformKind::Affine), Error);
+}

@@ -333,3 +333,21 @@ TEST(UnionMeasures, DegenerateLatticeSetAgreesWithAGrid) {
 
 }  // namespace
 }  // namespace uos
+
+namespace uos {
+namespace {
+
+TEST(UnionMeasures, HundredThousandCopiesAndConcentricSpheresAreTheLargestBall) {
+    // Copies used to be jittered apart into a cluster of 1e-9 that was slow to cut.
+    const std::size_t n = 100000;
+    std::vector<double> r(n, 0.5);
+    for (std::size_t i = 0; i < n; i += 3) r[i] = 0.25;  // concentric, smaller
+    const auto m = measure_union(make_sphere_set(std::vector<Vec3>(n, Vec3(1, 2, 3)), r));
+    EXPECT_NEAR(m.volume / ball(0.5), 1.0, m.relative_accuracy);
+    EXPECT_NEAR(m.area / (M_PI), 1.0, m.relative_accuracy);
+    EXPECT_LT((m.centroid - Vec3(1, 2, 3)).norm(), 1e-8);
+    EXPECT_LT((m.inertia - 0.4 * ball(0.5) * 0.25 * Eigen::Matrix3d::Identity()).norm(), 1e-8 * ball(0.5));
+}
+
+}  // namespace
+}  // namespace uos

@@ -48,6 +48,20 @@ TEST(UnionSurface, SamplesAreOnTheBoundary) {
     for (const auto& q : samples) ASSERT_NEAR(brute_depth(s, q), 0.0, 1e-9);
 }
 
+TEST(UnionSurface, CopiesOfASphereAreSampledOnce) {
+    // Copies hold none of each other's points strictly inside: each kept all its samples
+    // and every lookup scanned every copy (100,000 copies hung `uos stats --mesh`).
+    const std::size_t n = 100000;
+    const auto one = sample_union_surface(make_sphere_set({Vec3(1, 2, 3)}, {0.5}), 0.05);
+    std::vector<std::uint32_t> owners;
+    std::vector<Vec3> c(n, Vec3(1, 2, 3));
+    c[7] = Vec3(1, 2, 3 + 1e-12);  // and a nearly identical one
+    const auto many = sample_union_surface(make_sphere_set(c, std::vector<double>(n, 0.5)), 0.05, &owners);
+    ASSERT_EQ(many.size(), one.size());
+    ASSERT_EQ(owners.size(), many.size());
+    for (const auto o : owners) EXPECT_EQ(o, 0u);
+}
+
 TEST(UnionSurface, LoneSphereIsSampledEvenly) {
     const auto s = make_sphere_set({Vec3(1, 2, 3)}, {0.5});
     const double spacing = 0.05;

@@ -181,5 +181,31 @@ TEST(VolumeOverlap, ReportsProgressAndCancels) {
                  Cancelled);
 }
 
+TEST(VolumeOverlap, SameAtAnyScaleAndForCopiesOfTheBalls) {
+    // In cell units internally: at 1e-9 OpenVDB refused the voxel size; copies of a ball
+    // were each filled in (100,000 of them took minutes).
+    // (Sizes off the sampling lattice, so that rounding moves no sample across a surface.)
+    const TriangleMesh mesh = box(Vec3(-0.97, -1.01, -0.99), Vec3(1.03, 0.98, 1.011));
+    const SphereSet balls = make_sphere_set({Vec3(0.013, 0.021, -0.017), Vec3(1.01, 0.49, 0.003)}, {1.0013, 0.6017});
+    const VolumeOverlap ref = union_mesh_overlap(balls, mesh, 0.0473);
+    for (const double scale : {1e-9, 1e9}) {
+        TriangleMesh m = mesh;
+        for (Vec3& v : m.vertices) v *= scale;
+        SphereSet s = balls;
+        s.centers *= scale;
+        s.radii *= scale;
+        const VolumeOverlap o = union_mesh_overlap(s, m, 0.0473 * scale);
+        EXPECT_NEAR(o.iou, ref.iou, 1e-9) << scale;
+        EXPECT_NEAR(o.union_volume / (scale * scale * scale), ref.union_volume, 1e-9 * ref.union_volume) << scale;
+    }
+    const std::size_t n = 100000;
+    std::vector<Vec3> c(n, balls.centers.row(0).transpose());
+    std::vector<double> r(n, balls.radii[0]);
+    c[1] = balls.centers.row(1).transpose();
+    r[1] = balls.radii[1];
+    const VolumeOverlap copies = union_mesh_overlap(make_sphere_set(c, r), mesh, 0.0473);
+    EXPECT_NEAR(copies.iou, ref.iou, 1e-12);
+}
+
 }  // namespace
 }  // namespace uos

@@ -16,10 +16,14 @@ double soft_object_kernel(double a);
 /// sphere is an atom with isolation radius r_i and radius of influence R_i = r_i + @p blend,
 /// weighted (w_i = 1/2 / K(r_i / R_i)) so that a lone atom's surface is its sphere; atoms
 /// closer than about @p blend merge smoothly. The field is sampled on an OpenVDB grid and
-/// meshed with volumeToMesh, so the mesh is closed and oriented outward.
+/// meshed with volumeToMesh, so the mesh is closed and oriented outward. Spheres whose
+/// centres and radii agree to within kSurfaceMergeTolerance voxels are one atom at their
+/// mean with their count as weight (exact for identical spheres), and the grid is centred on
+/// the spheres.
 /// @param blend the influence margin (the thesis's v/2), > 0, world units.
 /// @param progress reports "field" and "mesh".
-/// @throws uos::Error for an empty or bad set, blend <= 0 or options out of range.
+/// @throws uos::Error for an empty or bad set, blend <= 0, options out of range or a grid
+/// too large (check_surface_grid in union_mesh.h).
 TriangleMesh blobby_mesh(const SphereSet& spheres, double blend, const SurfaceMeshOptions& options = {},
                          const Progress& progress = {});
 

@@ -24,7 +24,9 @@ struct ClusterResult {
 /// with a of radius r_a (2 / sigma - 1); c is their smallest enclosing sphere (CGAL's
 /// Min_sphere_of_spheres_d); while r_a / r_c < sigma the support sphere (other than a)
 /// whose removal raises the sphericity most is dropped. Every input sphere lies inside
-/// its cluster's sphere, so the result's union contains the input's.
+/// its cluster's sphere, so the result's union contains the input's. Spheres sharing a
+/// centre (duplicates, concentric ones) are first merged into the largest of them
+/// (merge_concentric) and join its cluster.
 /// @param spheres the input (radii > 0).
 /// @param sigma the sphericity, in (0, 1]; 1 keeps every sphere (up to duplicates).
 /// @param progress reports "cluster".

@@ -29,8 +29,14 @@ struct SphereFeature {
     int present = 0;                                  ///< arms with a neighbour
 };
 
-/// @brief Features of every sphere from its power-diagram neighbours, keeping the 4 of
-/// largest radius (ties by index).
+/// @brief How far a power face may lie from its two spheres for them to count as neighbours
+/// in a feature (local_power_neighbours' reach).
+constexpr double kFeatureReach = 100.0;
+
+/// @brief Features of every sphere from its local power-diagram neighbours
+/// (local_power_neighbours with kFeatureReach: nearly collinear or coplanar centres add
+/// neighbours whose faces lie far away and depend on rounding), keeping the 4 of largest
+/// radius (of equal radii the nearest, then the lowest index).
 /// @throws uos::Error for bad spheres.
 std::vector<SphereFeature> sphere_features(const SphereSet& spheres);
 

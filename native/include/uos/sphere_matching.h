@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "uos/assignment.h"
 #include "uos/progress.h"
 #include "uos/sphere_features.h"
 #include "uos/sphere_set.h"
@@ -98,14 +99,31 @@ MatchModel prepare_match_model(const SphereSet& spheres, bool with_parts = false
 SphereMatch match_spheres(const SphereSet& a, const SphereSet& b, const MatchOptions& options = {},
                           const Progress& progress = {});
 
+/// @brief Candidate pairs (index in A, index in B) carried from one matching of two models
+/// to the next: the optimal matching starts from these as well as from near pairs, and
+/// they are replaced by the pairs its certified graph ended with.
+struct MatchCandidates {
+    std::vector<std::array<std::uint32_t, 2>> pairs;
+    Assignment solution;  ///< the last assignment on them, with its duals
+    bool b_rows = false;  ///< its rows were B's spheres
+    /// The solution starts the next solve when the pairs number over this many per row: a
+    /// cold solve of a dense graph is slow and the carried duals make its augmenting paths
+    /// short, while on a sparse one a cold solve beats repairing an assignment whose
+    /// near-tied pairs the move reordered.
+    std::size_t warm_above = 100;
+};
+
 /// @brief As match_spheres(), on prepared models (must have parts when options ask for them).
 SphereMatch match_models(const MatchModel& a, const MatchModel& b, const MatchOptions& options = {},
                          const Progress& progress = {});
 
 /// @brief Match in a frame given by the caller: A is mapped by @p a_to_b (a similarity
 /// or affine map into B's world frame) and both are then normalised by B's centre of mass
-/// and diameter. Used by registration; no alignment or iteration.
+/// and diameter. Used by registration; no alignment or iteration. With @p candidates (see
+/// MatchCandidates) a sequence of matchings under small moves is faster; the result is the
+/// same optimum.
 SphereMatch match_models_in_frame(const MatchModel& a, const MatchModel& b,
-                                  const Eigen::Matrix4d& a_to_b, const MatchOptions& options = {});
+                                  const Eigen::Matrix4d& a_to_b, const MatchOptions& options = {},
+                                  MatchCandidates* candidates = nullptr);
 
 }  // namespace uos

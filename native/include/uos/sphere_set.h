@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,23 @@ SphereSet make_sphere_set(const std::vector<Vec3>& centers, const std::vector<do
 
 /// @brief Keep only the spheres whose radius is at least @p min_radius.
 SphereSet filter_min_radius(const SphereSet& spheres, double min_radius);
+
+/// @brief The set with one sphere per distinct centre, the largest of those sharing it (the
+/// others lie inside it, so the union is the same): exact duplicates and concentric spheres
+/// collapse. Spatial structures (Kd-trees, triangulations) degenerate on repeated points
+/// (CGAL's Kd_tree recurses once per duplicate), so sphere-set operations call this first.
+/// The kept spheres stay in input order (of each group the largest, ties to the lowest
+/// index); @p representative (optional) receives, for every input sphere, the index in the
+/// result of the sphere that contains it.
+SphereSet merge_concentric(const SphereSet& spheres, std::vector<std::uint32_t>* representative = nullptr);
+
+/// @brief @p spheres without the spheres whose centre shares a grid cell (of diagonal
+/// @p tolerance) with a larger (or equal, earlier) kept sphere's: every dropped sphere lies
+/// inside a kept one grown by @p tolerance, so the union moves by at most @p tolerance.
+/// Identical spheres keep one; close spheres in neighbouring cells may both stay.
+/// Kept spheres stay in input order; a tolerance <= 0 keeps all. @p kept (optional)
+/// receives the input index of each kept sphere.
+SphereSet merge_within(const SphereSet& spheres, double tolerance, std::vector<std::uint32_t>* kept = nullptr);
 
 /// @brief Sort spheres by (x, y, z, r) so that equal inputs give byte-identical outputs.
 void sort_canonical(SphereSet& spheres);

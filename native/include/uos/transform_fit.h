@@ -22,12 +22,17 @@ enum class TransformKind {
 /// of sum_i w_i |sqrt(s) R a_i - b_i / sqrt(s)|^2 over centred points, which noise in the
 /// pairing does not bias as the one-sided scale), counting the radii in both spreads when
 /// @p src_radii and @p dst_radii are given. Affine: the 12-unknown linear least squares.
+/// Where the points leave the rotation open (collinear points: the turn about their line;
+/// all at one point: any rotation, and then a pure translation) it is the one closest to
+/// @p prior (the identity when none is given).
 /// @throws uos::Error when the counts differ, a weight is negative, the weights sum to 0,
-///         or the points cannot fix the class (affine needs 4 points not in one plane).
+///         or the points cannot fix the class (affine needs 4 points not in one plane; a
+///         similarity of source points that coincide needs the radii for its scale).
 Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst,
                               const Eigen::VectorXd& weights, TransformKind kind,
                               const Eigen::VectorXd* src_radii = nullptr,
-                              const Eigen::VectorXd* dst_radii = nullptr);
+                              const Eigen::VectorXd* dst_radii = nullptr,
+                              const Eigen::Matrix3d* prior = nullptr);
 
 /// @brief The factor by which @p transform scales radii: |det L|^(1/3).
 double transform_scale(const Eigen::Matrix4d& transform);

@@ -33,7 +33,8 @@ private:
 
 /// @brief Samples of the union's surface: points spread over every sphere (about one per
 /// @p spacing x @p spacing of area, Fibonacci lattice) that no other sphere holds.
-/// Every point of the union's surface is within about @p spacing of a sample.
+/// Every point of the union's surface is within about @p spacing of a sample. Of spheres
+/// within 1e-6 x @p spacing of a larger one (identical copies, say) only that one is sampled.
 /// @param owners when given, receives for each sample the index of the sphere it lies on.
 std::vector<Vec3> sample_union_surface(const SphereSet& spheres, double spacing,
                                        std::vector<std::uint32_t>* owners = nullptr);

@@ -21,7 +21,9 @@ struct VolumeOverlap {
 /// @p mesh, by sampling both on one grid of spacing @p cell_size over their common bounds.
 /// @param cell_size the grid spacing; 0 picks 1/256 of the longest side of the bounds.
 /// @param progress reports "overlap".
-/// @throws uos::Error for an invalid or open mesh, or a grid over 2^31 cells.
+/// Spheres within 1e-6 of a cell of a larger one are merged first (merge_within).
+/// @throws uos::Error for an invalid or open mesh, a grid over 2^31 cells, or balls that
+/// would fill over 2e11 cells in all.
 VolumeOverlap union_mesh_overlap(const SphereSet& spheres, const TriangleMesh& mesh,
                                  double cell_size = 0.0, const Progress& progress = {});
 
