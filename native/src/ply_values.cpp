@@ -197,6 +197,7 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
         for (std::size_t e = 0; e < ne; ++e) {
             const PlyElement& el = h.elements[e];
             PlyElementValues& o = out[e];
+            if (columns[e].empty()) continue;  // no properties: no lines (as in binary)
             for (std::uint64_t i = 0; i < el.count; ++i) {
                 if (!text.next_nonblank(line, false)) throw truncated(el);
                 const std::string where = path + ": line " + std::to_string(text.number()) + ": ";
@@ -247,6 +248,9 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
     for (std::size_t e = 0; e < ne; ++e) {
         const PlyElement& el = h.elements[e];
         PlyElementValues& o = out[e];
+        // An element without properties takes no bytes however many there are (a count of
+        // 1e19 must not be a loop).
+        if (columns[e].empty()) continue;
         for (std::uint64_t i = 0; i < el.count; ++i) {
             for (const Column& c : columns[e]) {
                 double v;
@@ -256,6 +260,7 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
                     continue;
                 }
                 if (!(v >= 0)) throw Error(path + ": a negative list count in " + el.name + " " + std::to_string(i));
+                if (!(v <= double(body))) throw truncated(el);  // also keeps the cast below defined
                 const auto count = std::uint64_t(v);
                 if (!c.wanted_list) {
                     if (count * size_of(c.item) > body || !bytes.skip(count * size_of(c.item))) throw truncated(el);

@@ -54,6 +54,16 @@ bool comment_numbers(const std::string& path, const std::string& comment, const 
 
 std::string point_name(std::size_t i) { return "point " + std::to_string(i); }
 
+/// @p d / |d| without overflow or underflow (a normal of 1e200 squares to infinity and would
+/// become zero); zero when @p d is zero or not finite.
+Vec3 unit_or_zero(const Vec3& d) {
+    if (!d.allFinite()) return Vec3::Zero();
+    const double m = d.cwiseAbs().maxCoeff();
+    if (!(m > 0.0)) return Vec3::Zero();
+    const Vec3 s = d / m;
+    return s / s.norm();
+}
+
 std::string g17(double v) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -136,9 +146,11 @@ RangeScan read_point_cloud(const std::string& path) {
         scan.views.push_back(v);
         for (std::size_t i = 0; i < n; ++i) {
             const Vec3 d = scanner - scan.points[i];
-            const double len = d.norm();
-            if (!(len > 0.0)) throw Error(path + ": " + point_name(i) + " is at the scanner position");
-            scan.directions[i] = d / len;
+            if (!d.allFinite())
+                throw Error(path + ": " + point_name(i) + " is too far from the scanner position (beyond 1e308)");
+            const Vec3 u = unit_or_zero(d);
+            if (u.isZero()) throw Error(path + ": " + point_name(i) + " is at the scanner position");
+            scan.directions[i] = u;
             scan.view[i] = 0;
         }
     } else if (has_views) {
@@ -149,8 +161,8 @@ RangeScan read_point_cloud(const std::string& path) {
             const Vec3 d(dx[i], dy[i], dz[i]);
             if (!d.allFinite())
                 throw Error(path + ": the view direction of " + point_name(i) + " has a NaN or infinite value");
-            const double len = d.norm();
-            if (!(len > 0.0)) throw Error(path + ": the view direction of " + point_name(i) + " is zero");
+            const Vec3 u = unit_or_zero(d);
+            if (u.isZero()) throw Error(path + ": the view direction of " + point_name(i) + " is zero");
             std::array<std::uint64_t, 3> key;
             std::memcpy(&key[0], &dx[i], 8);
             std::memcpy(&key[1], &dy[i], 8);
@@ -158,7 +170,7 @@ RangeScan read_point_cloud(const std::string& path) {
             auto [it, added] = index.emplace(key, static_cast<std::int32_t>(scan.views.size()));
             if (added) {
                 ScanView v;
-                v.direction = d / len;
+                v.direction = u;
                 scan.views.push_back(v);
             }
             scan.view[i] = it->second;
@@ -166,10 +178,9 @@ RangeScan read_point_cloud(const std::string& path) {
         }
     } else {
         for (std::size_t i = 0; i < n; ++i) {
-            const Vec3 d(values[3][i], values[4][i], values[5][i]);
-            const double len = d.norm();
-            if (!(len > 0.0)) throw Error(path + ": the normal of " + point_name(i) + " is zero");
-            scan.directions[i] = d / len;
+            const Vec3 u = unit_or_zero(Vec3(values[3][i], values[4][i], values[5][i]));
+            if (u.isZero()) throw Error(path + ": the normal of " + point_name(i) + " is zero");
+            scan.directions[i] = u;
         }
     }
     // Everything validate_scan checks has been checked (calling it would normalise the unit

@@ -40,14 +40,17 @@ void validate_scan(RangeScan& scan, const std::string& what) {
         if (v >= 0 && scan.views[std::size_t(v)].has_position) {
             // Seen from a scanner: the direction is towards it (a zero direction is filled in).
             const Vec3 to_scanner = scan.views[std::size_t(v)].position - scan.points[i];
-            const double dist = to_scanner.norm();
+            // stableNorm: a norm of 1e200 would square to infinity and give a zero direction
+            const double dist = to_scanner.stableNorm();
+            if (!std::isfinite(dist))
+                throw Error(what + ": point " + std::to_string(i) + " is too far from its scanner position");
             if (!(dist > 0)) throw Error(what + ": point " + std::to_string(i) + " lies at its scanner position");
-            if (d.squaredNorm() > 0 && (d.normalized() - to_scanner / dist).norm() > 1e-6)
+            if (d.stableNorm() > 0 && (d / d.stableNorm() - to_scanner / dist).norm() > 1e-6)
                 throw Error(what + ": point " + std::to_string(i) + "'s direction does not point at its scanner");
             d = to_scanner / dist;
             continue;
         }
-        const double len = d.norm();
+        const double len = d.stableNorm();
         if (!(len > 0)) throw Error(what + ": point " + std::to_string(i) + " has a zero direction");
         d /= len;
     }

@@ -597,3 +597,65 @@ TEST_F(PointCloudIo, IsPointCloudPlyTellsScansFromMeshesAndSpheres) {
     write_text(text, "plywood\nend_header\n");
     expect_error([&] { is_point_cloud_ply(text); }, text, {"not a PLY file"});
 }
+
+// Fuzzing found: normals and view directions near the top of the double range squared to
+// infinity and became zero directions (a scan validate_scan then refused).
+TEST_F(PointCloudIo, HugeAndTinyDirectionsNormaliseToUnitVectors) {
+    const std::string normals = file("huge_normals.ply");
+    write_text(normals,
+               "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\nproperty double z\n"
+               "property double nx\nproperty double ny\nproperty double nz\nend_header\n"
+               "0 0 0 1e200 0 0\n1 0 0 -3e307 4e307 0\n2 0 0 0 0 1e-310\n");
+    RangeScan a = read_point_cloud(normals);
+    EXPECT_NEAR((a.directions[0] - Vec3(1, 0, 0)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((a.directions[1] - Vec3(-0.6, 0.8, 0)).norm(), 0.0, 1e-15);
+    EXPECT_NEAR((a.directions[2] - Vec3(0, 0, 1)).norm(), 0.0, 1e-15);
+    EXPECT_NO_THROW(validate_scan(a, normals));
+
+    const std::string views = file("huge_views.ply");
+    write_text(views,
+               "ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\nproperty double z\n"
+               "property double view_x\nproperty double view_y\nproperty double view_z\nend_header\n"
+               "0 0 0 0 1e300 1e300\n");
+    const RangeScan b = read_point_cloud(views);
+    EXPECT_NEAR((b.views[0].direction - Vec3(0, 1, 1).normalized()).norm(), 0.0, 1e-15);
+
+    // validate_scan on directions given directly (the module's route) normalises them too.
+    RangeScan c;
+    c.points = {Vec3(0, 0, 0)};
+    c.directions = {Vec3(0, 1e300, 0)};
+    c.view = {-1};
+    validate_scan(c, "scan");
+    EXPECT_NEAR((c.directions[0] - Vec3(0, 1, 0)).norm(), 0.0, 1e-15);
+}
+
+// Fuzzing found: an element with no properties and a count near 2^64 was a loop of 2^64
+// empty steps (a timeout). List counts are integers (a float count is refused in the header)
+// and one larger than the file is refused before any item is read.
+TEST_F(PointCloudIo, ElementsWithoutPropertiesAndHugeListCountsAreNotLoops) {
+    const std::string empty = file("empty_element.ply");
+    std::string bytes =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+        "property double z\nproperty double radius\nelement nothing 13358428034712644265\nend_header\n";
+    for (const double v : {1.0, 2.0, 3.0, 0.5}) put(bytes, v);
+    write_text(empty, bytes);
+    const SphereSet s = read_spheres(empty);  // the empty elements take no bytes
+    ASSERT_EQ(s.size(), 1u);
+    EXPECT_EQ(s.radii[0], 0.5);
+
+    const std::string list = file("huge_list_count.ply");
+    bytes = "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+            "property double z\nproperty double radius\nproperty list uint int extra\nend_header\n";
+    for (const double v : {1.0, 2.0, 3.0, 0.5}) put(bytes, v);
+    put(bytes, std::uint32_t(4000000000u));
+    write_text(list, bytes);
+    try {
+        read_spheres(list);
+        FAIL() << "a list count of 4e9 in a 200-byte file was read";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(list), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("ends before"), std::string::npos) << e.what();
+    }
+    write_text(list, std::string(bytes).replace(bytes.find("list uint"), 9, "list float"));
+    EXPECT_THROW(read_spheres(list), Error);
+}
