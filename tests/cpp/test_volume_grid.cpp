@@ -1,0 +1,349 @@
+// The .vdb reader: list_vdb_grids and read_vdb_grid against io::File on files OpenVDB
+// writes, and damaged files (fuzz input, truncations, huge length fields) that must throw
+// uos::Error instead of crashing or allocating what the file claims.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "../../native/src/vdb_layout.h"
+#include "uos/error.h"
+#include "uos/volume_grid.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace openvdb;
+
+/// A folder for the test files, removed at exit.
+fs::path temp_dir() {
+    struct Dir {
+        fs::path path = fs::temp_directory_path() / ("uos_test_volume_grid_" + std::to_string(::getpid()));
+        Dir() { fs::create_directories(path); }
+        ~Dir() {
+            std::error_code ec;
+            fs::remove_all(path, ec);
+        }
+    };
+    static const Dir dir;
+    return dir.path;
+}
+
+std::string write_vdb(const std::string& name, const GridPtrVec& grids, const MetaMap& meta = MetaMap(),
+                      std::uint32_t compression = io::COMPRESS_ACTIVE_MASK) {
+    const std::string path = (temp_dir() / name).string();
+    io::File file(path);
+    file.setCompression(compression);
+    file.write(grids, meta);
+    file.close();
+    return path;
+}
+
+std::string read_bytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::string write_bytes(const std::string& name, const std::string& bytes) {
+    const std::string path = (temp_dir() / name).string();
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+}
+
+template <typename T>
+void patch(std::string& bytes, std::uint64_t at, T value) {
+    std::memcpy(bytes.data() + at, &value, sizeof(T));
+}
+
+/// list_vdb_grids and read_vdb_grid agree with io::File reading the file directly.
+void expect_same_as_io_file(const std::string& path, const std::vector<std::string>& extra_names = {}) {
+    SCOPED_TRACE(path);
+    io::File file(path);
+    file.open(false);
+    std::vector<std::pair<std::string, std::string>> expected;
+    const GridPtrVecPtr metadata = file.readAllGridMetadata();
+    for (const auto& g : *metadata) expected.emplace_back(g->getName(), g->valueType());
+    EXPECT_EQ(uos::list_vdb_grids(path), expected);
+    std::vector<std::string> names = extra_names;
+    // read_vdb_grid takes "" for the first scalar grid; an unnamed one is "[0]".
+    for (const auto& [name, type] : expected)
+        if (!name.empty() && (type == "float" || type == "double")) names.push_back(name);
+    for (const std::string& name : names) {
+        SCOPED_TRACE(name);
+        const FloatGrid::Ptr ours = uos::read_vdb_grid(path, name);
+        const GridBase::Ptr theirs = file.readGrid(name);
+        ASSERT_TRUE(ours);
+        EXPECT_EQ(ours->getName(), theirs->getName());
+        EXPECT_EQ(ours->getGridClass(), theirs->getGridClass());
+        EXPECT_EQ(ours->activeVoxelCount(), theirs->activeVoxelCount());
+        EXPECT_EQ(ours->transform(), theirs->transform());
+        auto check = [&](const auto& grid) {
+            const auto acc = ours->getConstAccessor();
+            std::size_t n = 0;
+            for (auto it = grid.cbeginValueOn(); it; ++it, ++n)
+                if (float(*it) != acc.getValue(it.getCoord())) {
+                    ADD_FAILURE() << "value at " << it.getCoord() << ": " << acc.getValue(it.getCoord())
+                                  << " instead of " << *it;
+                    break;
+                }
+            EXPECT_EQ(float(grid.background()), ours->background());
+            return n;
+        };
+        if (auto fg = gridPtrCast<FloatGrid>(theirs)) check(*fg);
+        else if (auto dg = gridPtrCast<DoubleGrid>(theirs)) check(*dg);
+        else ADD_FAILURE() << "io::File read a " << theirs->valueType() << " grid";
+    }
+    file.close();
+}
+
+FloatGrid::Ptr small_sphere(float radius = 3.0f) {
+    auto g = tools::createLevelSetSphere<FloatGrid>(radius, Vec3f(2, 1, 0), 0.5f, 2.0f);
+    g->setName("surface");
+    return g;
+}
+
+DoubleGrid::Ptr double_fog() {
+    auto g = DoubleGrid::create(0.0);
+    g->setName("density");
+    g->setGridClass(GRID_FOG_VOLUME);
+    g->setTransform(math::Transform::createLinearTransform(0.25));
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 5; ++j)
+            for (int k = 0; k < 4; ++k) g->tree().setValue(Coord(i - 2, j, k + 30), 0.1 * (i + j + k));
+    return g;
+}
+
+std::string expect_uos_error(const std::string& path) {
+    std::string message;
+    try {
+        uos::read_vdb_grid(path, "");
+        ADD_FAILURE() << path << ": read_vdb_grid did not throw";
+    } catch (const uos::Error& e) {
+        message = e.what();
+    }
+    EXPECT_THROW(uos::list_vdb_grids(path), uos::Error);
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    return message;
+}
+
+}  // namespace
+
+TEST(VdbRead, LevelSetAndDoubleFogMatchIoFile) {
+    uos::init_openvdb();
+    expect_same_as_io_file(write_vdb("level_set.vdb", {small_sphere(5.0f)}));
+    expect_same_as_io_file(write_vdb("level_set_zip.vdb", {small_sphere(5.0f)}, MetaMap(),
+                                     io::COMPRESS_ZIP | io::COMPRESS_ACTIVE_MASK));
+    expect_same_as_io_file(write_vdb("double_fog.vdb", {double_fog()}, MetaMap(), io::COMPRESS_ZIP));
+    expect_same_as_io_file(write_vdb("uncompressed.vdb", {double_fog(), small_sphere()}, MetaMap(),
+                                     io::COMPRESS_NONE));
+#ifdef OPENVDB_USE_BLOSC
+    expect_same_as_io_file(write_vdb("level_set_blosc.vdb", {small_sphere()}, MetaMap(),
+                                     io::COMPRESS_BLOSC | io::COMPRESS_ACTIVE_MASK));
+#endif
+    auto half = small_sphere();
+    half->setSaveFloatAsHalf(true);
+    expect_same_as_io_file(write_vdb("half.vdb", {half}));
+    EXPECT_EQ(uos::read_vdb_grid((temp_dir() / "double_fog.vdb").string(), "")->getGridClass(),
+              GRID_FOG_VOLUME);
+}
+
+TEST(VdbRead, GridsWithTheSameNameAndOtherTypes) {
+    uos::init_openvdb();
+    auto a = FloatGrid::create(0.0f);
+    a->setName("a");
+    a->tree().setValue(Coord(1, 2, 3), 1.0f);
+    auto b = FloatGrid::create(0.0f);
+    b->setName("a");
+    b->tree().setValue(Coord(4, 5, 6), 2.0f);
+    b->tree().setValue(Coord(7, 8, 9), 2.0f);
+    auto vel = Vec3SGrid::create(Vec3s(0, 0, 0));
+    vel->setName("velocity");
+    vel->tree().setValue(Coord(0, 0, 0), Vec3s(1, 0, 0));
+    auto unnamed = FloatGrid::create(0.0f);
+    unnamed->tree().setValue(Coord(0, 0, 0), 3.0f);
+    const std::string path = write_vdb("same_name.vdb", {vel, b->deepCopy(), a, b, unnamed});
+    expect_same_as_io_file(path, {"a[1]", "a[2]", "[0]"});
+    const auto listed = uos::list_vdb_grids(path);
+    ASSERT_EQ(listed.size(), 5u);
+    EXPECT_EQ(listed[0], std::make_pair(std::string(), std::string("float")));
+    EXPECT_EQ(listed[1], std::make_pair(std::string("a"), std::string("float")));
+    EXPECT_EQ(listed[4], std::make_pair(std::string("velocity"), std::string("vec3s")));
+    EXPECT_EQ(uos::read_vdb_grid(path, "a")->activeVoxelCount(), 2);
+    EXPECT_EQ(uos::read_vdb_grid(path, "a[1]")->activeVoxelCount(), 1);
+    try {
+        uos::read_vdb_grid(path, "velocity");
+        ADD_FAILURE() << "a vector grid was read";
+    } catch (const uos::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("holds vec3s values"), std::string::npos) << e.what();
+    }
+    try {
+        uos::read_vdb_grid(path, "nope");
+        ADD_FAILURE() << "a missing grid was read";
+    } catch (const uos::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("no grid named 'nope'; grids: "), std::string::npos) << e.what();
+    }
+}
+
+TEST(VdbRead, InstanceGridAndFileMetadata) {
+    uos::init_openvdb();
+    auto parent = small_sphere();
+    auto instance = parent->copyGrid();  // shares the tree: io::File writes an instance
+    instance->setName("instance");
+    instance->setTransform(math::Transform::createLinearTransform(2.0));
+    MetaMap meta;
+    meta.insertMeta("creator", StringMetadata("uos tests"));
+    meta.insertMeta("frame", Int32Metadata(12));
+    meta.insertMeta("offset", Vec3DMetadata(Vec3d(1, 2, 3)));
+    parent->insertMeta("note", StringMetadata("a grid note"));
+    const std::string path = write_vdb("instance.vdb", {parent, instance}, meta);
+    const uos::VdbLayout layout = uos::read_vdb_layout(path);
+    ASSERT_EQ(layout.grids.size(), 2u);
+    EXPECT_EQ(layout.grids[1].instance_parent, "surface");
+    expect_same_as_io_file(path);
+    const auto ours = uos::read_vdb_grid(path, "instance");
+    EXPECT_EQ(ours->activeVoxelCount(), parent->activeVoxelCount());
+    EXPECT_DOUBLE_EQ(ours->voxelSize()[0], 2.0);
+
+    auto empty = FloatGrid::create(1.0f);
+    empty->setName("empty");
+    expect_same_as_io_file(write_vdb("empty.vdb", {empty}, meta, io::COMPRESS_NONE));
+    expect_same_as_io_file(write_vdb("meta_only.vdb", {small_sphere()}, meta));
+}
+
+TEST(VdbRead, FuzzedFileThrowsWithoutAllocating) {
+    uos::init_openvdb();
+    // A 368-byte fuzz finding: OpenVDB alone allocated ~3 GB reading it.
+    static const unsigned char bytes[] = {
+  0x20, 0x42, 0x44, 0x56, 0x00, 0x00, 0x00, 0x00, 0xe0, 0x00, 0x00, 0x00,
+  0x0a, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x01, 0x37, 0x62, 0x64,
+  0x66, 0x63, 0x34, 0x34, 0x36, 0x2d, 0x63, 0x65, 0x36, 0x39, 0x2d, 0x34,
+  0x31, 0x34, 0x66, 0x2d, 0x38, 0x35, 0x62, 0x32, 0x2d, 0x65, 0x61, 0x33,
+  0x61, 0x30, 0x39, 0x65, 0x34, 0x61, 0x32, 0x35, 0x33, 0x00, 0x00, 0x00,
+  0x00, 0x01, 0x00, 0x00, 0x00, 0x05, 0x00, 0x00, 0x00, 0x65, 0x6d, 0x70,
+  0x74, 0x79, 0x10, 0x00, 0x00, 0x00, 0x54, 0x72, 0x65, 0x65, 0x5f, 0x66,
+  0x6c, 0x6f, 0x61, 0x74, 0x5f, 0x35, 0x5f, 0x34, 0x5f, 0x33, 0x00, 0x00,
+  0x00, 0x00, 0x7a, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x53, 0x02,
+  0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x53, 0x02, 0x00, 0x00, 0x00, 0x00,
+  0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x08, 0x00, 0x00, 0x00, 0x0d, 0x00,
+  0x00, 0x00, 0x66, 0x69, 0x6c, 0x65, 0x5f, 0x62, 0x62, 0x6f, 0x78, 0x5f,
+  0x6d, 0x61, 0x78, 0x05, 0x00, 0x00, 0x00, 0x76, 0x65, 0x63, 0x33, 0x69,
+  0x0c, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x80, 0x00, 0x00, 0x00, 0x80,
+  0x00, 0x00, 0x00, 0x80, 0x0d, 0x00, 0x00, 0x00, 0x66, 0x69, 0x6c, 0x65,
+  0x5f, 0x62, 0x62, 0x6f, 0x78, 0x5f, 0x6d, 0x69, 0x6e, 0x05, 0x00, 0x00,
+  0x00, 0x76, 0x65, 0x63, 0x33, 0x69, 0x0c, 0x00, 0x00, 0x00, 0xff, 0xff,
+  0xff, 0x7f, 0xff, 0xff, 0xff, 0x7f, 0xff, 0xff, 0xff, 0x7f, 0x10, 0x00,
+  0x00, 0x00, 0x66, 0x69, 0x6c, 0x65, 0x5f, 0x63, 0x6f, 0x6d, 0x70, 0x72,
+  0x65, 0x73, 0x73, 0x69, 0x6f, 0x6e, 0x06, 0x00, 0x00, 0x00, 0x73, 0x74,
+  0x72, 0x69, 0x6e, 0x67, 0x04, 0x00, 0x00, 0x00, 0x6e, 0x6f, 0x6e, 0x65,
+  0x11, 0x00, 0x00, 0x00, 0x66, 0x69, 0x6c, 0x20, 0x42, 0x44, 0x56, 0x00,
+  0x00, 0x00, 0x00, 0xe0, 0x00, 0x00, 0x00, 0x0a, 0x00, 0x00, 0x00, 0x00,
+  0x00, 0x00, 0x00, 0x01, 0x37, 0x62, 0x64, 0x66, 0x63, 0x34, 0x34, 0x36,
+  0x2d, 0x63, 0x65, 0x36, 0x39, 0x2d, 0x34, 0x31, 0x34, 0x66, 0x2d, 0x38,
+  0x35, 0x62, 0x32, 0x2d, 0x65, 0x61, 0x33, 0x61, 0x30, 0x39, 0x65, 0x34,
+  0x61, 0x32, 0x35, 0x33, 0x00, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00,
+  0x05, 0x00, 0x00, 0x00, 0x65, 0x6d, 0x65, 0x5f, 0x64, 0x65, 0x6c, 0x61,
+  0x79, 0x65, 0x64, 0x5f, 0x6c, 0x6f, 0x61, 0x64, 0x0d, 0x00, 0x00, 0x00,
+  0x5f, 0x5f, 0x64, 0x65, 0x6c, 0x61, 0x70, 0x74, 0x79, 0x10, 0x00, 0x00,
+  0x00, 0x54, 0x72, 0x65, 0x65, 0x79, 0x65, 0x5f};
+    const std::string path =
+        write_bytes("fuzzed.vdb", std::string(reinterpret_cast<const char*>(bytes), sizeof bytes));
+    const auto start = std::chrono::steady_clock::now();
+    const std::string message = expect_uos_error(path);
+    EXPECT_NE(message.find("grid 'empty' claims bytes"), std::string::npos) << message;
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+}
+
+TEST(VdbRead, TruncatedFilesThrowOrReadTheWholeGrid) {
+    uos::init_openvdb();
+    for (std::uint32_t compression : {std::uint32_t(io::COMPRESS_NONE), std::uint32_t(io::COMPRESS_ZIP),
+                                      std::uint32_t(io::COMPRESS_ACTIVE_MASK)}) {
+        auto grid = small_sphere(2.0f);
+        grid->insertMeta("note", StringMetadata("truncate me"));
+        if (compression & io::COMPRESS_ZIP) grid->setGridClass(GRID_UNKNOWN);  // else zip is off
+        const std::string path =
+            write_vdb("truncate_" + std::to_string(compression) + ".vdb", {grid}, MetaMap(), compression);
+        const std::string full = read_bytes(path);
+        const uos::VdbLayout layout = uos::read_vdb_layout(path);
+        ASSERT_EQ(layout.grids.size(), 1u);
+        const auto& g = layout.grids[0];
+        const auto voxels = grid->activeVoxelCount();
+        // Every 7th byte (uncompressed files are ~200 KB: about 150 cuts there).
+        const std::size_t step = std::max<std::size_t>(7, full.size() / 150);
+        int ends_early = 0;  // cuts that OpenVDB itself ran into
+        // Cut files: every prefix fails in the layout check.
+        for (std::size_t n = 0; n < full.size(); n += step) {
+            SCOPED_TRACE(n);
+            expect_uos_error(write_bytes("cut.vdb", full.substr(0, n)));
+        }
+        // Cut grids: the offsets say the grid ends early, so OpenVDB itself runs out of data.
+        for (std::uint64_t end = g.grid_pos; end < g.end; end += step) {
+            SCOPED_TRACE(end);
+            std::string bytes = full.substr(0, end);
+            const std::uint64_t offsets = g.descriptor_end - 24;
+            std::int64_t block = 0;
+            std::memcpy(&block, bytes.data() + offsets + 8, 8);
+            patch(bytes, offsets + 8, std::min<std::int64_t>(block, std::int64_t(end)));
+            patch(bytes, offsets + 16, std::int64_t(end));
+            const std::string cut = write_bytes("cut_grid.vdb", bytes);
+            try {
+                EXPECT_EQ(uos::read_vdb_grid(cut, "")->activeVoxelCount(), voxels);
+            } catch (const uos::Error& e) {
+                EXPECT_NE(std::string(e.what()).find(cut), std::string::npos) << e.what();
+                ends_early += std::string(e.what()).find("ends early") != std::string::npos;
+            }
+        }
+        EXPECT_GT(ends_early, 0);
+    }
+}
+
+TEST(VdbRead, HugeLengthFieldsNameTheProblem) {
+    uos::init_openvdb();
+    MetaMap meta;
+    meta.insertMeta("creator", StringMetadata("uos tests"));
+    const std::string path = write_vdb("huge.vdb", {small_sphere()}, meta);
+    const std::string full = read_bytes(path);
+    const uos::VdbLayout layout = uos::read_vdb_layout(path);
+    const std::uint64_t meta_at = layout.file_meta_begin;
+    const std::int32_t huge = 0x7fffffff;
+    struct Case {
+        std::uint64_t at;
+        const char* expected;
+    };
+    // File metadata: count, then "creator" (4 + 7 bytes), "string" (4 + 6 bytes), size.
+    const Case cases[] = {
+        {meta_at, "the file metadata claims 2147483647 entries"},
+        {meta_at + 4, "claims 2147483647 bytes"},
+        {meta_at + 4 + 11 + 10, "metadata 'creator' claims 2147483647 bytes but"},
+        {layout.header_end, "the file claims 2147483647 grids"},
+        {layout.header_end + 4, "the name of grid 0 claims 2147483647 bytes"},
+        {layout.grids[0].meta_begin, "the metadata of grid 'surface' claims 2147483647 entries"},
+        {layout.grids[0].descriptor_end - 8, "grid 'surface' claims bytes"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.expected);
+        std::string bytes = full;
+        patch(bytes, c.at, huge);
+        const std::string message = expect_uos_error(write_bytes("patched.vdb", bytes));
+        EXPECT_NE(message.find(c.expected), std::string::npos) << message;
+    }
+    // Not a VDB file, an old version, a streamed file.
+    std::string bytes = full;
+    bytes[0] = 'x';
+    EXPECT_NE(expect_uos_error(write_bytes("patched.vdb", bytes)).find("no VDB magic number"), std::string::npos);
+    bytes = full;
+    patch(bytes, 8, std::uint32_t(210));
+    EXPECT_NE(expect_uos_error(write_bytes("patched.vdb", bytes)).find("version 210 is older than 221"),
+              std::string::npos);
+    bytes = full;
+    bytes[20] = 0;
+    EXPECT_NE(expect_uos_error(write_bytes("patched.vdb", bytes)).find("without grid offsets"), std::string::npos);
+    EXPECT_NE(expect_uos_error((temp_dir() / "missing.vdb").string()).find("no such file"), std::string::npos);
+}
