@@ -12,12 +12,17 @@ target_include_directories(uos_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uos_core PUBLIC Eigen3::Eigen OpenVDB::openvdb CGAL::CGAL TBB::tbb TBB::tbbmalloc)
 target_compile_definitions(uos_core PUBLIC CGAL_LINKED_WITH_TBB)
 target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
+uos_sanitize(uos_core)
 
 # The command-line tool.
 add_executable(uos cli/main.cpp cli/match_commands.cpp cli/mesh_command.cpp)
 target_link_libraries(uos PRIVATE uos_core CLI11::CLI11)
 set_target_properties(uos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN/../lib")
+uos_sanitize(uos)
+if(UOS_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # The Python module, for /usr/bin/python3 (the interpreter Blender 3.4 embeds).
 if(UOS_BUILD_PYTHON)

@@ -12,6 +12,7 @@ failed=()
 
 echo "== C++ tests (ctest)"
 (cd "$UOS_BUILD_DIR" && ctest --output-on-failure -j2 --timeout 900) || failed+=("c++")
+bash scripts/test-sanitize.sh || failed+=("sanitize")
 
 echo "== Python module and CLI tests (pytest)"
 /usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider || failed+=("python")

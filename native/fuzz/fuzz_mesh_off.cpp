@@ -1,0 +1,6 @@
+// libFuzzer target: uos::read_mesh on a .off file (the library's OFF reader, off_reader.cpp).
+#include "fuzz_mesh.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    return uos_fuzz::fuzz_mesh(data, size, ".off");
+}
