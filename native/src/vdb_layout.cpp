@@ -1,15 +1,20 @@
 /// @file vdb_layout.cpp
 /// @brief Reads a .vdb file's structure (OpenVDB's io::Archive header, MetaMap and
-/// GridDescriptor layouts) with every length checked against the bytes left.
+/// GridDescriptor layouts) with every length checked against the bytes left, and walks
+/// the transform and tree of float and double grids the same way.
 #include "vdb_layout.h"
 
+#include <openvdb/io/Compression.h>
 #include <openvdb/io/DelayedLoadMetadata.h>
 #include <openvdb/io/GridDescriptor.h>
 #include <openvdb/openvdb.h>
 
+#include <array>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 
 #include "uos/error.h"
 #include "uos/volume_grid.h"
@@ -143,7 +148,9 @@ VdbLayout read_vdb_layout(const std::string& path) {
     r.value<std::uint32_t>("the library minor version");
     if (r.value<char>("the grid offsets flag") == 0)
         r.fail("a streamed VDB file (without grid offsets) is not supported; save it as a file");
-    if (out.file_version < PER_GRID_COMPRESSION) r.value<char>("the compression flag");
+    std::uint32_t file_compression = 0;  // io::Archive::readHeader: zip or none before 222
+    if (out.file_version < PER_GRID_COMPRESSION)
+        file_compression = r.value<char>("the compression flag") != 0 ? openvdb::io::COMPRESS_ZIP : 0;
     r.skip(36, "the file UUID");
 
     out.file_meta_begin = r.pos();
@@ -164,8 +171,10 @@ VdbLayout read_vdb_layout(const std::string& path) {
         g.name = openvdb::io::GridDescriptor::stripSuffix(g.unique_name);
         g.type = r.string("the type of grid " + q);
         const std::size_t half = std::strlen(HALF_SUFFIX);
-        if (g.type.size() >= half && g.type.compare(g.type.size() - half, half, HALF_SUFFIX) == 0)
+        if (g.type.size() >= half && g.type.compare(g.type.size() - half, half, HALF_SUFFIX) == 0) {
             g.type.resize(g.type.size() - half);
+            g.half_float = true;
+        }
         g.instance_parent = r.string("the instance parent of grid " + q);
         const auto grid_pos = r.value<std::int64_t>("the offsets of grid " + q);
         const auto block_pos = r.value<std::int64_t>("the offsets of grid " + q);
@@ -184,7 +193,9 @@ VdbLayout read_vdb_layout(const std::string& path) {
         // Its compression flags, metadata and transform type, all within the grid's bytes.
         r.seek(g.grid_pos);
         r.set_limit(g.end);
-        if (out.file_version >= PER_GRID_COMPRESSION) r.value<std::uint32_t>("the compression of grid " + q);
+        g.compression = out.file_version >= PER_GRID_COMPRESSION
+                            ? r.value<std::uint32_t>("the compression of grid " + q)
+                            : file_compression;
         g.meta_begin = r.pos();
         read_meta_map(r, "the metadata of grid " + q, &g.delayed_load_meta);
         g.meta_end = r.pos();
@@ -195,6 +206,236 @@ VdbLayout read_vdb_layout(const std::string& path) {
         out.grids.push_back(std::move(g));
     }
     return out;
+}
+
+namespace {
+
+/// io::readCompressedValues' per-node metadata byte (io/Compression.h).
+enum : std::int8_t {
+    NO_MASK_AND_ONE_INACTIVE_VAL = 2,
+    MASK_AND_NO_INACTIVE_VALS = 3,
+    MASK_AND_ONE_INACTIVE_VAL = 4,
+    MASK_AND_TWO_INACTIVE_VALS = 5,
+    NO_MASK_AND_ALL_VALS = 6,
+};
+constexpr std::uint64_t BLOSC_HEADER = 16;  // blosc1: ..., nbytes at 4, blocksize at 8, cbytes at 12
+constexpr std::uint64_t LEAF_MASK = 64;     // NodeMask<3>: 512 bits
+
+std::uint64_t count_on(const char* p, std::uint64_t bytes) {
+    std::uint64_t n = 0;
+    for (std::uint64_t i = 0; i < bytes; i += 8) {
+        std::uint64_t w;
+        std::memcpy(&w, p + i, 8);
+        n += std::uint64_t(__builtin_popcountll(w));
+    }
+    return n;
+}
+
+std::uint32_t le32(const char* p) {
+    std::uint32_t v;
+    std::memcpy(&v, p, 4);
+    return v;
+}
+
+/// A float or double grid's transform and tree in memory, walked as io::Stream reads them
+/// (Transform::read, Tree/RootNode/InternalNode/LeafNode readTopology and readBuffers,
+/// io::readCompressedValues, unzipFromStream, bloscFromStream).
+class TreeWalk {
+public:
+    TreeWalk(const std::string& path, const VdbLayout& layout, const VdbGridLayout& g, const char* bytes,
+             std::uint64_t value_size)
+        : prefix_(path + ": grid " + shown(g.unique_name) + ": "), data_(bytes),
+          size_(g.end - g.meta_end), base_(g.meta_end), version_(layout.file_version),
+          compression_(g.compression), half_(g.half_float), value_size_(value_size) {}
+
+    [[noreturn]] void fail(const std::string& what) const {
+        throw Error(prefix_ + what + " (at byte " + std::to_string(base_ + pos_) + ")");
+    }
+    std::uint64_t left() const { return size_ - pos_; }
+    std::uint64_t pos() const { return base_ + pos_; }
+    const char* here() const { return data_ + pos_; }
+
+    void need(std::uint64_t n, const char* what) const {
+        if (n > left())
+            fail(std::string(what) + " needs " + std::to_string(n) + " bytes but " +
+                 std::to_string(left()) + " are left: its data ends early (a damaged file?)");
+    }
+    void skip(std::uint64_t n, const char* what) {
+        need(n, what);
+        pos_ += n;
+    }
+    template <typename T>
+    T value(const char* what) {
+        need(sizeof(T), what);
+        T v;
+        std::memcpy(&v, data_ + pos_, sizeof(T));
+        pos_ += sizeof(T);
+        return v;
+    }
+    /// A count of items of at least @p min_bytes each, checked against the bytes left.
+    void check_count(std::uint64_t count, std::uint64_t min_bytes, const char* what) const {
+        if (count > left() / min_bytes)
+            fail(std::string(what) + ": " + std::to_string(count) + " of at least " +
+                 std::to_string(min_bytes) + " bytes each, but " + std::to_string(left()) +
+                 " bytes are left in the grid");
+    }
+
+    /// Transform::read: the map type, then the map (MapBase::read of each type in math/Maps.h).
+    void transform(int depth = 0) {
+        const auto n = value<std::uint32_t>("the length of the transform type");
+        need(n, "the transform type");
+        const std::string type(here(), n);
+        pos_ += n;
+        if (type == "AffineMap" || type == "UnitaryMap") skip(128, "the transform matrix");
+        else if (type == "ScaleMap" || type == "UniformScaleMap") skip(5 * 24, "the transform scale");
+        else if (type == "ScaleTranslateMap" || type == "UniformScaleTranslateMap")
+            skip(6 * 24, "the transform scale and translation");
+        else if (type == "TranslationMap") skip(24, "the transform translation");
+        else if (type == "NonlinearFrustumMap" && depth == 0) {
+            skip(48 + 16, "the frustum box, taper and depth");
+            transform(depth + 1);
+        } else
+            fail("unknown transform map type '" + type + "'");
+    }
+
+    /// Tree::readTopology and readBuffers (RootNode, InternalNode 5 and 4, LeafNode 3).
+    void tree() {
+        value<std::int32_t>("the buffer count");
+        skip(value_size_, "the background value");
+        const auto tiles = value<std::uint32_t>("the root tile count");
+        const auto children = value<std::uint32_t>("the root child count");
+        if (tiles == 0 && children == 0) return;
+        check_count(tiles, 12 + value_size_ + 1, "the root claims tiles");
+        skip(std::uint64_t(tiles) * (12 + value_size_ + 1), "the root tiles");
+        check_count(children, 12 + 2 * 4096, "the root claims children");
+        // RootNode keeps the last child of each origin; only those have buffers.
+        std::map<std::array<std::int32_t, 3>, std::uint64_t> leaves_below;
+        for (std::uint32_t i = 0; i < children; ++i) {
+            std::array<std::int32_t, 3> origin;
+            for (auto& c : origin) c = value<std::int32_t>("the origin of a root child");
+            leaves_below[origin] = internal(5);
+        }
+        std::uint64_t leaves = 0;
+        for (const auto& [origin, n] : leaves_below) leaves += n;
+        check_count(leaves, LEAF_MASK + (version_ >= 222 ? 1 : 13), "the topology claims leaf buffers");
+        for (std::uint64_t i = 0; i < leaves; ++i) leaf_buffers();
+    }
+
+private:
+    /// InternalNode::readTopology; returns the number of leaves below.
+    std::uint64_t internal(int log2dim) {
+        const std::uint64_t size = std::uint64_t(1) << (3 * log2dim), mask_bytes = size / 8;
+        need(2 * mask_bytes, "the masks of an internal node");
+        const std::uint64_t children = count_on(here(), mask_bytes);
+        const std::uint64_t active = count_on(here() + mask_bytes, mask_bytes);
+        pos_ += 2 * mask_bytes;
+        values(version_ < 222 ? size - children : size, active, mask_bytes, "an internal node");
+        if (log2dim == 4) {
+            check_count(children, LEAF_MASK, "an internal node claims leaves");
+            pos_ += children * LEAF_MASK;  // LeafNode::readTopology: the value mask
+            return children;
+        }
+        check_count(children, 2 * 512, "an internal node claims children");
+        std::uint64_t leaves = 0;
+        for (std::uint64_t i = 0; i < children; ++i) leaves += internal(4);
+        return leaves;
+    }
+
+    /// LeafNode::readBuffers (not seekable: io::Stream reads the value mask again).
+    void leaf_buffers() {
+        need(LEAF_MASK, "the value mask of a leaf");
+        const std::uint64_t active = count_on(here(), LEAF_MASK);
+        pos_ += LEAF_MASK;
+        std::int8_t buffers = 1;
+        if (version_ < 222) {
+            skip(12, "the origin of a leaf");
+            buffers = value<std::int8_t>("the buffer count of a leaf");
+        }
+        values(512, active, LEAF_MASK, "a leaf");
+        // Auxiliary buffers of old files: all values, zipped or not.
+        const std::uint32_t zipped = compression_ & openvdb::io::COMPRESS_ZIP;
+        for (int i = 1; i < buffers; ++i) data(512, half_ ? 2 : value_size_, zipped, "a leaf");
+    }
+
+    /// io::readCompressedValues: the metadata byte, inactive values, selection mask, values.
+    void values(std::uint64_t count, std::uint64_t active, std::uint64_t mask_bytes, const char* node) {
+        std::int8_t meta = NO_MASK_AND_ALL_VALS;
+        if (version_ >= 222) meta = value<std::int8_t>("the compression metadata of a node");
+        if (meta == NO_MASK_AND_ONE_INACTIVE_VAL || meta == MASK_AND_ONE_INACTIVE_VAL ||
+            meta == MASK_AND_TWO_INACTIVE_VALS) {
+            skip(value_size_, "the inactive value of a node");
+            if (meta == MASK_AND_TWO_INACTIVE_VALS) skip(value_size_, "the inactive values of a node");
+        }
+        if (meta == MASK_AND_NO_INACTIVE_VALS || meta == MASK_AND_ONE_INACTIVE_VAL ||
+            meta == MASK_AND_TWO_INACTIVE_VALS)
+            skip(mask_bytes, "the selection mask of a node");
+        if ((compression_ & openvdb::io::COMPRESS_ACTIVE_MASK) && meta != NO_MASK_AND_ALL_VALS &&
+            version_ >= 222)
+            count = active;
+        if (half_) {
+            if (count > 0) data(count, 2, compression_, node);  // HalfReader skips empty buffers
+        } else
+            data(count, value_size_, compression_, node);
+    }
+
+    /// io::readData: a blosc or zip chunk (int64 size, negative for raw bytes) or raw values.
+    void data(std::uint64_t count, std::uint64_t value_bytes, std::uint32_t compression, const char* node) {
+        const std::uint64_t bytes = count * value_bytes;
+        const bool blosc = compression & openvdb::io::COMPRESS_BLOSC;
+        if (!blosc && !(compression & openvdb::io::COMPRESS_ZIP)) {
+            skip(bytes, "the values of a node");
+            return;
+        }
+        const char* kind = blosc ? "blosc" : "zip";
+        const auto size = value<std::int64_t>("the size of a compressed chunk");
+        if (size <= 0) {
+            if (size == std::numeric_limits<std::int64_t>::min() || std::uint64_t(-size) != bytes)
+                fail(std::string("the uncompressed ") + kind + " chunk of " + node + " holds " +
+                     (size == std::numeric_limits<std::int64_t>::min() ? std::string("2^63")
+                                                                        : std::to_string(-size)) +
+                     " bytes instead of " + std::to_string(bytes));
+            skip(bytes, "an uncompressed chunk");
+            return;
+        }
+        if (std::uint64_t(size) > left())
+            fail(std::string("the ") + kind + " chunk of " + node + " claims " + std::to_string(size) +
+                 " bytes but " + std::to_string(left()) + " are left in the grid");
+        if (blosc) {
+            if (std::uint64_t(size) < BLOSC_HEADER)
+                fail(std::string("the blosc chunk of ") + node + " has " + std::to_string(size) +
+                     " bytes, fewer than its 16-byte header");
+            const std::uint32_t nbytes = le32(here() + 4), cbytes = le32(here() + 12);
+            if (cbytes != std::uint64_t(size))
+                fail(std::string("the blosc header of ") + node + " claims " + std::to_string(cbytes) +
+                     " compressed bytes in a chunk of " + std::to_string(size));
+            if (nbytes != bytes)
+                fail(std::string("the blosc header of ") + node + " claims " + std::to_string(nbytes) +
+                     " uncompressed bytes instead of " + std::to_string(bytes));
+        }
+        pos_ += std::uint64_t(size);
+    }
+
+    std::string prefix_;
+    const char* data_;
+    std::uint64_t size_, base_, pos_ = 0;
+    std::uint32_t version_, compression_;
+    bool half_;
+    std::uint64_t value_size_;
+};
+
+}  // namespace
+
+std::uint64_t check_vdb_tree(const std::string& path, const VdbLayout& layout, const VdbGridLayout& g,
+                             const char* bytes) {
+    std::uint64_t value_size = 0;
+    if (g.type == "Tree_float_5_4_3") value_size = 4;
+    else if (g.type == "Tree_double_5_4_3") value_size = 8;
+    else
+        throw Error(path + ": grid " + shown(g.unique_name) + ": cannot check a tree of type " + g.type);
+    TreeWalk walk(path, layout, g, bytes, value_size);
+    walk.transform();
+    if (g.instance_parent.empty()) walk.tree();
+    return walk.pos();
 }
 
 }  // namespace uos

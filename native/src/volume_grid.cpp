@@ -132,6 +132,10 @@ openvdb::FloatGrid::Ptr read_vdb_grid(const std::string& path, const std::string
             throw Error(path + ": cannot read grid '" + chosen + "': it shares the tree of grid '" +
                         openvdb::io::GridDescriptor::nameAsString(grid->instance_parent) +
                         "', which the file does not hold");
+        if (parent->type != grid->type)
+            throw Error(path + ": cannot read grid '" + chosen + "': it shares the tree of grid '" +
+                        openvdb::io::GridDescriptor::nameAsString(grid->instance_parent) +
+                        "', of another type (" + parent->type + ")");
     }
 
     std::ifstream in(path, std::ios::binary);
@@ -145,14 +149,23 @@ openvdb::FloatGrid::Ptr read_vdb_grid(const std::string& path, const std::string
         append_bytes(in, 0, layout.file_meta_begin, data);
         append_value(std::int32_t(0), data);
         append_value(std::int32_t(parent ? 2 : 1), data);
-        if (parent) append_grid(in, *parent, data);
-        append_grid(in, *grid, data);
+        // The transform and tree of each grid io::Stream reads are walked first: OpenVDB
+        // allocates what each compressed chunk claims and blosc trusts its chunk header.
+        auto append_checked = [&](const VdbGridLayout& g) {
+            append_grid(in, g, data);
+            if (g.type == "Tree_float_5_4_3" || g.type == "Tree_double_5_4_3")  // else Stream refuses it
+                check_vdb_tree(path, layout, g, data.data() + data.size() - (g.end - g.meta_end));
+        };
+        if (parent) append_checked(*parent);
+        append_checked(*grid);
         std::istringstream is(std::move(data));
         is.exceptions(std::ios::failbit | std::ios::badbit | std::ios::eofbit);
         openvdb::io::Stream stream(is, /*delayLoad=*/false);
         auto grids = stream.getGrids();
         if (!grids || grids->empty() || !grids->back()) throw std::runtime_error("no grid was read");
         base = grids->back();
+    } catch (const Error&) {
+        throw;
     } catch (const std::bad_alloc&) {
         throw Error(path + ": cannot read grid '" + chosen +
                     "': the file claims more data than memory allows (a damaged file?)");

@@ -7,15 +7,21 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <string>
 #include <vector>
 
 #include "../../native/src/vdb_layout.h"
 #include "uos/error.h"
+#include "uos/mesh_io.h"
+#include "uos/mesh_to_level_set.h"
 #include "uos/volume_grid.h"
 
 namespace {
@@ -346,4 +352,237 @@ TEST(VdbRead, HugeLengthFieldsNameTheProblem) {
     bytes[20] = 0;
     EXPECT_NE(expect_uos_error(write_bytes("patched.vdb", bytes)).find("without grid offsets"), std::string::npos);
     EXPECT_NE(expect_uos_error((temp_dir() / "missing.vdb").string()).find("no such file"), std::string::npos);
+}
+
+namespace {
+
+/// The walk of each float or double grid's transform and tree ends exactly at the grid's end.
+void expect_walk_ends_at_grid_ends(const std::string& path) {
+    SCOPED_TRACE(path);
+    const std::string full = read_bytes(path);
+    const uos::VdbLayout layout = uos::read_vdb_layout(path);
+    for (const auto& g : layout.grids) {
+        if (g.type != "Tree_float_5_4_3" && g.type != "Tree_double_5_4_3") continue;
+        SCOPED_TRACE(g.unique_name);
+        EXPECT_EQ(uos::check_vdb_tree(path, layout, g, full.data() + g.meta_end), g.end);
+    }
+}
+
+/// Every compression io::File writes (zip only for grids that are not level sets or fog),
+/// with and without half floats: the walk ends at each grid's end, and read_vdb_grid
+/// reads every active value as io::File does.
+void expect_all_compressions_round_trip(const std::string& name, FloatGrid::Ptr grid) {
+    const std::uint32_t compressions[] = {
+        io::COMPRESS_NONE, io::COMPRESS_ACTIVE_MASK, io::COMPRESS_ZIP,
+        io::COMPRESS_ZIP | io::COMPRESS_ACTIVE_MASK,
+#ifdef OPENVDB_USE_BLOSC
+        io::COMPRESS_BLOSC, io::COMPRESS_BLOSC | io::COMPRESS_ACTIVE_MASK,
+#endif
+    };
+    for (const bool half : {false, true})
+        for (const std::uint32_t c : compressions) {
+            auto g = grid->deepCopy();
+            g->setSaveFloatAsHalf(half);
+            if (c & io::COMPRESS_ZIP) g->setGridClass(GRID_UNKNOWN);  // else zip is off
+            const std::string path = write_vdb(name + "_" + std::to_string(c) + (half ? "_half" : "") + ".vdb",
+                                               {g}, MetaMap(), c);
+            expect_walk_ends_at_grid_ends(path);
+            expect_same_as_io_file(path);
+        }
+}
+
+/// read_vdb_grid throws uos::Error naming the file (list_vdb_grids reads no tree).
+std::string expect_read_error(const std::string& path) {
+    try {
+        uos::read_vdb_grid(path, "");
+        ADD_FAILURE() << path << ": read_vdb_grid did not throw";
+    } catch (const uos::Error& e) {
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+        return e.what();
+    }
+    return {};
+}
+
+/// Where the first compressed leaf chunk (its int64 size) lies: the leaf buffers follow one
+/// another from the grid's data offset, each its value mask, its metadata byte, what that
+/// byte says follows, then a chunk (a negative size for raw bytes).
+std::uint64_t first_compressed_leaf_chunk(const std::string& bytes, const uos::VdbGridLayout& g,
+                                          std::uint64_t value_size) {
+    std::int64_t block = 0;
+    std::memcpy(&block, bytes.data() + g.descriptor_end - 16, 8);
+    for (std::uint64_t at = std::uint64_t(block); at + 64 < g.end;) {
+        at += 64;
+        const int meta = bytes[at++];
+        if (meta == 2 || meta == 4) at += value_size;
+        if (meta == 5) at += 2 * value_size;
+        if (meta >= 3 && meta <= 5) at += 64;
+        std::int64_t size = 0;
+        std::memcpy(&size, bytes.data() + at, 8);
+        if (size > 0) return at;
+        at += 8 + std::uint64_t(-size);
+    }
+    ADD_FAILURE() << "no compressed leaf chunk";
+    return 0;
+}
+
+}  // namespace
+
+TEST(VdbRead, TreeWalkEndsAtEachGridEnd) {
+    uos::init_openvdb();
+    for (const char* name : {"level_set.vdb", "level_set_zip.vdb", "double_fog.vdb", "uncompressed.vdb",
+                             "half.vdb", "same_name.vdb", "instance.vdb", "empty.vdb", "meta_only.vdb"}) {
+        const auto path = temp_dir() / name;
+        if (fs::exists(path)) expect_walk_ends_at_grid_ends(path.string());
+    }
+    auto half_double = double_fog();
+    half_double->setSaveFloatAsHalf(true);
+    for (const std::uint32_t c : {std::uint32_t(io::COMPRESS_NONE), std::uint32_t(io::COMPRESS_ZIP),
+                                  std::uint32_t(io::COMPRESS_ACTIVE_MASK)}) {
+        half_double->setGridClass(GRID_UNKNOWN);
+        const std::string path = write_vdb("half_double_" + std::to_string(c) + ".vdb", {half_double}, MetaMap(), c);
+        expect_walk_ends_at_grid_ends(path);
+        expect_same_as_io_file(path);
+    }
+    // Leaves whose inactive values are the background (metadata 0), another value (2), the
+    // background and another (4), two others (5), the background and its negative (3) or
+    // three values (6): io::readCompressedValues reads other inactive values in full
+    // precision, then a selection mask for 3, 4 and 5.
+    auto odd = FloatGrid::create(1.0f);
+    odd->setName("odd");
+    odd->setGridClass(GRID_UNKNOWN);
+    auto leaf = [&](int z, float inactive, std::vector<std::pair<int, float>> others) {
+        odd->tree().fill(CoordBBox(Coord(0, 0, z), Coord(7, 7, z + 7)), inactive, false);
+        odd->tree().setValueOn(Coord(1, 1, z + 1), 2.0f);
+        for (const auto& [y, v] : others) odd->tree().setValueOff(Coord(0, y, z), v);
+    };
+    leaf(0, 1.0f, {});                       // 0
+    leaf(16, 5.0f, {});                      // 2
+    leaf(32, 1.0f, {{3, 7.0f}});             // 4
+    leaf(48, 7.0f, {{3, 9.0f}});             // 5
+    leaf(64, -1.0f, {{3, 1.0f}});            // 3
+    leaf(80, 1.0f, {{3, 7.0f}, {4, 9.0f}});  // 6
+    odd->tree().addTile(2, Coord(4096, 0, 0), 3.0f, true);  // an internal node's tile values
+    for (const bool half : {false, true})
+        for (const std::uint32_t c : {std::uint32_t(io::COMPRESS_ACTIVE_MASK),
+                                      std::uint32_t(io::COMPRESS_ZIP | io::COMPRESS_ACTIVE_MASK),
+                                      std::uint32_t(io::COMPRESS_BLOSC | io::COMPRESS_ACTIVE_MASK)}) {
+            odd->setSaveFloatAsHalf(half);
+            const std::string path =
+                write_vdb("odd_" + std::to_string(c) + (half ? "_half" : "") + ".vdb", {odd}, MetaMap(), c);
+            expect_walk_ends_at_grid_ends(path);
+            expect_same_as_io_file(path);
+        }
+
+    // File versions 222 and 223 store float trees as 224 does.
+    auto grid = small_sphere(4.0f);
+    grid->setGridClass(GRID_UNKNOWN);
+    for (const std::uint32_t c : {std::uint32_t(io::COMPRESS_ZIP | io::COMPRESS_ACTIVE_MASK),
+                                  std::uint32_t(io::COMPRESS_BLOSC | io::COMPRESS_ACTIVE_MASK)})
+        for (const std::uint32_t version : {222u, 223u}) {
+            std::string bytes = read_bytes(write_vdb("version.vdb", {grid}, MetaMap(), c));
+            patch(bytes, 8, version);
+            const std::string path = write_bytes("version_" + std::to_string(version) + "_" + std::to_string(c) + ".vdb", bytes);
+            EXPECT_EQ(uos::read_vdb_layout(path).file_version, version);
+            expect_walk_ends_at_grid_ends(path);
+            expect_same_as_io_file(path);
+        }
+}
+
+TEST(VdbRead, LargeGridsRoundTripWithEveryCompression) {
+    uos::init_openvdb();
+    auto sphere = tools::createLevelSetSphere<FloatGrid>(8.0f, Vec3f(1, 2, 3), 0.1f, 3.0f);
+    sphere->setName("sphere");
+    expect_all_compressions_round_trip("large_sphere", sphere);
+
+    // CGAL's bunny (37,706 vertices) as a level set, when the CGAL data is installed.
+    const fs::path data = "/usr/share/doc/libcgal-dev/data.tar.gz";
+    if (!fs::exists(data)) return;
+    const std::string command = "tar xzf " + data.string() + " -C " + temp_dir().string() +
+                                " data/meshes/bunny00.off 2>/dev/null";
+    if (std::system(command.c_str()) != 0) return;
+    const uos::TriangleMesh mesh = uos::read_mesh((temp_dir() / "data/meshes/bunny00.off").string());
+    uos::Vec3 lo, hi;
+    uos::mesh_bounds(mesh, lo, hi);
+    const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    auto bunny = uos::mesh_to_level_set(mesh, extent / 200.0);
+    bunny->setName("bunny");
+    ASSERT_GT(bunny->activeVoxelCount(), 100000);
+    expect_all_compressions_round_trip("bunny", bunny);
+
+    // read_vdb_grid on the largest (uncompressed) bunny, against the walk alone.
+    const std::string path = (temp_dir() / "bunny_0.vdb").string();
+    const std::string full = read_bytes(path);
+    const uos::VdbLayout layout = uos::read_vdb_layout(path);
+    auto t0 = std::chrono::steady_clock::now();
+    const std::uint64_t end = uos::check_vdb_tree(path, layout, layout.grids[0], full.data() + layout.grids[0].meta_end);
+    auto t1 = std::chrono::steady_clock::now();
+    EXPECT_EQ(end, layout.grids[0].end);
+    uos::read_vdb_grid(path, "");
+    auto t2 = std::chrono::steady_clock::now();
+    std::cout << "bunny: " << full.size() << " bytes, " << bunny->tree().leafCount() << " leaves; walk "
+              << std::chrono::duration<double, std::milli>(t1 - t0).count() << " ms, read_vdb_grid "
+              << std::chrono::duration<double, std::milli>(t2 - t1).count() << " ms\n";
+}
+
+TEST(VdbRead, DamagedChunksThrowQuickly) {
+    uos::init_openvdb();
+    const std::int64_t huge = std::numeric_limits<std::int64_t>::max();
+    for (const std::uint32_t c : {std::uint32_t(io::COMPRESS_ZIP | io::COMPRESS_ACTIVE_MASK),
+                                  std::uint32_t(io::COMPRESS_ZIP)
+#ifdef OPENVDB_USE_BLOSC
+                                  , std::uint32_t(io::COMPRESS_BLOSC | io::COMPRESS_ACTIVE_MASK),
+                                  std::uint32_t(io::COMPRESS_BLOSC)
+#endif
+         }) {
+        SCOPED_TRACE(c);
+        auto grid = small_sphere(5.0f);
+        grid->setGridClass(GRID_UNKNOWN);
+        const std::string path = write_vdb("chunks_" + std::to_string(c) + ".vdb", {grid}, MetaMap(), c);
+        const std::string full = read_bytes(path);
+        const uos::VdbLayout layout = uos::read_vdb_layout(path);
+        ASSERT_EQ(layout.grids.size(), 1u);
+        const auto& g = layout.grids[0];
+        const std::uint64_t at = first_compressed_leaf_chunk(full, g, 4);
+        std::int64_t size = 0;
+        std::memcpy(&size, full.data() + at, 8);
+        ASSERT_GT(size, 0);
+        const bool blosc = c & io::COMPRESS_BLOSC;
+        const std::string kind = blosc ? "the blosc chunk of a leaf claims " : "the zip chunk of a leaf claims ";
+        const std::int64_t past_end = std::int64_t(g.end - (at + 8)) + 1;
+        std::vector<std::pair<std::int64_t, std::string>> sizes = {
+            {huge, kind + std::to_string(huge) + " bytes"},
+            {past_end, kind + std::to_string(past_end) + " bytes"},
+            {-huge, "chunk of a leaf holds " + std::to_string(huge) + " bytes instead of"},
+            {std::numeric_limits<std::int64_t>::min(), "holds 2^63 bytes instead of"},
+        };
+        for (const auto& [value, expected] : sizes) {
+            SCOPED_TRACE(expected);
+            std::string bytes = full;
+            patch(bytes, at, value);
+            const auto start = std::chrono::steady_clock::now();
+            const std::string message = expect_read_error(write_bytes("chunk.vdb", bytes));
+            EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+            EXPECT_NE(message.find(expected), std::string::npos) << message;
+            EXPECT_NE(message.find("grid 'surface'"), std::string::npos) << message;
+        }
+        if (!blosc) continue;
+        std::uint32_t nbytes = 0, cbytes = 0;
+        std::memcpy(&nbytes, full.data() + at + 8 + 4, 4);
+        std::memcpy(&cbytes, full.data() + at + 8 + 12, 4);
+        EXPECT_EQ(cbytes, std::uint32_t(size));
+        const std::pair<std::uint64_t, std::uint32_t> header[] = {
+            {12, cbytes + 1}, {12, 0xffffffffu}, {12, 3}, {4, nbytes + 4}, {4, 0xffffffffu}};
+        for (const auto& [offset, value] : header) {
+            SCOPED_TRACE(offset);
+            std::string bytes = full;
+            patch(bytes, at + 8 + offset, value);
+            const auto start = std::chrono::steady_clock::now();
+            const std::string message = expect_read_error(write_bytes("chunk.vdb", bytes));
+            EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(2));
+            const std::string expected = "the blosc header of a leaf claims " + std::to_string(value) +
+                                         (offset == 12 ? " compressed bytes in a chunk of " + std::to_string(size)
+                                                       : " uncompressed bytes instead of ");
+            EXPECT_NE(message.find(expected), std::string::npos) << message;
+        }
+    }
 }
