@@ -55,6 +55,7 @@ BUILD_DIR=$(realpath "$BUILD_DIR")
 # globals, so LeakSanitizer does not report them). Symbolized stacks need llvm-symbolizer.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:symbolize=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/native/fuzz/lsan-suppressions.txt:print_suppressions=0}
 command -v llvm-symbolizer >/dev/null || export ASAN_SYMBOLIZER_PATH=/usr/bin/llvm-symbolizer-14
 failed=0
 rows=()

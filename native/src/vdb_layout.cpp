@@ -308,11 +308,15 @@ public:
         check_count(tiles, 12 + value_size_ + 1, "the root claims tiles");
         skip(std::uint64_t(tiles) * (12 + value_size_ + 1), "the root tiles");
         check_count(children, 12 + 2 * 4096, "the root claims children");
-        // RootNode keeps the last child of each origin; only those have buffers.
+        // RootNode keeps one child per origin and leaks the one a second child at that origin
+        // replaces (LeakSanitizer on a fuzzed file): a file OpenVDB writes never has two.
         std::map<std::array<std::int32_t, 3>, std::uint64_t> leaves_below;
         for (std::uint32_t i = 0; i < children; ++i) {
             std::array<std::int32_t, 3> origin;
             for (auto& c : origin) c = value<std::int32_t>("the origin of a root child");
+            if (leaves_below.count(origin))
+                fail("two root children at (" + std::to_string(origin[0]) + ", " + std::to_string(origin[1]) + ", " +
+                     std::to_string(origin[2]) + ")");
             leaves_below[origin] = internal(5);
         }
         std::uint64_t leaves = 0;
