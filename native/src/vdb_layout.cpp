@@ -116,7 +116,12 @@ void read_meta_map(Reader& r, const std::string& where,
                 r.fail("metadata " + shown(name) + " of type " + type + " claims " +
                        std::to_string(size) + " bytes instead of " + std::to_string(expected));
         }
-        r.skip(size, "metadata " + shown(name));
+        // A bool is read as a C++ bool: any byte but 0 or 1 is undefined behaviour (UBSan).
+        if (type == openvdb::BoolMetadata::staticTypeName() && size == 1) {
+            if (r.value<std::uint8_t>("metadata " + shown(name)) > 1)
+                r.fail("metadata " + shown(name) + " of type bool holds a byte that is neither 0 nor 1");
+        } else
+            r.skip(size, "metadata " + shown(name));
         if (delayed_load && type == openvdb::io::DelayedLoadMetadata::staticTypeName())
             delayed_load->emplace_back(begin, r.pos());
     }
@@ -306,7 +311,13 @@ public:
         const auto children = value<std::uint32_t>("the root child count");
         if (tiles == 0 && children == 0) return;
         check_count(tiles, 12 + value_size_ + 1, "the root claims tiles");
-        skip(std::uint64_t(tiles) * (12 + value_size_ + 1), "the root tiles");
+        // Each tile: origin, value, and an active flag read as a C++ bool (only 0 or 1 are
+        // defined: UBSan on a fuzzed file).
+        for (std::uint32_t i = 0; i < tiles; ++i) {
+            skip(12 + value_size_, "a root tile");
+            if (value<std::uint8_t>("the active flag of a root tile") > 1)
+                fail("a root tile's active flag is neither 0 nor 1");
+        }
         check_count(children, 12 + 2 * 4096, "the root claims children");
         // RootNode keeps one child per origin and leaks the one a second child at that origin
         // replaces (LeakSanitizer on a fuzzed file): a file OpenVDB writes never has two.

@@ -18,9 +18,9 @@ namespace fs = std::filesystem;
 
 /// Every file of CGAL's data/meshes with a mesh extension (extracted once).
 std::vector<fs::path> cgal_mesh_files() {
-    const fs::path dir = fs::path(UOS_TEST_DATA_DIR) / "data" / "meshes";
+    const fs::path dir = test_data_dir() / "data" / "meshes";
     if (!fs::exists(dir / "bunny00.off")) cgal_mesh("bunny00.off");
-    const std::string cmd = "tar -xzf " + std::string(UOS_CGAL_DATA_TARBALL) + " -C " + std::string(UOS_TEST_DATA_DIR) +
+    const std::string cmd = "tar -xzf " + std::string(UOS_CGAL_DATA_TARBALL) + " -C " + test_data_dir().string() +
                             " data/meshes";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     std::vector<fs::path> files;

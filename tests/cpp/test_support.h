@@ -16,11 +16,18 @@
 
 namespace uos::test {
 
+/// The build tree's test-data folder (BUILD/test-data beside BUILD/bin/uos_tests). Found at
+/// run time, not compiled in: an absolute path in the flags would make every test's ccache
+/// entry differ from one clone to the next.
+inline std::filesystem::path test_data_dir() {
+    return std::filesystem::canonical("/proc/self/exe").parent_path().parent_path() / "test-data";
+}
+
 /// Path of a mesh from Debian's libcgal-demo data (extracted once into the build tree).
 /// Fails the test (never skips) when the package is missing.
 inline std::string cgal_mesh(const std::string& name) {
     namespace fs = std::filesystem;
-    const fs::path dir = UOS_TEST_DATA_DIR;
+    const fs::path dir = test_data_dir();
     const fs::path file = dir / "data" / "meshes" / name;
     if (!fs::exists(file)) {
         if (!fs::exists(UOS_CGAL_DATA_TARBALL)) {

@@ -586,3 +586,32 @@ TEST(VdbRead, DamagedChunksThrowQuickly) {
         }
     }
 }
+
+// Fuzzing found (UBSan): OpenVDB reads a root tile's active flag and a bool metadata value as
+// C++ bools, so a byte other than 0 or 1 was undefined behaviour; both are refused first.
+TEST(VdbRead, BoolBytesOtherThanZeroOrOneAreRefused) {
+    FloatGrid::Ptr tile = FloatGrid::create(0.0f);
+    tile->setName("tile");
+    tile->tree().addTile(3, Coord(8192, 0, 0), 1.5f, true);  // a root-level tile
+    tile->insertMeta("flag", BoolMetadata(true));
+    std::string bytes = read_bytes(write_vdb("bool_bytes.vdb", {tile}));
+    // The tile: origin (8192, 0, 0), value 1.5, active 1.
+    std::string tile_bytes(17, '\0');
+    patch(tile_bytes, 0, std::int32_t(8192));
+    patch(tile_bytes, 12, 1.5f);
+    tile_bytes[16] = 1;
+    const auto tile_at = bytes.find(tile_bytes);
+    ASSERT_NE(tile_at, std::string::npos);
+    const std::string flag_bytes = std::string("flag") + std::string("\x04\0\0\0bool\x01\0\0\0\x01", 13);
+    const auto flag_at = bytes.find(flag_bytes);
+    ASSERT_NE(flag_at, std::string::npos);
+    EXPECT_EQ(uos::read_vdb_grid(write_bytes("bool_ok.vdb", bytes), "")->tree().activeTileCount(), 1u);
+
+    std::string bad_tile = bytes;
+    bad_tile[tile_at + 16] = char(254);
+    EXPECT_NE(expect_read_error(write_bytes("bad_tile.vdb", bad_tile)).find("active flag is neither 0 nor 1"),
+              std::string::npos);
+    std::string bad_flag = bytes;
+    bad_flag[flag_at + flag_bytes.size() - 1] = char(254);
+    EXPECT_NE(expect_uos_error(write_bytes("bad_flag.vdb", bad_flag)).find("neither 0 nor 1"), std::string::npos);
+}
