@@ -1,6 +1,7 @@
 #include "uos/simplify.h"
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <limits>
 #include <cstdlib>
@@ -98,12 +99,17 @@ SimplifyResult simplify_to_count(const SphereSet& spheres, double target, bool r
     double u_many = std::log(1e-9), c_many = double(most.spheres.size());
     double u_few = std::log(0.999), c_few = 1.0;
     SimplifyResult best = std::move(most);
+    // The fewest spheres over the target seen: when the count jumps over the target (many
+    // clusters merging at one sphericity, as in a cube's symmetric set), pairs are merged
+    // down from it (below) instead of failing.
+    std::optional<SimplifyResult> over;
     const double tol = std::floor(0.01 * double(n));
     double u = std::log(0.05);  // sigma 0.95, the thesis's usual value
     for (int it = 0; it < 40; ++it) {
         SimplifyResult r = trial(1.0 - std::exp(u));
         progress.report("cluster", std::min(1.0, double(it + 1) / 12.0));
         const double c = double(r.spheres.size());
+        if (r.spheres.size() > n && (!over || r.spheres.size() < over->spheres.size())) over = r;
         if (gap(r) < gap(best) || (gap(r) == gap(best) && r.spheres.size() < best.spheres.size()))
             best = std::move(r);
         if (gap(best) <= tol) break;
@@ -121,6 +127,8 @@ SimplifyResult simplify_to_count(const SphereSet& spheres, double target, bool r
     // pair of spheres whose enclosing sphere grows least until it is reached. The merged
     // sphere contains both, so the union still contains the input's; it reaches at most
     // 2 x its growth beyond the larger one, which adds to the error bound.
+    if (gap(best) > tol && best.spheres.size() < n && over && over->spheres.size() <= kMergeLimit)
+        best = std::move(*over);
     if (best.spheres.size() > n && best.spheres.size() <= kMergeLimit)
         merge_to_count(best, n);
     if (gap(best) > 0.01 * double(n))

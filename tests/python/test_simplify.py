@@ -214,3 +214,18 @@ def test_example_simplify_hand_runs(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "fit 16 conservative" in proc.stdout
     assert len(list(tmp_path.glob("*.ply"))) == 4
+
+
+def test_count_mode_reaches_counts_a_sphericity_jumps_over(uos):
+    """Blender's default cube at resolution 16: its symmetric spheres merge many at a time, so
+    no sphericity gives 300 (the nearest gave 291 and count mode failed); merging pairs down
+    from the fewest counts over the target reaches it exactly, the union still containing
+    the input's (probes on the input spheres)."""
+    v = np.array([(x, y, z) for x in (-1.0, 1.0) for y in (-1.0, 1.0) for z in (-1.0, 1.0)])
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    t = np.array([tri for q in quads for tri in ((q[0], q[1], q[2]), (q[0], q[2], q[3]))], dtype=np.int64)
+    r = uos.convert_mesh(v, t, resolution=16)
+    for n in (300, 291, 250):
+        s = uos.simplify(r.centers, r.radii, count=n)
+        assert len(s.radii) == n
+        assert inside_any(probe_points(r.centers, r.radii), s.centers, s.radii).all()

@@ -42,7 +42,8 @@ struct SimplifyResult {
 /// (the count is monotone in it, thesis 4.2.4) until the count after redundant removal is
 /// within 1% of the target; when that still leaves more spheres than asked for (up to 4000
 /// spheres), the pairs whose enclosing sphere grows least are merged until the count is
-/// exact. Merging keeps the containment and adds twice the largest growth to error_bound.
+/// exact, and when every sphericity jumps over the 1% band (many clusters merging at once)
+/// the merging starts from the fewest counts above the target. Merging keeps the containment and adds twice the largest growth to error_bound.
 /// Inputs of over 20,000 spheres are first clustered at sphericity 0.98 and the count is
 /// searched on those clusters (fast; the error bounds of both stages add up, and sigma is
 /// the second stage's, relative to the first stage's clusters).
