@@ -11,12 +11,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "grid_surface.h"
+#include "number_text.h"
 #include "uos/error.h"
 #include "uos/union_mesh.h"
 
@@ -147,11 +147,7 @@ TriangleMesh blobby_mesh(const SphereSet& spheres, double blend, const SurfaceMe
     TriangleMesh mesh = grid_surface(*grid, -kIso, options.adaptivity);
     for (Vec3& v : mesh.vertices) v = origin + voxel * v;
     progress.report("mesh", 1.0);
-    if (mesh.triangles.empty()) {
-        char buf[80];
-        std::snprintf(buf, sizeof buf, "blobby mesh: no surface at voxel size %.4g", voxel);
-        throw Error(buf);
-    }
+    if (mesh.triangles.empty()) throw Error("blobby mesh: no surface at voxel size " + detail::number_text(voxel));
     return mesh;
 }
 

@@ -11,6 +11,7 @@
 #include "uos/classify_by_grid.h"
 #include "uos/classify_by_normals.h"
 #include "uos/delaunay_spheres.h"
+#include "number_text.h"
 #include "uos/error.h"
 #include "uos/mesh_to_level_set.h"
 #include "uos/mesh_topology.h"
@@ -25,12 +26,7 @@ namespace {
 
 using detail::StageTimer;
 
-std::string fmt(double x) {
-    std::ostringstream s;
-    s.precision(4);
-    s << x;
-    return s.str();
-}
+std::string fmt(double x) { return detail::number_text(x); }
 
 /// Keep the spheres marked inside, apply the radius filter, sort, histogram.
 void finish(ConvertResult& result, const std::vector<DelaunaySphere>& spheres,

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "number_text.h"
 #include "uos/error.h"
 
 namespace uos {
@@ -29,12 +30,7 @@ using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 
 constexpr int kMaxViews = 1000;
 
-std::string fmt(double x) {
-    std::ostringstream s;
-    s.precision(4);
-    s << x;
-    return s.str();
-}
+std::string fmt(double x) { return detail::number_text(x); }
 
 /// Two unit vectors completing @p d to a right-handed orthonormal frame.
 void frame(const Vec3& d, Vec3& u, Vec3& v) {

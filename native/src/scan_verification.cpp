@@ -16,6 +16,7 @@
 
 #include "sphere_ray_tree.h"
 #include "parallel_batches.h"
+#include "number_text.h"
 #include "uos/error.h"
 #include "uos/ray_cast_sampling.h"
 
@@ -35,12 +36,7 @@ constexpr std::size_t kMaxRounds = 100000;
 
 K::Point_3 to_point(const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); }
 
-std::string fmt(double x) {
-    std::ostringstream s;
-    s.precision(4);
-    s << x;
-    return s.str();
-}
+std::string fmt(double x) { return detail::number_text(x); }
 
 /// The kept spheres, for the ray tree, and their indices into the Delaunay spheres.
 struct KeptSpheres {

@@ -9,12 +9,12 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <string>
 
 #include "grid_surface.h"
+#include "number_text.h"
 #include "uos/error.h"
 #include "vdb_interrupter.h"
 
@@ -43,11 +43,7 @@ struct SphereParticles {
 /// Half-width of the narrow band in voxels (createLevelSet's default).
 constexpr double kHalfWidth = 3.0;
 
-std::string number(double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4g", x);
-    return buf;
-}
+std::string number(double x) { return detail::number_text(x, 4); }
 
 }  // namespace
 

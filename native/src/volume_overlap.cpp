@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "number_text.h"
 #include "uos/error.h"
 #include "uos/mesh_to_level_set.h"
 #include "uos/mesh_topology.h"
@@ -48,11 +49,7 @@ struct Counts {
 };
 
 
-std::string number(double x) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", x);
-    return buf;
-}
+std::string number(double x) { return detail::number_text(x, 6); }
 
 }  // namespace
 

@@ -115,16 +115,7 @@ TEST(Registration, RejectsBadOptions) {
 }
 
 TEST(Registration, CollinearSetOntoItsShiftedCopy) {
-    std::mt19937 rng(6);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::vector<Vec3> c;
-    std::vector<double> r;
-    const Vec3 d = Vec3(1, 2, 3).normalized();
-    for (int i = 0; i < 300; ++i) {
-        c.push_back(10 * u(rng) * d);
-        r.push_back(0.1 + 0.2 * u(rng));
-    }
-    const SphereSet a = make_sphere_set(c, r);
+    const SphereSet a = test::collinear_spheres(300, 6);
     Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
     shift.topRightCorner<3, 1>() = Vec3(0.5, 0.3, -0.2);
     const SphereSet b = transform_spheres(a, shift);

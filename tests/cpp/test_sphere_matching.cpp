@@ -195,16 +195,7 @@ TEST(SphereMatching, SegmentationKeepsPairsWithinMatchedParts) {
 TEST(SphereMatching, CollinearSetMatchesItsShiftedCopyAtDistanceZero) {
     // The shift rounds the centres off their line; the features used to pick up neighbours
     // from the slivers that made, and the copy matched at about 0.2.
-    std::mt19937 rng(12);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::vector<Vec3> c;
-    std::vector<double> r;
-    const Vec3 d = Vec3(1, 2, 3).normalized();
-    for (int i = 0; i < 400; ++i) {
-        c.push_back(10 * u(rng) * d);
-        r.push_back(0.1 + 0.2 * u(rng));
-    }
-    const SphereSet a = make_sphere_set(c, r);
+    const SphereSet a = test::collinear_spheres(400, 12);
     SphereSet b = a;
     b.centers = b.centers.rowwise() + Eigen::RowVector3d(0.5, 0.3, -0.2);
     const SphereMatch m = match_spheres(a, b);

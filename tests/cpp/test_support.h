@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,21 @@ namespace uos::test {
 /// entry differ from one clone to the next.
 inline std::filesystem::path test_data_dir() {
     return std::filesystem::canonical("/proc/self/exe").parent_path().parent_path() / "test-data";
+}
+
+/// @p n spheres with centres on the line through the origin along (1, 2, 3), at uniform
+/// random places in [0, 10) along it, radii uniform in [0.1, 0.3).
+inline SphereSet collinear_spheres(int n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Vec3> c;
+    std::vector<double> r;
+    const Vec3 d = Vec3(1, 2, 3).normalized();
+    for (int i = 0; i < n; ++i) {
+        c.push_back(10 * u(rng) * d);
+        r.push_back(0.1 + 0.2 * u(rng));
+    }
+    return make_sphere_set(c, r);
 }
 
 /// Path of a mesh from Debian's libcgal-demo data (extracted once into the build tree).
