@@ -7,8 +7,6 @@
 #include <vector>
 #include <string>
 
-#include <Eigen/SVD>
-
 #include "uos/error.h"
 
 namespace uos {
@@ -23,14 +21,6 @@ double largest_move(const SphereSet& a, const Eigen::Matrix4d& x, const Eigen::M
         move = std::max(move, (x * p - y * p).head<3>().norm());
     }
     return move;
-}
-
-/// The rotation nearest the linear part of @p t (polar decomposition).
-Eigen::Matrix3d rotation_of(const Eigen::Matrix4d& t) {
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(t.topLeftCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-    if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1.0;
-    return svd.matrixU() * d * svd.matrixV().transpose();
 }
 
 }  // namespace
@@ -93,7 +83,7 @@ Registration register_spheres(const SphereSet& a, const SphereSet& b, const Regi
         const bool sim = options.kind == TransformKind::Similarity;
         // Where the pairs leave the rotation open (collinear or coincident centres), keep
         // the current one rather than a turn that rounding picks.
-        const Eigen::Matrix3d prior = rotation_of(out.transform);
+        const Eigen::Matrix3d prior = rotation_part(out.transform);
         const Eigen::Matrix4d next = fit_transform(p.src, p.dst, Eigen::VectorXd::Ones(p.src.rows()), options.kind,
                                                    sim ? &p.rs : nullptr, sim ? &p.rd : nullptr, &prior);
         const double move = largest_move(a, next, out.transform);

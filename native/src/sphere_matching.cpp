@@ -21,7 +21,6 @@
 #include <CGAL/Simple_cartesian.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -69,14 +68,6 @@ Eigen::Matrix4d similarity(const Eigen::Matrix3d& linear, const Vec3& offset) {
 Eigen::Matrix4d normalising_frame(const MatchModel& m, const Eigen::Matrix3d& axes) {
     const Eigen::Matrix3d l = axes.transpose() / m.diameter;
     return similarity(l, -l * m.centroid);
-}
-
-/// The rotation closest to the linear part of @p t (polar decomposition).
-Eigen::Matrix3d rotation_part(const Eigen::Matrix4d& t) {
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(t.topLeftCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-    if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1.0;
-    return svd.matrixU() * d * svd.matrixV().transpose();
 }
 
 /// The two models in one frame and how to price a pair.

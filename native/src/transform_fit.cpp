@@ -13,6 +13,13 @@
 
 namespace uos {
 
+Eigen::Matrix3d rotation_part(const Eigen::Matrix4d& t) {
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(t.topLeftCorner<3, 3>(), Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d(2, 2) = -1.0;
+    return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
 Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst, const Eigen::VectorXd& weights,
                               TransformKind kind, const Eigen::VectorXd* src_radii, const Eigen::VectorXd* dst_radii,
                               const Eigen::Matrix3d* prior) {

@@ -34,6 +34,10 @@ Eigen::Matrix4d fit_transform(const PointArray& src, const PointArray& dst,
                               const Eigen::VectorXd* dst_radii = nullptr,
                               const Eigen::Matrix3d* prior = nullptr);
 
+/// @brief The rotation nearest the linear part of @p transform (polar decomposition; never
+/// a reflection).
+Eigen::Matrix3d rotation_part(const Eigen::Matrix4d& transform);
+
 /// @brief The factor by which @p transform scales radii: |det L|^(1/3).
 double transform_scale(const Eigen::Matrix4d& transform);
 
