@@ -3,6 +3,7 @@ find_package(OpenVDB REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
+find_package(assimp REQUIRED)          # glTF, FBX, COLLADA, 3DS meshes
 
 # The core library: every computation lives here (no Python, no Blender).
 file(GLOB UOS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -10,6 +11,7 @@ add_library(uos_core SHARED ${UOS_SOURCES})
 set_target_properties(uos_core PROPERTIES OUTPUT_NAME uos LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_include_directories(uos_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uos_core PUBLIC Eigen3::Eigen OpenVDB::openvdb CGAL::CGAL TBB::tbb TBB::tbbmalloc)
+target_link_libraries(uos_core PRIVATE assimp::assimp)
 target_compile_definitions(uos_core PUBLIC CGAL_LINKED_WITH_TBB)
 target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
 uos_sanitize(uos_core)

@@ -515,7 +515,8 @@ int main(int argc, char** argv) {
     }
     auto* conv = app.add_subcommand(
         "convert",
-        "Convert a mesh (.obj .off .ply .stl), a .vdb grid or range scans (point-cloud PLY files) to a\n"
+        "Convert a mesh (.obj .off .ply .stl; .gltf .glb .fbx .dae .3ds through Assimp, node transforms\n"
+        "and units applied, meshes merged), a .vdb grid or range scans (point-cloud PLY files) to a\n"
         "union of spheres and write it as a PLY point cloud with float x y z radius per sphere.\n" +
             routes_help +
             "A .vdb grid always takes the volume route (its own inside test). Point-cloud PLY files\n"
@@ -529,7 +530,7 @@ int main(int argc, char** argv) {
             "spacing, then takes the scan route. The summary on stderr names the route taken and why.\n"
             "Options a route does not use are errors (for auto: the route it resolves to).");
     conv->add_option("INPUT", c.inputs,
-                     "mesh (.obj .off .ply .stl), .vdb file, or point-cloud PLY file(s) (several only for scans)")
+                     "mesh (.obj .off .ply .stl .gltf .glb .fbx .dae .3ds), .vdb file, or point-cloud PLY file(s) (several only for scans)")
         ->required();
     conv->add_option("-o,--output", c.output, "sphere file to write (.ply)")->required();
     auto* vs = conv->add_option("--voxel-size", c.voxel_size,

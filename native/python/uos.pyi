@@ -288,7 +288,10 @@ def volume_overlap(centers: npt.ArrayLike, radii: npt.ArrayLike, vertices: npt.A
     """Volume IoU of the union and the closed mesh's solid, on a grid (0: 1/256 of the bounds)."""
 
 def read_mesh(path: str) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32]]:
-    """Read .obj/.off/.ply/.stl as (vertices (V,3), triangles (T,3))."""
+    """Read a mesh file (.obj .off .ply .stl; .gltf .glb .fbx .dae .3ds through Assimp, node transforms and units applied, meshes merged) as (vertices (V,3), triangles (T,3))."""
+
+def mesh_file_extensions() -> List[str]:
+    """The extensions read_mesh reads (lower case, with the dot)."""
 
 def read_spheres(path: str) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Read a sphere PLY (ascii or binary) as (centers (N,3), radii (N,))."""

@@ -433,7 +433,10 @@ PYBIND11_MODULE(uos, m) {
                   for (int k = 0; k < 3; ++k) w(py::ssize_t(i), k) = mesh.triangles[i][std::size_t(k)];
               return py::make_tuple(points_array(mesh.vertices), tris);
           },
-          py::arg("path"), "Read .obj/.off/.ply/.stl as (vertices (V,3), triangles (T,3)).");
+          py::arg("path"),
+          "Read a mesh file (.obj .off .ply .stl; .gltf .glb .fbx .dae .3ds through Assimp, node transforms and "
+          "units applied, meshes merged) as (vertices (V,3), triangles (T,3)).");
+    m.def("mesh_file_extensions", &mesh_file_extensions, "The extensions read_mesh reads (lower case, with the dot).");
 
     m.def("read_spheres",
           [](const std::string& path) {

@@ -15,6 +15,8 @@ TriangleMesh read_off_mesh(const std::string& path);  ///< Geomview OFF, ascii (
 TriangleMesh read_obj_mesh(const std::string& path);  ///< Wavefront OBJ (v and f lines)
 TriangleMesh read_stl_mesh(const std::string& path);  ///< STL, ascii or binary; equal corners merged
 TriangleMesh read_ply_mesh(const std::string& path);  ///< PLY faces (vertex_indices), any numeric types
+/// glTF/GLB, FBX, COLLADA, 3DS through Assimp: node transforms and units applied, meshes merged
+TriangleMesh read_assimp_mesh(const std::string& path);
 
 /// @brief Appends the polygon @p corners (indices into @p mesh's vertices) as a fan of
 /// triangles. @throws uos::Error prefixed by @p where when it has fewer than three corners

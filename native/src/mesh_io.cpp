@@ -20,6 +20,12 @@
 
 namespace uos {
 
+const std::vector<std::string>& mesh_file_extensions() {
+    static const std::vector<std::string> extensions{".obj", ".off", ".ply", ".stl", ".gltf",
+                                                     ".glb",  ".fbx", ".dae", ".3ds"};
+    return extensions;
+}
+
 TriangleMesh read_mesh(const std::string& path) {
     namespace fs = std::filesystem;
     std::error_code ec;
@@ -27,15 +33,21 @@ TriangleMesh read_mesh(const std::string& path) {
     if (fs::is_directory(path, ec)) throw Error(path + ": is a directory, not a mesh file");
     std::string ext = fs::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
-        throw Error(path + ": unsupported mesh format '" + ext + "' (use .obj, .off, .ply or .stl)");
+    const auto& known = mesh_file_extensions();
+    if (std::find(known.begin(), known.end(), ext) == known.end()) {
+        std::string list;
+        for (const auto& e : known) list += (list.empty() ? "" : " ") + e;
+        throw Error(path + ": unsupported mesh format '" + ext + "' (use " + list + ")");
+    }
 
-    // The readers are the library's own: CGAL's crash on some valid files (integer PLY
-    // coordinates) and drop data without a word (a face count that is too small, bad OBJ faces).
+    // The readers of the four simple formats are the library's own: CGAL's crash on some
+    // valid files (integer PLY coordinates) and drop data without a word (a face count that
+    // is too small, bad OBJ faces). Scene formats need node transforms and units: Assimp.
     TriangleMesh mesh = ext == ".off"   ? detail::read_off_mesh(path)
                         : ext == ".obj" ? detail::read_obj_mesh(path)
                         : ext == ".stl" ? detail::read_stl_mesh(path)
-                                        : detail::read_ply_mesh(path);
+                        : ext == ".ply" ? detail::read_ply_mesh(path)
+                                        : detail::read_assimp_mesh(path);
     validate_mesh(mesh, path);
     return mesh;
 }

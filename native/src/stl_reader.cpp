@@ -2,46 +2,14 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
-#include <unordered_map>
 
+#include "corner_index.h"
 #include "mesh_file_readers.h"
 #include "text_words.h"
 #include "uos/error.h"
 
 namespace uos::detail {
 namespace {
-
-/// STL repeats every corner in each triangle: equal positions (bit for bit, -0 as 0) are one vertex.
-class CornerIndex {
-public:
-    explicit CornerIndex(TriangleMesh& mesh) : mesh_(mesh) {}
-    long long operator()(double x, double y, double z) {
-        Key k{bits(x), bits(y), bits(z)};
-        auto [it, added] = index_.emplace(k, static_cast<long long>(mesh_.vertices.size()));
-        if (added) mesh_.vertices.emplace_back(x, y, z);
-        return it->second;
-    }
-
-private:
-    struct Key {
-        std::uint64_t a, b, c;
-        bool operator==(const Key& o) const { return a == o.a && b == o.b && c == o.c; }
-    };
-    struct Hash {
-        std::size_t operator()(const Key& k) const {
-            return std::size_t(k.a * 0x9E3779B97F4A7C15ull ^ (k.b + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full ^
-                               (k.c >> 7) * 0x165667B19E3779F9ull ^ k.c);
-        }
-    };
-    static std::uint64_t bits(double v) {
-        if (v == 0) v = 0;  // -0 and 0 are one position
-        std::uint64_t b;
-        std::memcpy(&b, &v, 8);
-        return b;
-    }
-    TriangleMesh& mesh_;
-    std::unordered_map<Key, long long, Hash> index_;
-};
 
 bool keyword(std::string_view w, const char* k) {
     const std::size_t n = std::strlen(k);

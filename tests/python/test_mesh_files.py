@@ -1,7 +1,8 @@
-"""Mesh files (OFF, OBJ, STL, PLY) as people have them: what the readers read, and the one
-clear error (naming the file and the line or element) for what they refuse. The same files
-through the CLI give that error and exit 1. CGAL's own data set is read as CGAL reads it
-(tests/cpp/test_mesh_io.cpp)."""
+"""Mesh files (OFF, OBJ, STL, PLY; glTF, FBX, COLLADA, 3DS through Assimp) as people have
+them: what the readers read, and the one clear error (naming the file and the line or
+element) for what they refuse. The same files through the CLI give that error and exit 1.
+CGAL's own data set is read as CGAL reads it (tests/cpp/test_mesh_io.cpp)."""
+import os
 import struct
 import subprocess
 
@@ -230,3 +231,44 @@ def test_text_encodings(uos, tmp_path):
     obj = "".join(f"v {a} {b} {c}\n" for a, b, c in TET_V) + "".join(f"f {a+1} {b+1} {c+1}\n" for a, b, c in TET_F)
     _same_tet(*_read(uos, tmp_path / "bom.obj", b"\xef\xbb\xbf" + obj.encode()))  # a UTF-8 mark is skipped
     _refused(uos, tmp_path / "u16.obj", obj.encode("utf-16"), "UTF-16")  # Assimp's box_UTF16BE.obj
+
+
+# Scene formats through Assimp (Debian's assimp-testmodels): the CLI converts them as it
+# converts an OFF, and a broken one is one line naming the file, with nothing written.
+ASSIMP = "/usr/share/assimp/models"
+
+
+@pytest.mark.parametrize("model", ["glTF2/BoxTextured-glTF-Binary/BoxTextured.glb",
+                                   "glTF2/BoxTextured-glTF/BoxTextured.gltf",
+                                   "FBX/phong_cube.fbx", "Collada/duck.dae", "3DS/fels.3ds"])
+def test_cli_converts_scene_formats(uos, cli, tmp_path, model):
+    path = f"{ASSIMP}/{model}"
+    assert os.path.exists(path), f"{path} missing: install assimp-testmodels"
+    out = tmp_path / "spheres.ply"
+    proc = subprocess.run([cli, "convert", path, "-o", str(out), "--resolution", "32", "--quiet"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    centers, radii = uos.read_spheres(str(out))
+    v, _ = uos.read_mesh(path)
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    assert len(radii) > 0
+    # The spheres lie in the model's box, in the file's units (metres for FBX and COLLADA).
+    slack = 0.05 * np.linalg.norm(hi - lo)
+    assert np.all(centers >= lo - slack) and np.all(centers <= hi + slack)
+    assert radii.max() < np.linalg.norm(hi - lo)
+
+
+def test_cli_broken_scene_file_is_one_line(cli, tmp_path):
+    glb = open(f"{ASSIMP}/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb", "rb").read()
+    bad = tmp_path / "cut.glb"
+    bad.write_bytes(glb[: len(glb) // 3])
+    out = tmp_path / "spheres.ply"
+    proc = subprocess.run([cli, "convert", str(bad), "-o", str(out)], capture_output=True, text=True)
+    assert proc.returncode == 1
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(bad) in lines[0] and "not a readable mesh file" in lines[0], proc.stderr
+    assert not out.exists()
+
+
+def test_mesh_file_extensions_lists_the_scene_formats(uos):
+    assert uos.mesh_file_extensions() == [".obj", ".off", ".ply", ".stl", ".gltf", ".glb", ".fbx", ".dae", ".3ds"]
