@@ -27,4 +27,4 @@ echo "== budget fit"
 "$BIN/uos_bench_fit" "$M/knot1.off" 128 48 64 256
 echo "== conservative fit"
 "$BIN/uos_bench_fit" "$M/hand.off" 64 48 256 --conservative
-"$BIN/uos_bench_fit" "$M/bunny00.off" 128 64 256 --conservative
+"$BIN/uos_bench_fit" "$M/bunny00.off" 128 64 256 1024 --conservative

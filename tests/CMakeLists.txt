@@ -2,6 +2,8 @@ find_package(GTest REQUIRED)
 file(GLOB UOS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/test_*.cpp)
 add_executable(uos_tests ${UOS_TEST_SOURCES})
 target_link_libraries(uos_tests PRIVATE uos_core GTest::gtest GTest::gtest_main)
+# White-box tests of internal steps (test_conservative_fit.cpp) include native/src headers.
+target_include_directories(uos_tests PRIVATE ${PROJECT_SOURCE_DIR}/native/src)
 target_compile_definitions(uos_tests PRIVATE UOS_CGAL_DATA_TARBALL="/usr/share/doc/libcgal-dev/data.tar.gz")
 set_target_properties(uos_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 uos_sanitize(uos_tests)

@@ -1,9 +1,5 @@
 #include "uos/fit_spheres.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Simple_cartesian.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
@@ -15,54 +11,17 @@
 #include <numeric>
 #include <queue>
 #include <random>
+#include <string>
 
 #include "uos/error.h"
 #include "uos/mesh_topology.h"
 #include "uos/union_surface.h"
+#include "conservative_fit.h"
+#include "fit_support.h"
 
 namespace uos {
+namespace detail {
 namespace {
-
-using K = CGAL::Simple_cartesian<double>;
-using Point = K::Point_3;
-using Triangle = K::Triangle_3;
-using TriIterator = std::vector<Triangle>::const_iterator;
-using Primitive = CGAL::AABB_triangle_primitive<K, TriIterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
-
-Point to_point(const Vec3& v) { return Point(v.x(), v.y(), v.z()); }
-Vec3 to_vec(const Point& p) { return Vec3(p.x(), p.y(), p.z()); }
-
-/// The mesh as an AABB tree: exact distances, and a side from the closest face's normal.
-class MeshDistance {
-public:
-    explicit MeshDistance(const TriangleMesh& mesh) {
-        triangles_.reserve(mesh.triangles.size());
-        for (const auto& t : mesh.triangles) {
-            const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
-            triangles_.emplace_back(to_point(a), to_point(b), to_point(c));
-            normals_.push_back((b - a).cross(c - a));
-        }
-        tree_.insert(triangles_.begin(), triangles_.end());
-        tree_.build();
-        tree_.accelerate_distance_queries();
-    }
-    double distance(const Vec3& p) const { return std::sqrt(tree_.squared_distance(to_point(p))); }
-    /// Signed distance, > 0 outside: the side is that of the closest face (right except near
-    /// saddle vertices, where the distance is small anyway).
-    double signed_distance(const Vec3& p) const {
-        const auto hit = tree_.closest_point_and_primitive(to_point(p));
-        const Vec3 q = to_vec(hit.first);
-        const double d = (p - q).norm();
-        const auto face = std::size_t(hit.second - triangles_.begin());
-        return (p - q).dot(normals_[face]) >= 0 ? d : -d;
-    }
-
-private:
-    std::vector<Triangle> triangles_;
-    std::vector<Vec3> normals_;
-    Tree tree_;
-};
 
 /// Area-weighted random samples of the surface (fixed seed) plus the vertices in use.
 std::vector<Vec3> sample_surface(const TriangleMesh& mesh, std::size_t count) {
@@ -153,12 +112,6 @@ private:
     std::vector<std::uint32_t> items_;
 };
 
-struct Ball {
-    Vec3 c;
-    double r;
-};
-
-
 /// For each candidate, the samples within delta_max of its ball, by distance (CSR): a
 /// cover at any delta <= delta_max reads a prefix of each list.
 class CoverLists {
@@ -242,12 +195,7 @@ bool greedy_cover(std::size_t n, Visit&& visit, std::size_t limit, std::vector<s
     return true;
 }
 
-/// For each sample, the signed distance to the union of @p balls and the ball it is
-/// nearest to in that sense (the smallest |p - c| - r).
-struct Nearest {
-    std::vector<double> d;
-    std::vector<std::uint32_t> owner;
-};
+}  // namespace
 
 Nearest nearest_balls(const std::vector<Vec3>& samples, const std::vector<Ball>& balls) {
     Nearest out;
@@ -270,6 +218,8 @@ Nearest nearest_balls(const std::vector<Vec3>& samples, const std::vector<Ball>&
     });
     return out;
 }
+
+namespace {
 
 constexpr std::size_t kNear = 8;
 using NearList = std::vector<std::array<std::uint32_t, kNear>>;
@@ -312,6 +262,8 @@ Nearest nearest_in_lists(const std::vector<Vec3>& samples, const std::vector<Bal
     });
     return out;
 }
+
+}  // namespace
 
 /// Conservative fit: shrink each ball (largest first, twice over) to the farthest sample
 /// only it holds with the margin, never below @p floor (its radius before growing): every
@@ -396,7 +348,9 @@ std::vector<Ball> refine_step(const std::vector<Ball>& balls, const std::vector<
     return out;
 }
 
-}  // namespace
+}  // namespace detail
+
+using namespace detail;
 
 FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, const FitOptions& options,
                       const Progress& progress) {
@@ -607,22 +561,18 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
         balls = std::move(best_balls);
     }
     if (options.conservative) {
-        // From the refined balls: each sample goes to the ball that reaches it with the least
-        // growth; each ball grows just enough to hold its samples, plus the sample spacing
-        // for the surface between samples; then each shrinks back as far as the samples
-        // only it holds allow.
-        near = nearest_balls(samples, balls);
-        std::vector<double> need(balls.size(), 0.0);
-        for (std::size_t i = 0; i < samples.size(); ++i) {
-            auto& b = balls[near.owner[i]];
-            need[near.owner[i]] = std::max(need[near.owner[i]], (samples[i] - b.c).norm() - b.r);
-        }
-        std::vector<double> before(balls.size());
-        for (std::size_t j = 0; j < balls.size(); ++j) {
-            before[j] = balls[j].r;
-            balls[j].r += need[j] + result.sample_spacing;
-        }
-        shrink_keeping_cover(balls, before, samples, result.sample_spacing);
+        const auto fit = conservative_fit(mesh, dist, std::move(balls), result.sample_spacing, diag, progress);
+        balls = fit.balls;
+        result.worst_gap = fit.worst_gap;
+        result.worst_protrusion = fit.worst_protrusion;
+        result.cover_certified = fit.certified;
+    } else {
+        // Sampled figures (no bound): the fit's samples outside, its union's surface outside.
+        for (double d : nearest_balls(samples, balls).d) result.worst_gap = std::max(result.worst_gap, d);
+        std::vector<Vec3> us;
+        std::vector<std::uint32_t> uo;
+        std::vector<double> ur;
+        protrusion(balls, dist, 1.5 * result.sample_spacing, us, uo, ur, &result.worst_protrusion);
     }
     result.spheres = to_sphere_set(balls);
     progress.report("fit: refine", 1.0);

@@ -29,6 +29,14 @@ struct FitResult {
     /// The result measured against the mesh (union_mesh_distance at 1/500 of the mesh's
     /// bounding-box diagonal), when FitOptions::measure.
     SurfaceDistance distance;
+    /// A bound on how far any point of the mesh's solid lies outside the union (model units):
+    /// 0 when a conservative fit's cover is certified (see fit_spheres); otherwise the largest
+    /// distance of a surface sample outside the union.
+    double worst_gap = 0.0;
+    /// How far the union reaches outside the solid: the largest distance from a sample of the
+    /// union's surface to the mesh, where it lies outside (model units).
+    double worst_protrusion = 0.0;
+    bool cover_certified = false;  ///< the conservative fit's cover of the solid is proven
 };
 
 /// @brief Fit @p options.count spheres to the closed @p mesh.
@@ -43,13 +51,19 @@ struct FitResult {
 /// 3. The balls are grown by half the largest sample distance, which balances the outward
 ///    and inward error; then centres and radii are refined to lower the largest two-sided
 ///    distance at the samples (mesh samples to the union, union surface samples to the mesh).
-/// Conservative: after the refinement each sample goes to the ball that reaches it with the
-/// least growth, each ball grows just enough to hold its samples plus the sample spacing,
-/// then shrinks back as far as the samples only it holds allow: the union contains every
-/// surface sample with that margin and, through them, the mesh's solid up to gaps narrower
-/// than the sample spacing (tested with independent dense samples and interior points).
+/// Conservative: the refined balls then grow to cover the surface: each grows just enough to
+/// hold, with a slack of 1/1000 of the diagonal, the points of a lattice on every triangle
+/// (sub-triangle edges at most 1.5 x the slack, so every surface point is within the slack of
+/// one) that it reaches with the least growth, then shrinks back as far as the points only it
+/// holds allow: the union holds the surface. Then no vertex of the spheres' power diagram
+/// that the union misses may lie inside the mesh (a hole of the union inside the solid would
+/// hold one); a found one grows the four spheres of its cell to hold it (up to 16 rounds), and
+/// with none left the union holds the solid: FitResult::cover_certified. (A local search
+/// alternating least-squares moves with this cover step did not reach less far outside the
+/// mesh on CGAL's hand and bunny, so there is none.) The side tests come from the mesh's
+/// closest faces.
 /// @param candidates centres inside the mesh (e.g. convert_mesh's spheres; their radii are not used).
-/// @param progress reports "fit: select" and "fit: refine".
+/// @param progress reports "fit: select", "fit: refine" and, when conservative, "fit: conservative".
 /// @throws uos::Error for an invalid or open mesh, count 0, no candidate inside the mesh, or fewer
 /// candidates than count.
 FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, const FitOptions& options,

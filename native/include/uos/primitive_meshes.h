@@ -1,0 +1,31 @@
+/// @file primitive_meshes.h
+/// @brief Closed, outward-oriented triangle meshes of the URDF primitives (box, cylinder,
+/// sphere, capsule), centred at the origin, so that they take the same route as mesh files.
+/// Round surfaces are polygons inscribed in the true surface: the mesh lies inside the solid,
+/// at most radius * (1 - cos(pi / segments)) from it.
+#pragma once
+#include "uos/triangle_mesh.h"
+
+namespace uos {
+
+/// @brief A box of edge lengths @p sizes (x, y, z), centred at the origin.
+/// @throws uos::Error for a size that is not positive and finite.
+TriangleMesh box_mesh(const Vec3& sizes);
+
+/// @brief A cylinder of @p radius and @p length along z, centred at the origin, with
+/// @p segments vertices around each cap.
+/// @throws uos::Error for a radius or length that is not positive and finite, or segments < 3.
+TriangleMesh cylinder_mesh(double radius, double length, int segments = 48);
+
+/// @brief A sphere of @p radius at the origin: @p segments meridians, segments / 2 rings
+/// (at least 2), poles on z.
+/// @throws uos::Error for a radius that is not positive and finite, or segments < 3.
+TriangleMesh sphere_mesh(double radius, int segments = 48);
+
+/// @brief A capsule: a cylinder of @p radius and @p length (the straight part) along z,
+/// centred, closed by hemispheres of @p radius (total length: length + 2 radius).
+/// @throws uos::Error for a radius that is not positive and finite, a negative or non-finite
+/// length, or segments < 3.
+TriangleMesh capsule_mesh(double radius, double length, int segments = 48);
+
+}  // namespace uos
