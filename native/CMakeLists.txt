@@ -4,6 +4,9 @@ find_package(TBB REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(assimp REQUIRED)          # glTF, FBX, COLLADA, 3DS meshes
+find_package(urdfdom REQUIRED)         # robots (URDF)
+find_package(yaml-cpp REQUIRED)        # cuRobo's sphere YAML
+find_package(nlohmann_json REQUIRED)   # sphere-set JSON
 
 # The core library: every computation lives here (no Python, no Blender).
 file(GLOB UOS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -11,13 +14,13 @@ add_library(uos_core SHARED ${UOS_SOURCES})
 set_target_properties(uos_core PROPERTIES OUTPUT_NAME uos LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_include_directories(uos_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uos_core PUBLIC Eigen3::Eigen OpenVDB::openvdb CGAL::CGAL TBB::tbb TBB::tbbmalloc)
-target_link_libraries(uos_core PRIVATE assimp::assimp)
+target_link_libraries(uos_core PRIVATE assimp::assimp urdfdom::urdfdom_model yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(uos_core PUBLIC CGAL_LINKED_WITH_TBB)
 target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
 uos_sanitize(uos_core)
 
 # The command-line tool.
-add_executable(uos cli/main.cpp cli/match_commands.cpp cli/mesh_command.cpp)
+add_executable(uos cli/main.cpp cli/match_commands.cpp cli/mesh_command.cpp cli/batch_command.cpp cli/robot_command.cpp)
 target_link_libraries(uos PRIVATE uos_core CLI11::CLI11)
 set_target_properties(uos PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN/../lib")
@@ -35,13 +38,21 @@ if(UOS_BUILD_PYTHON)
   find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 REQUIRED CONFIG)
   pybind11_add_module(uos_python MODULE python/uos_module.cpp python/match_bindings.cpp python/surface_bindings.cpp
-    python/scan_bindings.cpp)
+    python/scan_bindings.cpp python/robot_bindings.cpp)
   set_target_properties(uos_python PROPERTIES OUTPUT_NAME uos
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
     BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN:$ORIGIN/../lib")
   target_link_libraries(uos_python PRIVATE uos_core)
   add_custom_command(TARGET uos_python POST_BUILD
     COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/python/uos.pyi ${CMAKE_BINARY_DIR}/python/uos.pyi)
+  # The batch runner (uos batch, python3 -m uos_batch) is pure Python, beside the module; copied
+  # whenever it changes (a POST_BUILD copy would wait for the module to relink).
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/python/uos_batch.py
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/python/uos_batch.py ${CMAKE_BINARY_DIR}/python/uos_batch.py
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/uos_batch.py)
+  add_custom_target(uos_batch_py DEPENDS ${CMAKE_BINARY_DIR}/python/uos_batch.py)
+  add_dependencies(uos_python uos_batch_py)
+  add_dependencies(uos uos_batch_py)
 endif()
 
 if(TARGET uos_python AND CMAKE_SYSTEM_NAME STREQUAL "Linux")

@@ -24,6 +24,7 @@ Files, one concept each:
                        group and the keyframed Factor
 * ``morph.py``         the Morph Between Objects operator
 * ``matching.py``      the Shape Distance and Register to Active operators
+* ``export_spheres.py`` File > Export > Sphere Sets (URDF, cuRobo YAML, MJCF, JSON)
 * ``ui.py``            Object menu entries and sidebar panel
 
 Registration of everything happens here, in one place.
@@ -36,7 +37,8 @@ bl_info = {
     "blender": (3, 4, 0),
     "location": "View3D > Object > Convert / Simplify Union of Spheres, Mesh from Sphere Set, "
                 "Sphere Set to Metaballs, "
-                "Morph Between Objects, Shape Distance, Register to Active; Sidebar > Union of Spheres",
+                "Morph Between Objects, Shape Distance, Register to Active; Sidebar > Union of Spheres; "
+                "File > Export > Sphere Sets",
     "description": "Convert meshes and OpenVDB volumes into unions of spheres (Ranjan 1996)",
     "support": "COMMUNITY",
     "category": "Object",
@@ -48,7 +50,7 @@ if "bpy" in locals():
 
     for _module in (compat, native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,  # noqa: F821
                     operators, simplify, surface, metaballs, selection_order, match_sources, morph,
-                    matching, ui):
+                    matching, export_spheres, ui):
         importlib.reload(_module)
     del _module
 
@@ -56,7 +58,7 @@ import bpy
 
 from . import (compat, native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,
                operators, simplify, surface, metaballs, selection_order, match_sources, morph, matching,
-               ui)
+               export_spheres, ui)
 
 _CLASSES = (
     *display_nodes.CLASSES,
@@ -66,12 +68,14 @@ _CLASSES = (
     *metaballs.CLASSES,
     *morph.CLASSES,
     *matching.CLASSES,
+    *export_spheres.CLASSES,
     *ui.CLASSES,
 )
 
 
 def register():
-    """Register the operators, the panels, the menu entries, ``Object.uos_display`` and the
+    """Register the operators, the panels, the menu entries (Object menu, File > Export),
+    ``Object.uos_display`` and the
     selection-order handler (does not import ``uos``)."""
     for cls in _CLASSES:
         bpy.utils.register_class(cls)

@@ -9,6 +9,8 @@ returned as a :class:`Reduction`. Every array is in world space.
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from bpy.props import BoolProperty, FloatProperty, IntProperty
 
 # (identifier, name, description) of the reduction modes; Convert adds 'NONE' in front.
@@ -53,6 +55,11 @@ class Reduction:
     redundant_removed: int
     hausdorff: float  # world units; nan unless a fit
     mean_distance: float  # world units; nan unless a fit
+    # A fit's cover of the source solid (world units; nan unless a fit, or from an older uos):
+    worst_gap: float = math.nan  # bound on how far the solid lies outside the union
+    worst_protrusion: float = math.nan  # how far the union reaches outside the solid
+    cover_certified: bool = False
+    diagonal: float = math.nan  # the source mesh's bounding-box diagonal (for the % figures)
 
 
 class ReductionProperties:
@@ -74,8 +81,9 @@ class ReductionProperties:
     )
     count: IntProperty(
         name="Count",
-        description="Number of spheres to keep (Count: exactly, or within 1% when no sphericity "
-                    "gives it exactly; Fit: the number of spheres fitted)",
+        description="Count: the number of spheres to keep (exactly, or within 1% when no "
+                    "sphericity gives it exactly). Fit (shown as Budget): the exact number of "
+                    "spheres the fit makes",
         default=500, min=1, soft_max=100000,
     )
     remove_redundant: BoolProperty(
@@ -91,8 +99,10 @@ class ReductionProperties:
             layout.prop(self, "sphericity")
         elif mode == 'TOLERANCE':
             layout.prop(self, "tolerance")
-        elif mode in {'COUNT'} | FIT_MODES:
+        elif mode == 'COUNT':
             layout.prop(self, "count")
+        elif mode in FIT_MODES:
+            layout.prop(self, "count", text="Budget")  # a fit makes exactly this many
         row = layout.row()
         row.active = mode in {'SPHERICITY', 'TOLERANCE', 'COUNT'}
         row.prop(self, "remove_redundant")
@@ -131,12 +141,20 @@ class ReductionProperties:
             remove = bool(self.remove_redundant)
             result = yield lambda: uos.simplify(centers, radii, **{keyword: asked},
                                                 remove_redundant=remove, progress=progress)
+        cover = {}
+        if mode in FIT_MODES:
+            extent = np.ptp(np.asarray(mesh[0], dtype=np.float64).reshape(-1, 3), axis=0)
+            cover = dict(worst_gap=float(getattr(result, "worst_gap", math.nan)),
+                         worst_protrusion=float(getattr(result, "worst_protrusion", math.nan)),
+                         cover_certified=bool(getattr(result, "cover_certified", False)),
+                         diagonal=float(np.linalg.norm(extent)))
         return Reduction(
             mode=mode, value=value,
             centers=result.centers, radii=result.radii, input_count=len(radii),
             sigma=float(result.sigma), error_bound=float(result.error_bound),
             redundant_removed=int(result.redundant_removed),
             hausdorff=float(result.hausdorff), mean_distance=float(result.mean_distance),
+            **cover,
         )
 
 

@@ -17,8 +17,10 @@ keeps the shown values right. The custom properties:
   ``uos_reduction_value``, ``uos_reduced_from`` (the count before),
   ``uos_sigma``, ``uos_error_bound`` (inf when ``uos`` states none, as for fits),
   ``uos_error_bound_total`` (summed over repeated simplifications, Observation 3
-  bounds add up), ``uos_redundant_removed``, and for fits ``uos_hausdorff`` and
-  ``uos_mean_distance``.
+  bounds add up), ``uos_redundant_removed``, and for fits ``uos_hausdorff``,
+  ``uos_mean_distance``, ``uos_budget`` (the sphere count asked for), and when ``uos``
+  states them ``uos_worst_gap``, ``uos_worst_protrusion``, ``uos_cover_certified`` and
+  ``uos_diagonal`` (the source mesh's bounding-box diagonal, for the % figures).
 """
 
 import math
@@ -32,7 +34,8 @@ MEASURE_KEYS = ("uos_measured_count", "uos_volume", "uos_area", "uos_centroid", 
                 "uos_histogram_edges", "uos_histogram_counts")
 REDUCTION_KEYS = ("uos_reduction", "uos_reduction_value", "uos_reduced_from", "uos_sigma",
                   "uos_error_bound", "uos_error_bound_total", "uos_redundant_removed",
-                  "uos_hausdorff", "uos_mean_distance")
+                  "uos_hausdorff", "uos_mean_distance", "uos_budget", "uos_worst_gap",
+                  "uos_worst_protrusion", "uos_cover_certified", "uos_diagonal")
 
 
 class MeasureUnavailable(Exception):
@@ -112,6 +115,14 @@ def store_reduction(obj, reduction, scale, previous_total=0.0):
     if math.isfinite(reduction.hausdorff):
         obj["uos_hausdorff"] = reduction.hausdorff / scale
         obj["uos_mean_distance"] = reduction.mean_distance / scale
+    if reduction.mode in ('FIT', 'FIT_CONSERVATIVE'):
+        obj["uos_budget"] = int(reduction.value)
+        if math.isfinite(reduction.worst_gap) and math.isfinite(reduction.worst_protrusion):
+            obj["uos_worst_gap"] = reduction.worst_gap / scale
+            obj["uos_worst_protrusion"] = reduction.worst_protrusion / scale
+            obj["uos_cover_certified"] = bool(reduction.cover_certified)
+        if math.isfinite(reduction.diagonal):
+            obj["uos_diagonal"] = reduction.diagonal / scale
 
 
 def previous_error_total(obj):

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""User interface: Object menu entries (found by F3 menu search) and a sidebar panel.
+"""User interface: Object menu entries (found by F3 menu search), the File > Export entry and
+a sidebar panel.
 
 The panel only reads what the operators stored on the object (see :mod:`.stats`);
 nothing heavy is computed in ``draw``.
@@ -9,7 +10,7 @@ import math
 
 import bpy
 
-from . import compat, match_sources, matching, mesh_data, morph_object, native
+from . import compat, export_spheres, match_sources, matching, mesh_data, morph_object, native
 from .matching import OBJECT_OT_uos_register_to_active, OBJECT_OT_uos_shape_distance
 from .morph import OBJECT_OT_uos_morph
 from .operators import OBJECT_OT_uos_convert
@@ -99,6 +100,13 @@ def _draw_reduction(layout, obj, scale):
     if "uos_hausdorff" in obj:
         column.label(text=f"Hausdorff to mesh: {_length(float(obj['uos_hausdorff']), scale)}")
         column.label(text=f"Mean distance: {_length(float(obj['uos_mean_distance']), scale)}")
+    if "uos_worst_gap" in obj:
+        diagonal = float(obj.get("uos_diagonal", 0.0))
+        for label, key in (("Worst gap", "uos_worst_gap"), ("Worst protrusion", "uos_worst_protrusion")):
+            value = float(obj.get(key, math.nan))
+            percent = f" ({100.0 * value / diagonal:.3g}% of diagonal)" if diagonal > 0.0 else ""
+            column.label(text=f"{label}: {_length(value, scale)}{percent}")
+        column.label(text="Cover: certified" if obj.get("uos_cover_certified") else "Cover: not certified")
 
 
 def _draw_histogram(layout, obj, scale):
@@ -275,10 +283,12 @@ CLASSES = (VIEW3D_PT_uos, VIEW3D_PT_uos_matching)
 
 
 def register_menus():
-    """Add the Object menu entries."""
+    """Add the Object menu entries and File > Export > Sphere Sets (the same menu in 3.4 to 5.x)."""
     bpy.types.VIEW3D_MT_object.append(draw_object_menu)
+    bpy.types.TOPBAR_MT_file_export.append(export_spheres.draw_export_menu)
 
 
 def unregister_menus():
-    """Remove the Object menu entries."""
+    """Remove the menu entries."""
+    bpy.types.TOPBAR_MT_file_export.remove(export_spheres.draw_export_menu)
     bpy.types.VIEW3D_MT_object.remove(draw_object_menu)

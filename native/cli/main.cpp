@@ -12,8 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "batch_command.h"
 #include "match_commands.h"
 #include "mesh_command.h"
+#include "robot_command.h"
 #include "uos/conversion_route.h"
 #include "uos/convert.h"
 #include "uos/error.h"
@@ -623,6 +625,9 @@ int main(int argc, char** argv) {
 
     uos::cli::MeshArgs me;
     auto* mesh_cmd = uos::cli::add_mesh_command(app, me);
+    uos::cli::RobotArgs ro;
+    auto* robot_cmd = uos::cli::add_robot_command(app, ro);
+    auto* batch_cmd = uos::cli::add_batch_command(app);
     uos::cli::MatchArgs ma, mo;
     const auto [match_cmd, morph_cmd] = uos::cli::add_match_commands(app, ma, mo);
 
@@ -636,6 +641,8 @@ int main(int argc, char** argv) {
         if (simp->parsed()) return run_simplify(sa);
         if (stats->parsed()) return run_stats(st);
         if (mesh_cmd->parsed()) return uos::cli::run_mesh(me);
+        if (robot_cmd->parsed()) return uos::cli::run_robot(ro, stderr_progress(ro.quiet));
+        if (batch_cmd->parsed()) return uos::cli::run_batch(batch_cmd->remaining());
         if (match_cmd->parsed()) return uos::cli::run_match(ma);
         if (morph_cmd->parsed()) return uos::cli::run_morph(mo);
     } catch (const uos::Cancelled&) {

@@ -98,4 +98,7 @@ void bind_scans(py::module_& m);
 /// Register the surface meshers (surface_bindings.cpp).
 void bind_surfaces(py::module_& m);
 
+/// Register the sphere-set files of kinematic trees (robot_bindings.cpp).
+void bind_robots(py::module_& m);
+
 }  // namespace uos::bindings

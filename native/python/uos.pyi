@@ -217,6 +217,10 @@ class SimplifyResult:
     redundant_removed: int                      # spheres dropped because they added no volume
     hausdorff: float                            # fit only: two-sided Hausdorff to the mesh (nan otherwise)
     mean_distance: float                        # fit only: mean two-sided distance to the mesh (nan otherwise)
+    worst_gap: float                            # fit only: bound on how far the mesh's solid lies outside the
+                                                #  union (0 when cover_certified; nan for a simplification)
+    worst_protrusion: float                     # fit only: how far the union reaches outside the solid (nan otherwise)
+    cover_certified: bool                       # fit only: the conservative fit's cover of the solid is proven
 
 def simplify(
     centers: npt.ArrayLike, radii: npt.ArrayLike, *,
@@ -293,11 +297,36 @@ def read_mesh(path: str) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32
 def mesh_file_extensions() -> List[str]:
     """The extensions read_mesh reads (lower case, with the dot)."""
 
+def set_thread_limit(count: int) -> None:
+    """Let the library use at most ``count`` threads in this process (0: no limit, one per CPU).
+    Processes sharing a machine (``uos batch``'s pool) each take their share."""
+
+def thread_limit() -> int:
+    """The threads the library may use now."""
+
 def read_spheres(path: str) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Read a sphere PLY (ascii or binary) as (centers (N,3), radii (N,))."""
 
 def write_spheres(path: str, centers: npt.ArrayLike, radii: npt.ArrayLike, *, ascii: bool = False) -> None:
     """Write a sphere PLY: float x, y, z, radius per vertex (binary little-endian by default)."""
+
+def write_link_spheres(path: str, links: Sequence[Dict[str, object]], name: str = "spheres",
+                       source_urdf: str = "") -> None:
+    """Write the sphere sets of a tree of links (a robot, parented objects); the extension picks
+    the format: .urdf (one <collision> sphere per sphere; with ``source_urdf``, that robot's text
+    with the listed links' collisions replaced and everything else kept; else a new robot named
+    ``name``), .yaml/.yml (cuRobo's ``collision_spheres:``), .xml/.mjcf (a MuJoCo model named
+    ``name``: nested bodies, hinge/slide joints, sphere geoms), .json (every field below).
+    Written through a temporary file renamed into place.
+
+    Each link is a dict: ``name`` (str, unique) and optionally ``parent`` (another link's name;
+    absent or "" for a root), ``origin`` (4x4 rigid transform: the link frame in its parent's
+    frame, a root's in the world), ``centers`` (N, 3) and ``radii`` (N,) in the link frame,
+    ``joint`` (name; default "<name>_joint"), ``joint_type`` ("fixed" (default), "revolute",
+    "continuous", "prismatic", "floating", "planar"), ``axis`` (3, in the link frame), ``lower``
+    / ``upper`` (limits), ``worst_gap``, ``worst_protrusion``, ``diagonal``, ``seconds`` (floats
+    for the JSON). Raises UosError naming the file for an unknown extension or key, a bad path,
+    repeated names, a parent that is not a link, a cycle, a non-rigid origin or a bad sphere."""
 
 def vdb_grids(path: str) -> List[Tuple[str, str]]:
     """(name, type) of every grid in a .vdb file."""

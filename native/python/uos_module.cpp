@@ -27,6 +27,7 @@
 #include "uos/simplify_sphericity.h"
 #include "uos/sphere_io.h"
 #include "uos/surface_distance.h"
+#include "uos/thread_limit.h"
 #include "uos/union_measures.h"
 #include "uos/volume_overlap.h"
 #include "uos/volume_grid.h"
@@ -56,6 +57,9 @@ struct PySimplified {
     std::vector<std::int64_t> cluster;
     double sigma = 0, error_bound = 0, hausdorff = std::nan(""), mean_distance = std::nan("");
     std::size_t redundant_removed = 0;
+    // A fit's cover of the mesh's solid (FitResult); nan / False for a simplification.
+    double worst_gap = std::nan(""), worst_protrusion = std::nan("");
+    bool cover_certified = false;
 };
 
 ConvertOptions options_for(double min_radius, bool keep) {
@@ -283,6 +287,9 @@ PYBIND11_MODULE(uos, m) {
         .def_readonly("redundant_removed", &PySimplified::redundant_removed)
         .def_readonly("hausdorff", &PySimplified::hausdorff)
         .def_readonly("mean_distance", &PySimplified::mean_distance)
+        .def_readonly("worst_gap", &PySimplified::worst_gap)
+        .def_readonly("worst_protrusion", &PySimplified::worst_protrusion)
+        .def_readonly("cover_certified", &PySimplified::cover_certified)
         .def("__len__", [](const PySimplified& p) { return p.spheres.size(); });
 
     m.def("simplify",
@@ -328,6 +335,9 @@ PYBIND11_MODULE(uos, m) {
               out.error_bound = std::numeric_limits<double>::infinity();
               out.hausdorff = r.distance.hausdorff;
               out.mean_distance = r.distance.mean;
+              out.worst_gap = r.worst_gap;
+              out.worst_protrusion = r.worst_protrusion;
+              out.cover_certified = r.cover_certified;
               return out;
           },
           py::arg("centers"), py::arg("radii"), py::arg("vertices"), py::arg("triangles"), py::arg("count"),
@@ -437,6 +447,9 @@ PYBIND11_MODULE(uos, m) {
           "Read a mesh file (.obj .off .ply .stl; .gltf .glb .fbx .dae .3ds through Assimp, node transforms and "
           "units applied, meshes merged) as (vertices (V,3), triangles (T,3)).");
     m.def("mesh_file_extensions", &mesh_file_extensions, "The extensions read_mesh reads (lower case, with the dot).");
+    m.def("set_thread_limit", &set_thread_limit, py::arg("count"),
+          "Let the library use at most count threads in this process (0: no limit, one per CPU).");
+    m.def("thread_limit", &thread_limit, "The threads the library may use now.");
 
     m.def("read_spheres",
           [](const std::string& path) {
@@ -527,4 +540,5 @@ PYBIND11_MODULE(uos, m) {
 
     bind_matching(m);
     bind_surfaces(m);
+    bind_robots(m);
 }

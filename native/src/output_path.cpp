@@ -27,6 +27,10 @@ const char* kind_name(OutputKind kind) {
         case OutputKind::PointCloud: return "point-cloud file";
         case OutputKind::Volume: return "VDB file";
         case OutputKind::Table: return "CSV file";
+        case OutputKind::Urdf: return "URDF file";
+        case OutputKind::Yaml: return "YAML file";
+        case OutputKind::Mjcf: return "MJCF file";
+        case OutputKind::Json: return "JSON file";
     }
     return "file";
 }
@@ -73,8 +77,8 @@ Plan plan_output(const std::string& path, OutputKind kind) {
     struct stat st {};
     if (::stat(path.c_str(), &st) == 0 && S_ISCHR(st.st_mode)) {
         // A character device (/dev/null, a terminal): written in place, in the kind's format,
-        // which for a mesh only the extension can name.
-        if (output_extensions(kind).size() > 1) check_extension(path, kind);
+        // which for a mesh only the extension can name (tables, too, have always needed one).
+        if (kind == OutputKind::Mesh || kind == OutputKind::Table) check_extension(path, kind);
         if (::access(path.c_str(), W_OK) != 0) throw Error(path + ": cannot write: " + errno_text(errno));
         plan.in_place = true;
         plan.target = path;
@@ -150,11 +154,15 @@ std::string random_tag() {
 
 const std::vector<std::string>& output_extensions(OutputKind kind) {
     static const std::vector<std::string> ply{".ply"}, mesh{".obj", ".off", ".ply", ".stl"}, vdb{".vdb"},
-        table{".csv", ".txt"};
+        table{".csv", ".txt"}, urdf{".urdf"}, yaml{".yaml", ".yml"}, mjcf{".xml", ".mjcf"}, json{".json"};
     switch (kind) {
         case OutputKind::Mesh: return mesh;
         case OutputKind::Volume: return vdb;
         case OutputKind::Table: return table;
+        case OutputKind::Urdf: return urdf;
+        case OutputKind::Yaml: return yaml;
+        case OutputKind::Mjcf: return mjcf;
+        case OutputKind::Json: return json;
         case OutputKind::Spheres:
         case OutputKind::PointCloud: break;
     }

@@ -6,7 +6,8 @@
 /// a socket or a block device, when the existing file is read-only, or when its folder is
 /// missing or not writable. A symbolic link is followed: the file it points to is replaced and
 /// the link stays. An existing character device (such as /dev/null) is written in place; it
-/// needs no extension when its kind has one format (all but meshes, whose extension picks it).
+/// needs no extension when its kind has one format (all but meshes, whose extension picks it,
+/// and tables).
 ///
 /// A file is written to a new hidden temporary file in the folder of the file it replaces,
 /// named `.NAME.uos-XXXXXX.tmp`, which is then renamed over NAME: a failed or interrupted
@@ -28,6 +29,10 @@ enum class OutputKind {
     PointCloud,  ///< a range scan (point-cloud PLY): .ply
     Volume,      ///< an OpenVDB file: .vdb
     Table,       ///< a CSV table: .csv or .txt
+    Urdf,        ///< a robot description (URDF): .urdf
+    Yaml,        ///< a YAML file (cuRobo's collision spheres): .yaml or .yml
+    Mjcf,        ///< a MuJoCo model (MJCF): .xml or .mjcf
+    Json,        ///< a JSON file: .json
 };
 
 /// @brief The extensions accepted for @p kind, lower case with their dot (".ply"); an

@@ -1,0 +1,100 @@
+// Bindings of the sphere sets of kinematic trees (robots, parented Blender objects): the
+// sphere-set files for planners and simulators (URDF, cuRobo YAML, MJCF, JSON).
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "binding_support.h"
+#include "uos/link_sphere_files.h"
+#include "uos/link_spheres.h"
+
+namespace uos::bindings {
+namespace {
+
+const std::set<std::string> kLinkKeys{"name",  "parent", "origin",    "centers",          "radii",
+                                      "joint", "joint_type", "axis",  "lower",            "upper",
+                                      "worst_gap", "worst_protrusion", "diagonal", "seconds"};
+
+JointKind joint_kind(const std::string& s, const std::string& who) {
+    if (s == "fixed") return JointKind::Fixed;
+    if (s == "revolute") return JointKind::Revolute;
+    if (s == "continuous") return JointKind::Continuous;
+    if (s == "prismatic") return JointKind::Prismatic;
+    if (s == "floating") return JointKind::Floating;
+    if (s == "planar") return JointKind::Planar;
+    throw Error(who + ": joint_type must be 'fixed', 'revolute', 'continuous', 'prismatic', 'floating' or "
+                      "'planar', got '" + s + "'");
+}
+
+Eigen::Isometry3d to_origin(const DoubleArray& a, const std::string& who) {
+    if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4) throw Error(who + ": origin must be a 4x4 array");
+    auto r = a.unchecked<2>();
+    Eigen::Matrix4d m;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) m(i, j) = r(i, j);
+    if (std::abs(m(3, 0)) + std::abs(m(3, 1)) + std::abs(m(3, 2)) + std::abs(m(3, 3) - 1.0) > 1e-9)
+        throw Error(who + ": origin's last row must be 0 0 0 1");
+    Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
+    x.matrix().topRows<3>() = m.topRows<3>();  // a rotation, checked by the writer
+    return x;
+}
+
+/// One link dict of write_link_spheres (keys in the .pyi), read with the GIL held.
+LinkSpheres to_link(const py::handle& item, std::size_t index) {
+    if (!py::isinstance<py::dict>(item)) throw Error("links[" + std::to_string(index) + "] must be a dict");
+    const py::dict d = py::reinterpret_borrow<py::dict>(item);
+    if (!d.contains("name")) throw Error("links[" + std::to_string(index) + "] has no 'name'");
+    LinkSpheres l;
+    l.name = d["name"].cast<std::string>();
+    const std::string who = "link '" + l.name + "'";
+    for (const auto& kv : d) {
+        const std::string key = py::str(kv.first);
+        if (!kLinkKeys.count(key)) throw Error(who + ": unknown key '" + key + "'");
+    }
+    const auto get = [&](const char* key) { return d.contains(key) && !d[key].is_none(); };
+    if (get("parent")) l.parent = d["parent"].cast<std::string>();
+    if (get("origin")) l.origin = to_origin(d["origin"].cast<DoubleArray>(), who);
+    if (get("centers") || get("radii")) {
+        if (!get("centers") || !get("radii")) throw Error(who + ": give both centers and radii, or neither");
+        try {
+            l.spheres = to_spheres(d["centers"].cast<DoubleArray>(), d["radii"].cast<DoubleArray>());
+        } catch (const Error& e) {
+            throw Error(who + ": " + e.what());
+        }
+    }
+    if (get("joint")) l.joint = d["joint"].cast<std::string>();
+    if (get("joint_type")) l.joint_kind = joint_kind(d["joint_type"].cast<std::string>(), who);
+    if (get("axis")) {
+        const DoubleArray axis = d["axis"].cast<DoubleArray>();
+        if (axis.ndim() != 1 || axis.shape(0) != 3) throw Error(who + ": axis must be 3 numbers");
+        l.axis = Eigen::Vector3d(axis.at(0), axis.at(1), axis.at(2));
+    }
+    if (get("lower")) l.lower = d["lower"].cast<double>();
+    if (get("upper")) l.upper = d["upper"].cast<double>();
+    if (get("worst_gap")) l.worst_gap = d["worst_gap"].cast<double>();
+    if (get("worst_protrusion")) l.worst_protrusion = d["worst_protrusion"].cast<double>();
+    if (get("diagonal")) l.diagonal = d["diagonal"].cast<double>();
+    if (get("seconds")) l.seconds = d["seconds"].cast<double>();
+    return l;
+}
+
+}  // namespace
+
+void bind_robots(py::module_& m) {
+    m.def("write_link_spheres",
+          [](const std::string& path, const py::sequence& links, const std::string& name,
+             const std::string& source_urdf) {
+              std::vector<LinkSpheres> ls;
+              for (std::size_t i = 0; i < links.size(); ++i) ls.push_back(to_link(links[i], i));
+              without_gil([&] { write_link_spheres(path, ls, name, source_urdf); return 0; });
+          },
+          py::arg("path"), py::arg("links"), py::arg("name") = "spheres", py::arg("source_urdf") = "",
+          "Write the sphere sets of a tree of links; the extension picks the format: .urdf (collision spheres; "
+          "with source_urdf, that robot with its links' collisions replaced), .yaml/.yml (cuRobo's "
+          "collision_spheres), .xml/.mjcf (MuJoCo bodies with sphere geoms), .json. Each link is a dict: name, "
+          "and optionally parent, origin (4x4, the link frame in its parent's), centers (N,3) and radii (N,) in "
+          "the link frame, joint, joint_type, axis, lower, upper, worst_gap, worst_protrusion, diagonal, seconds.");
+}
+
+}  // namespace uos::bindings
