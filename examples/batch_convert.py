@@ -1,13 +1,17 @@
-"""Convert every mesh in a folder with the uos command-line tool, showing progress.
+"""Convert every mesh in a folder with `uos batch`, showing a line per finished file.
 
     blender -b --factory-startup --python examples/batch_convert.py -- IN_DIR OUT_DIR [--resolution 64]
     /usr/bin/python3 examples/batch_convert.py IN_DIR OUT_DIR            (works as well)
+    /usr/bin/python3 examples/batch_convert.py --cgal OUT_DIR [--workers 2]
 
-Runs ``uos convert`` (``$UOS_BUILD_DIR/bin/uos``, default ``<repo>/build/bin/uos``) on each
-``.obj .off .ply .stl`` file of IN_DIR, passing its per-stage progress through, and writes
-``OUT_DIR/<name>.ply`` sphere files. One failing file is reported with the tool's message and
-does not stop the others; the exit code is the number of failures. Without IN_DIR's meshes,
-``--cgal`` fills a temporary folder with CGAL's hand, knot1 and bunny00.
+Runs ``uos batch IN_DIR -o OUT_DIR`` (``$UOS_BUILD_DIR/bin/uos``, default ``<repo>/build/bin/uos``;
+it runs ``/usr/bin/python3 -m uos_batch``, not Blender's Python, so the pool's processes are plain
+Python processes): every mesh under IN_DIR becomes ``OUT_DIR/<relative path>.ply``, in a pool of
+``--workers`` processes (default one per CPU) or on a Dask cluster with ``--scheduler``; a line per
+file and a summary go to stdout, and ``OUT_DIR/batch_report.csv`` has a row per file. A failing
+file is reported with its message and does not stop the others; a rerun skips files whose output
+is up to date. The exit code is uos batch's: 0 when every file converted, 1 when any failed.
+Without IN_DIR's meshes, ``--cgal`` fills a temporary folder with CGAL's hand, knot1 and bunny00.
 """
 
 import argparse
@@ -16,11 +20,9 @@ import subprocess
 import sys
 import tarfile
 import tempfile
-import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CGAL_DATA = "/usr/share/doc/libcgal-dev/data.tar.gz"
-MESHES = (".obj", ".off", ".ply", ".stl")
 
 
 def parse_args():
@@ -29,6 +31,8 @@ def parse_args():
     parser.add_argument("input", nargs="?", help="folder of meshes")
     parser.add_argument("output", help="folder for the sphere files")
     parser.add_argument("--resolution", type=int, default=64, help="voxels on the longest side (default 64)")
+    parser.add_argument("--workers", type=int, help="processes (default: one per CPU)")
+    parser.add_argument("--scheduler", help="a Dask scheduler address (tcp://HOST:8786)")
     parser.add_argument("--cgal", action="store_true", help="convert CGAL's hand, knot1 and bunny00")
     return parser.parse_args(argv)
 
@@ -49,25 +53,14 @@ def main():
                 archive.extract(member, path=folder)
     if not folder or not os.path.isdir(folder):
         sys.exit("batch_convert: give a folder of meshes (or --cgal)")
-    files = sorted(f for f in os.listdir(folder) if f.lower().endswith(MESHES))
-    os.makedirs(args.output, exist_ok=True)
-    failures = 0
-    for k, name in enumerate(files, 1):
-        out = os.path.join(args.output, os.path.splitext(name)[0] + ".ply")
-        print(f"[{k}/{len(files)}] {name}", flush=True)
-        start = time.perf_counter()
-        # The tool prints one line per finished stage on stderr: pass it through.
-        proc = subprocess.run([tool, "convert", os.path.join(folder, name), "-o", out,
-                               "--resolution", str(args.resolution)], capture_output=True, text=True)
-        for line in proc.stderr.splitlines():
-            print("    " + line, flush=True)
-        if proc.returncode != 0:
-            failures += 1
-            print(f"    FAILED ({proc.returncode})", flush=True)
-            continue
-        print(f"    -> {out} ({time.perf_counter() - start:.2f} s)", flush=True)
-    print(f"batch_convert: {len(files) - failures} of {len(files)} converted into {args.output}")
-    sys.exit(failures)
+    command = [tool, "batch", folder, "-o", args.output, "--resolution", str(args.resolution)]
+    if args.workers:
+        command += ["--workers", str(args.workers)]
+    if args.scheduler:
+        command += ["--scheduler", args.scheduler]
+    sys.stdout.flush()
+    # Its progress lines (stderr) go to stdout with the rest of what Blender prints.
+    sys.exit(subprocess.run(command, stderr=subprocess.STDOUT).returncode)
 
 
 if __name__ == "__main__":

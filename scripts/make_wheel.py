@@ -8,7 +8,8 @@ and libgcc_s, the way ``auditwheel repair`` makes manylinux wheels:
   rewritten (patchelf), so it can never be confused with a copy Blender or the system already
   loaded (Blender ships its own OpenVDB and TBB); each finds the others by ``RUNPATH=$ORIGIN``,
   the module by ``$ORIGIN/uos.libs``;
-* ``build/dist/uos-VERSION-cp311-cp311-linux_x86_64.whl``: the module, its stub and ``uos.libs``
+* ``build/dist/uos-VERSION-cp311-cp311-linux_x86_64.whl``: the module, its stub, the batch
+  runner ``uos_batch.py`` and ``uos.libs``
   (``pip install`` it; Blender 4.2+ installs it from the extension's manifest);
 * ``build/union_of_spheres-VERSION.zip``: the Blender 4.2+ extension (``blender_manifest.toml``
   lists ``wheels/<the wheel>``);
@@ -34,6 +35,8 @@ ADDON = os.path.join(REPO, "addon", "union_of_spheres")
 PYTHON_TAG = "cp311"
 PLATFORM_TAG = "linux_x86_64"
 LIBS = "uos.libs"
+# Beside the module: its stub and the batch runner (python3 -m uos_batch, run by `uos batch`).
+PURE_PYTHON = ("uos.pyi", "uos_batch.py")
 
 # What a Linux wheel may take from the system (as manylinux does): glibc's libraries, the C++
 # runtime and the GCC runtime.
@@ -106,7 +109,8 @@ def stage_module(build_dir, target):
             os.chmod(os.path.join(libs, renamed[soname]), 0o755)
     staged = os.path.join(target, os.path.basename(module))
     shutil.copyfile(module, staged)
-    shutil.copyfile(os.path.join(build_dir, "python", "uos.pyi"), os.path.join(target, "uos.pyi"))
+    for name in PURE_PYTHON:
+        shutil.copyfile(os.path.join(build_dir, "python", name), os.path.join(target, name))
     for path in [os.path.join(libs, name) for name in renamed.values()]:
         with open(path, "rb") as f:
             data = f.read()

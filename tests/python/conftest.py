@@ -34,13 +34,12 @@ def uos():
     return module
 
 
-@pytest.fixture(scope="session")
-def cgal_meshes(tmp_path_factory):
-    """Directory holding the CGAL sample meshes (bunny00.off, knot1.off, ...)."""
+def extract_cgal_meshes(names, out):
+    """Write data/meshes/<name> of the CGAL tarball into the folder ``out`` for each name;
+    failing (not skipping) when the tarball or a mesh is missing. Returns ``out``."""
     if not CGAL_TARBALL.is_file():
         pytest.fail(f"{CGAL_TARBALL} is missing: install libcgal-dev (its data tarball holds the test meshes)")
-    out = tmp_path_factory.mktemp("cgal")
-    wanted = {f"data/meshes/{name}" for name in CGAL_MESHES}
+    wanted = {f"data/meshes/{name}" for name in names}
     with tarfile.open(CGAL_TARBALL) as tar:
         members = [m for m in tar.getmembers() if m.name in wanted and m.isfile()]
         found = {m.name for m in members}
@@ -51,6 +50,12 @@ def cgal_meshes(tmp_path_factory):
             src = tar.extractfile(m)
             (out / Path(m.name).name).write_bytes(src.read())
     return out
+
+
+@pytest.fixture(scope="session")
+def cgal_meshes(tmp_path_factory):
+    """Directory holding the CGAL sample meshes (bunny00.off, knot1.off, ...)."""
+    return extract_cgal_meshes(CGAL_MESHES, tmp_path_factory.mktemp("cgal"))
 
 
 @pytest.fixture(scope="session")

@@ -1,5 +1,6 @@
 """The Blender examples run headless and write what they say (examples/blobby_bunny.py)."""
 import os
+import re
 import struct
 import subprocess
 import zlib
@@ -104,8 +105,10 @@ def test_batch_convert_example_converts_every_mesh_and_reports_failures(uos, tmp
          str(meshes), str(tmp_path / "out"), "--resolution", "24"],
         capture_output=True, text=True, timeout=300, env=env)
     assert proc.returncode == 1, proc.stdout[-2000:] + proc.stderr[-2000:]  # one failure
-    assert "[1/2] broken.obj" in proc.stdout and "FAILED" in proc.stdout
-    assert "done" in proc.stdout  # per-stage progress passed through
+    # uos batch's line per finished file (in the order they finish) and its summary.
+    assert re.search(r"\[[12]/2\] broken\.obj FAILED", proc.stdout), proc.stdout[-2000:]
+    assert re.search(r"\[[12]/2\] tetra\.off ok \d+ spheres", proc.stdout), proc.stdout[-2000:]
+    assert (tmp_path / "out" / "batch_report.csv").is_file()
     c, r = uos.read_spheres(str(tmp_path / "out" / "tetra.ply"))[:2]
     assert len(r) > 10
     assert not (tmp_path / "out" / "broken.ply").exists()

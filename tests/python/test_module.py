@@ -2,6 +2,8 @@
 import re
 import subprocess
 
+import numpy as np
+
 from conftest import PYTHON_DIR
 
 
@@ -46,3 +48,18 @@ def test_public_api_present(uos):
                  "read_spheres", "write_spheres", "vdb_grids", "mesh_to_vdb", "dense_to_vdb",
                  "radius_histogram", "mesh_topology", "ConvertResult"):
         assert hasattr(uos, name), name
+
+
+def test_thread_limit(uos):
+    """set_thread_limit caps the library's threads in this process; 0 lifts the cap."""
+    import os
+    try:
+        uos.set_thread_limit(1)
+        assert uos.thread_limit() == 1
+        v = np.array([(x, y, z) for x in (0.0, 1.0) for y in (0.0, 1.0) for z in (0.0, 1.0)])
+        quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+        t = np.array([tri for q in quads for tri in ((q[0], q[1], q[2]), (q[0], q[2], q[3]))], dtype=np.int64)
+        assert len(uos.convert_mesh(v, t, resolution=16).radii) > 0  # works under the cap
+    finally:
+        uos.set_thread_limit(0)
+    assert uos.thread_limit() == os.cpu_count()

@@ -39,9 +39,10 @@ def elf_files(root):
     return [p for p in root.rglob("*") if p.is_file() and p.read_bytes()[:4] == b"\x7fELF"]
 
 
-def test_wheel_holds_the_module_its_stub_and_its_metadata(unpacked):
+def test_wheel_holds_the_module_its_stub_the_batch_runner_and_its_metadata(unpacked):
     names = {str(p.relative_to(unpacked)) for p in unpacked.rglob("*") if p.is_file()}
     assert "uos.cpython-311-x86_64-linux-gnu.so" in names and "uos.pyi" in names
+    assert "uos_batch.py" in names  # python3 -m uos_batch, which `uos batch` runs
     info = [n for n in names if n.endswith(".dist-info/RECORD")]
     assert len(info) == 1
     record = (unpacked / info[0]).read_text().splitlines()
@@ -95,3 +96,7 @@ print(json.dumps({"file": uos.__file__, "spheres": len(r.radii), "loaded": sorte
     system = [p for p in report["loaded"] if not p.startswith(str(venv)) and VENDORED.search(os.path.basename(p))]
     assert not system, f"loaded from the system: {system}"
     assert any("uos.libs/libopenvdb" in p for p in report["loaded"])
+    # The batch runner comes with the wheel: `python -m uos_batch` works without the build tree.
+    usage = subprocess.run([python, "-m", "uos_batch", "--help"], check=True, capture_output=True, text=True,
+                           env=env, cwd=tmp_path).stdout
+    assert "--scheduler" in usage

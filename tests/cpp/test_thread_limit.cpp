@@ -1,0 +1,38 @@
+// set_thread_limit: TBB's parallel loops then run on at most that many threads; 0 lifts it.
+#include <gtest/gtest.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "uos/thread_limit.h"
+
+namespace uos {
+namespace {
+
+std::size_t threads_used() {
+    std::mutex m;
+    std::set<std::thread::id> ids;
+    tbb::parallel_for(tbb::blocked_range<int>(0, 20000, 1), [&](const auto&) {
+        volatile double x = 0;
+        for (int k = 0; k < 2000; ++k) x = x + k;  // long enough for other threads to join in
+        const std::lock_guard<std::mutex> lock(m);
+        ids.insert(std::this_thread::get_id());
+    });
+    return ids.size();
+}
+
+TEST(ThreadLimit, LimitsTheParallelLoopsAndLifts) {
+    const std::size_t cpus = std::max(1u, std::thread::hardware_concurrency());
+    set_thread_limit(1);
+    EXPECT_EQ(thread_limit(), 1u);
+    EXPECT_EQ(threads_used(), 1u);
+    set_thread_limit(0);
+    EXPECT_EQ(thread_limit(), cpus);
+    if (cpus > 1) EXPECT_GT(threads_used(), 1u) << "the lifted limit still runs one thread";
+}
+
+}  // namespace
+}  // namespace uos
