@@ -16,6 +16,8 @@ target_include_directories(uos_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(uos_core PUBLIC Eigen3::Eigen OpenVDB::openvdb CGAL::CGAL TBB::tbb TBB::tbbmalloc)
 target_link_libraries(uos_core PRIVATE assimp::assimp urdfdom::urdfdom_model yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(uos_core PUBLIC CGAL_LINKED_WITH_TBB)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp PROPERTIES
+  COMPILE_DEFINITIONS UOS_VERSION="${PROJECT_VERSION}")  # the one place the version is written
 target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
 uos_sanitize(uos_core)
 

@@ -32,6 +32,7 @@
 #include "uos/volume_overlap.h"
 #include "uos/sphere_io.h"
 #include "uos/volume_grid.h"
+#include "uos/version.h"
 
 namespace {
 
@@ -491,7 +492,7 @@ int run_stats(const StatsArgs& a) {
 int main(int argc, char** argv) {
     CLI::App app{"uos: turn meshes and volumes into unions of spheres (V. Ranjan, 1996)."};
     app.require_subcommand(1);
-    app.set_version_flag("--version", "uos 0.1.0");
+    app.set_version_flag("--version", std::string("uos ") + uos::version());
 
     ConvertArgs c;
     // --help lists the library's routes with its own descriptions.

@@ -383,8 +383,9 @@ def parse_args(argv, prog=None):
                    help="refuse a voxel size estimated to need more than this, in GB (library default 8)")
     p.add_argument("--fit", type=int, metavar="N", help="fit N spheres to each mesh's surface")
     p.add_argument("--conservative", action="store_true", help="with --fit: the spheres contain the mesh")
-    p.add_argument("--workers", type=int, metavar="K", help="local pool processes (default: one per CPU)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler (tcp://HOST:8786): run the tasks there")
+    p.add_argument("--workers", type=int, metavar="K", help="local pool processes (default: one per CPU), each using CPUs / K threads")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler (tcp://HOST:8786): run the tasks there, each using its host's CPUs over the "
+                        "task threads of the workers on that host")
     p.add_argument("--timeout", type=float, default=600.0, metavar="SECONDS",
                    help="per-file limit (default 600; 0: none), checked whenever the library reports progress "
                         "(each stage's start and end at least), so a file can overrun by one stage")

@@ -31,6 +31,7 @@
 #include "uos/union_measures.h"
 #include "uos/volume_overlap.h"
 #include "uos/volume_grid.h"
+#include "uos/version.h"
 
 namespace py = pybind11;
 using namespace uos;
@@ -73,7 +74,7 @@ ConvertOptions options_for(double min_radius, bool keep) {
 
 PYBIND11_MODULE(uos, m) {
     m.doc() = "Union of spheres: convert meshes and volumes into sets of spheres (Ranjan 1996).";
-    m.attr("__version__") = "0.1.0";
+    m.attr("__version__") = uos::version();
     init_openvdb();
 
     static py::exception<Error> uos_error(m, "UosError", PyExc_RuntimeError);

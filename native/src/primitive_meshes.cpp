@@ -1,6 +1,7 @@
 // Primitive solids as triangle meshes: boxes directly, round solids as surfaces of revolution.
 #include "uos/primitive_meshes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -59,6 +60,36 @@ void arc(std::vector<std::pair<double, double>>& profile, double radius, double 
     }
 }
 
+/// The factor k >= 1 by which the round profile's offsets from the core (the axis segment
+/// from z = -@p half to z = @p half) must grow for every face of revolve(@p profile) to lie
+/// at least @p radius from the core: then the polyhedron holds the solid of the points within
+/// @p radius of the core. A face of unit normal n through vertex v is n.v - |n_z| half from
+/// the segment (the segment's support in the direction n).
+double circumscribe_factor(const std::vector<std::pair<double, double>>& profile, int segments, double radius,
+                           double half) {
+    const TriangleMesh m = revolve(profile, segments);
+    double nearest = radius;
+    for (const auto& t : m.triangles) {
+        const Vec3 &a = m.vertices[t[0]], &b = m.vertices[t[1]], &c = m.vertices[t[2]];
+        const Vec3 n = (b - a).cross(c - a).normalized();
+        nearest = std::min(nearest, n.dot(a) - std::abs(n.z()) * half);
+    }
+    return radius / nearest;
+}
+
+/// @p profile (on circles of @p radius about z = -@p half below the middle and z = @p half
+/// above it) pushed outwards about those centres until revolve(profile) circumscribes the solid.
+std::vector<std::pair<double, double>> circumscribed(std::vector<std::pair<double, double>> profile, int segments,
+                                                     double radius, double half) {
+    const double k = circumscribe_factor(profile, segments, radius, half);
+    for (auto& [r, z] : profile) {
+        const double centre = z < 0 ? -half : half;
+        r *= k;
+        z = centre + k * (z - centre);
+    }
+    return profile;
+}
+
 }  // namespace
 
 TriangleMesh box_mesh(const Vec3& sizes) {
@@ -77,7 +108,9 @@ TriangleMesh cylinder_mesh(double radius, double length, int segments) {
     require_positive(length, "length", "cylinder");
     require_segments(segments, "cylinder");
     const double h = 0.5 * length;
-    return revolve({{0.0, -h}, {radius, -h}, {radius, h}, {0.0, h}}, segments);
+    // The side's faces touch the circle of radius at their middles: the caps stay exact.
+    const double outer = radius / std::cos(M_PI / double(segments));
+    return revolve({{0.0, -h}, {outer, -h}, {outer, h}, {0.0, h}}, segments);
 }
 
 TriangleMesh sphere_mesh(double radius, int segments) {
@@ -85,7 +118,7 @@ TriangleMesh sphere_mesh(double radius, int segments) {
     require_segments(segments, "sphere");
     std::vector<std::pair<double, double>> profile;
     arc(profile, radius, 0.0, -M_PI / 2, M_PI / 2, std::max(2, segments / 2));
-    return revolve(profile, segments);
+    return revolve(circumscribed(std::move(profile), segments, radius, 0.0), segments);
 }
 
 TriangleMesh capsule_mesh(double radius, double length, int segments) {
@@ -98,7 +131,7 @@ TriangleMesh capsule_mesh(double radius, double length, int segments) {
     arc(profile, radius, -0.5 * length, -M_PI / 2, 0.0, quarter);
     if (length == 0) profile.pop_back();  // one equator, not two at the same place
     arc(profile, radius, 0.5 * length, 0.0, M_PI / 2, quarter);
-    return revolve(profile, segments);
+    return revolve(circumscribed(std::move(profile), segments, radius, 0.5 * length), segments);
 }
 
 }  // namespace uos

@@ -20,7 +20,8 @@ sys.path.insert(0, str(REPO / "examples"))
 from robot_spheres import URDF, extract_meshes, write_robot  # noqa: E402  the example writes the test robot
 
 BUDGET = 20
-TOL = 0.005  # of a link's diagonal: what the sampled containment may miss beyond worst_gap
+TOL = 1e-9  # of a link's diagonal: rounding only (meshes are held exactly up to worst_gap, and
+# primitives are fitted as polyhedra circumscribed about them)
 
 
 GEOMETRY_LINKS = ("base", "upper", "fore", "tool", "tip")
@@ -231,7 +232,7 @@ def test_containment_per_link_in_the_world(robot_run):
         worst = worst_outside(world, transformed(c, poses[name]), r)
         assert worst <= l["worst_gap"] + tol, (name, worst, l["worst_gap"], tol)
         parent_pose = poses[l["parent"]]
-        assert worst_outside(world, transformed(c, parent_pose), r) > l["worst_gap"] + 10 * tol, name
+        assert worst_outside(world, transformed(c, parent_pose), r) > l["worst_gap"] + 0.05 * l["diagonal"], name
 
 
 def test_urdf_has_spheres_as_collisions_and_keeps_visuals(robot_run):

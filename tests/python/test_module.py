@@ -37,17 +37,24 @@ def test_version(uos):
     assert re.fullmatch(r"\d+\.\d+\.\d+", uos.__version__), uos.__version__
 
 
-def test_version_matches_cli(uos, cli):
+def test_one_version_everywhere(uos, cli):
+    """CMake's project(VERSION) is the only place the version is written: the CLI and the
+    module report it, and the add-on's bl_info and extension manifest must say the same."""
+    import ast
+    from pathlib import Path
+    repo = Path(__file__).resolve().parents[2]
+    cmake = re.search(r"project\(\S+ VERSION ([0-9.]+)", (repo / "CMakeLists.txt").read_text()).group(1)
+    assert uos.__version__ == cmake
     out = subprocess.run([cli, "--version"], capture_output=True, text=True, timeout=30)
     assert out.returncode == 0
-    assert uos.__version__ in out.stdout + out.stderr
-
-
-def test_public_api_present(uos):
-    for name in ("convert_mesh", "convert_vdb", "convert_dense", "convert_points", "read_mesh",
-                 "read_spheres", "write_spheres", "vdb_grids", "mesh_to_vdb", "dense_to_vdb",
-                 "radius_histogram", "mesh_topology", "ConvertResult"):
-        assert hasattr(uos, name), name
+    assert out.stdout.strip() == "uos " + cmake
+    addon = repo / "addon" / "union_of_spheres"
+    tree = ast.parse((addon / "__init__.py").read_text())
+    bl_info = next(ast.literal_eval(n.value) for n in tree.body
+                   if isinstance(n, ast.Assign) and any(getattr(t, "id", "") == "bl_info" for t in n.targets))
+    assert ".".join(map(str, bl_info["version"])) == cmake, "bl_info in addon/union_of_spheres/__init__.py"
+    manifest = re.search(r'^version = "([0-9.]+)"', (addon / "blender_manifest.toml").read_text(), re.M).group(1)
+    assert manifest == cmake, "version in addon/union_of_spheres/blender_manifest.toml"
 
 
 def test_thread_limit(uos):

@@ -1,8 +1,10 @@
 /// @file primitive_meshes.h
 /// @brief Closed, outward-oriented triangle meshes of the URDF primitives (box, cylinder,
 /// sphere, capsule), centred at the origin, so that they take the same route as mesh files.
-/// Round surfaces are polygons inscribed in the true surface: the mesh lies inside the solid,
-/// at most radius * (1 - cos(pi / segments)) from it.
+/// Round surfaces are polyhedra circumscribed about the true surface (every face's plane at
+/// least the radius from the axis or centre), so that spheres holding the mesh hold the true
+/// solid; their vertices lie outside it by a factor 1 / cos(pi / segments) for the cylinder
+/// and about 1 / cos(pi sqrt(2) / segments) for spheres and capsules (1.0021 and 1.0043 at 48).
 #pragma once
 #include "uos/triangle_mesh.h"
 

@@ -1,0 +1,7 @@
+#include "uos/version.h"
+
+namespace uos {
+
+const char* version() { return UOS_VERSION; }  // from CMake (native/CMakeLists.txt)
+
+}  // namespace uos
