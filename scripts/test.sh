@@ -8,24 +8,36 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh || exit 1
 bash scripts/build.sh || exit 1
 export UOS_BUILD_DIR=$(realpath "${UOS_BUILD_DIR:-build}")
+tests_start=$SECONDS
 failed=()
+timings=()
+# run NAME COMMAND...: one suite, its wall time kept for the summary
+run() {
+  local name=$1 start=$SECONDS
+  shift
+  "$@" || failed+=("$name")
+  timings+=("$(printf '%-10s %4d s' "$name" $((SECONDS - start)))")
+}
 
 echo "== C++ tests (ctest)"
-(cd "$UOS_BUILD_DIR" && ctest --output-on-failure -j2 --timeout 900) || failed+=("c++")
-bash scripts/test-sanitize.sh || failed+=("sanitize")
+run c++ bash -c 'cd "$UOS_BUILD_DIR" && ctest --output-on-failure -j2 --timeout 900'
+run sanitize bash scripts/test-sanitize.sh
 
 echo "== Python module and CLI tests (pytest)"
-/usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider || failed+=("python")
+run python /usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider
 
 echo "== Blender add-on tests (headless: Blender 3.4, bpy 4.5 LTS and 5.0)"
-bash scripts/test-blender.sh || failed+=("blender")
+run blender bash scripts/test-blender.sh
 
 echo "== Packages as users install them (extension in bpy 4.5 and 5.0, 3.x zip in Blender 3.4)"
-bash scripts/test-extension.sh || failed+=("extension")
+run extension bash scripts/test-extension.sh
 
 echo "== Windowed Blender under Xvfb (undo, sidebar screenshot in build/windowed/)"
-bash scripts/test-windowed.sh || failed+=("windowed")
+run windowed bash scripts/test-windowed.sh
 
+echo "== Suite times (after the build)"
+printf '%s\n' "${timings[@]}"
+echo "total      $((SECONDS - tests_start)) s"
 if [ ${#failed[@]} -gt 0 ]; then
   echo "FAILED suites: ${failed[*]}"
   exit 1

@@ -13,4 +13,8 @@ target_compile_definitions(uos_tests PRIVATE UOS_CGAL_DATA_TARBALL="/usr/share/d
 set_target_properties(uos_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 uos_sanitize(uos_tests)
 include(GoogleTest)
-gtest_discover_tests(uos_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# One CTest test per GoogleTest test, except the robot's: they share one fit of the test robot
+# (about 30 s), which separate processes would each repeat, so they run as one.
+gtest_discover_tests(uos_tests TEST_FILTER "-RobotSpheres.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+add_test(NAME RobotSpheres.All COMMAND uos_tests --gtest_filter=RobotSpheres.*)
+set_tests_properties(RobotSpheres.All PROPERTIES TIMEOUT 600)

@@ -14,7 +14,9 @@ Files, one concept each:
 * ``reduce.py``        simplify / fit options and the ``uos`` calls behind them
 * ``stats.py``         measurements cached on sphere-set objects for the panel
 * ``jobs.py``          the native work under one progress bar, before any scene change
-* ``operators.py``     the Convert operator (and conversion without it)
+* ``sphere_sets.py``   sphere-set objects: which they are, world-space spheres, target collection
+* ``convert.py``       conversion of objects without the operator (options, routes, sources)
+* ``operators.py``     the Convert operator
 * ``simplify.py``      the Simplify and Measure operators
 * ``surface.py``       the Mesh from Sphere Set operator (union or blobby surface)
 * ``metaballs.py``     the Sphere Set to Metaballs operator (blobby display, morphs too)
@@ -48,16 +50,16 @@ if "bpy" in locals():
     # Script reload (F3 "Reload Scripts"): reload the submodules too.
     import importlib
 
-    for _module in (compat, native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,  # noqa: F821
-                    operators, simplify, surface, metaballs, selection_order, match_sources, morph,
+    for _module in (compat, native, mesh_data, sphere_sets, display_nodes, morph_object, reduce, stats,  # noqa: F821
+                    jobs, convert, operators, simplify, surface, metaballs, selection_order, match_sources, morph,
                     matching, export_spheres, ui):
         importlib.reload(_module)
     del _module
 
 import bpy
 
-from . import (compat, native, mesh_data, display_nodes, morph_object, reduce, stats, jobs,
-               operators, simplify, surface, metaballs, selection_order, match_sources, morph, matching,
+from . import (compat, native, mesh_data, sphere_sets, display_nodes, morph_object, reduce, stats, jobs,
+               convert, operators, simplify, surface, metaballs, selection_order, match_sources, morph, matching,
                export_spheres, ui)
 
 _CLASSES = (

@@ -20,7 +20,7 @@ from bpy.props import EnumProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
 from . import mesh_data, native
-from .operators import is_sphere_set
+from .sphere_sets import is_sphere_set
 
 # Format items, with the extension the file browser gives each (the library picks the writer
 # by the extension, so a path typed with another known extension gets that format).

@@ -23,9 +23,8 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 from . import jobs, morph_object, native, reduce
-from .operators import (ConversionError, ConvertOptions, conversion_stages, convert_mesh_object,
-                        convert_volume_object, is_sphere_set)
-from .simplify import SimplifyError, world_spheres
+from .convert import ConversionError, ConvertOptions, conversion_stages, convert_mesh_object, convert_volume_object
+from .sphere_sets import SphereSetError, is_sphere_set, world_spheres
 
 SOURCE_TYPES = {'MESH', 'VOLUME'}
 DEFAULT_BUDGET = 500
@@ -84,7 +83,7 @@ def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
     if is_sphere_set(obj):
         try:
             centers, radii, _matrix, _scale = world_spheres(obj)
-        except SimplifyError as ex:
+        except SphereSetError as ex:
             raise SourceError(str(ex)) from ex
     else:
         convert = convert_mesh_object if obj.type == 'MESH' else convert_volume_object

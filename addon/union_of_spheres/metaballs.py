@@ -14,8 +14,7 @@ import numpy as np
 from bpy.props import BoolProperty, FloatProperty
 
 from . import compat, jobs, mesh_data, morph_object, native
-from .operators import _target_collection, is_sphere_set
-from .simplify import SimplifyError, world_spheres
+from .sphere_sets import SphereSetError, is_sphere_set, target_collection, world_spheres
 
 #: Metaball polygonisation slows down with thousands of elements (all in one family are
 #: meshed together): above this, the operator asks to simplify first.
@@ -115,7 +114,7 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(jobs.BackgroundOperator, bpy.types.O
                 continue
             try:
                 centres, radii, _matrix, _scale = world_spheres(obj)
-            except SimplifyError as ex:
+            except SphereSetError as ex:
                 self.report({'ERROR'}, f"Cannot make metaballs of '{obj.name}': {ex}")
                 return {'CANCELLED'}
             if len(radii) > ELEMENT_LIMIT and not self.simplify_first:
@@ -172,7 +171,7 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(jobs.BackgroundOperator, bpy.types.O
             element.radius = big
             element.stiffness = s
         obj = bpy.data.objects.new(name, mball)
-        _target_collection(context, source).objects.link(obj)
+        target_collection(context, source).objects.link(obj)
         obj["uos_metaball_blend"] = blend
         if frames:
             OBJECT_OT_uos_sphere_set_to_metaballs._keyframe(mball, frames, blend)

@@ -13,7 +13,7 @@ import bpy
 from bpy.props import EnumProperty, IntProperty, StringProperty
 
 from . import jobs, match_sources, morph_object, selection_order
-from .operators import _target_collection
+from .sphere_sets import target_collection
 
 PATH_ITEMS = (
     ('STRAIGHT', "Straight", "Sphere centres move on straight lines"),
@@ -143,7 +143,7 @@ class OBJECT_OT_uos_morph(jobs.BackgroundOperator, match_sources.MatchProperties
     def _make_object(self, context, keys, morph):
         """The morph object with its keyframes and custom properties (all or nothing)."""
         name = f"{keys[0].name} to {keys[-1].name} Morph"
-        obj = morph_object.new_morph_object(name, morph, _target_collection(context, keys[-1]))
+        obj = morph_object.new_morph_object(name, morph, target_collection(context, keys[-1]))
         try:
             obj[morph_object.SOURCES_KEY] = [key.name for key in keys]
             obj["uos_morph_shape_distance"] = [float(d) for d in morph.shape_distance]

@@ -17,14 +17,10 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, StringProperty
 
 from . import display_nodes, jobs, mesh_data, native, reduce, stats
-from .operators import _target_collection, is_sphere_set
+from .sphere_sets import SphereSetError, is_sphere_set, target_collection, to_object_space, world_spheres
 
 # Custom properties a new simplified object takes over from its original.
 _COPIED_KEYS = ("uos_source", "uos_boundary_points", "uos_voxel_size", "uos_method")
-
-
-class SimplifyError(Exception):
-    """A problem with one sphere-set object, reported to the user as is."""
 
 
 @dataclass
@@ -43,60 +39,27 @@ class Job:
     warnings: List[str] = field(default_factory=list)
 
 
-def world_spheres(obj):
-    """(world centres, world radii, matrix, scale) of a sphere-set object.
-
-    :raises SimplifyError: no ``radius`` attribute, no spheres, Edit Mode, or a
-        matrix that is not a uniform scale (times rotation and translation).
-    """
-    if obj.mode == 'EDIT':
-        raise SimplifyError("it is in Edit Mode; leave Edit Mode first")
-    radii = mesh_data.read_radii(obj.data)
-    if radii is None:
-        raise SimplifyError("its mesh has no float point attribute 'radius'")
-    if len(radii) == 0:
-        raise SimplifyError("it has no spheres")
-    local = mesh_data.read_vertices(obj.data)
-    if len(local) != len(radii):
-        raise SimplifyError(f"{len(local)} vertices but {len(radii)} radii")
-    matrix = mesh_data.matrix_to_numpy(obj.matrix_world)
-    scale, uniform = mesh_data.radius_scale(matrix)
-    if scale <= 0.0:
-        raise SimplifyError("its object matrix has zero scale")
-    if not uniform:
-        sx, sy, sz = (abs(v) for v in obj.matrix_world.to_scale())
-        raise SimplifyError(f"it is scaled non-uniformly ({sx:.4g}, {sy:.4g}, {sz:.4g}), so its "
-                            "spheres are ellipsoids; give it a uniform scale first")
-    return mesh_data.transform_points(matrix, local), radii * scale, matrix, scale
-
-
-def to_object_space(matrix, scale, centers, radii):
-    """World-space spheres in the object space of ``matrix`` (uniform ``scale``)."""
-    inverse = mesh_data.inverse_matrix(matrix)
-    return mesh_data.transform_points(inverse, centers), radii / scale
-
-
 def fit_mesh(obj, override_name, depsgraph):
     """(source object, world (vertices, triangles)) of the mesh a fit of ``obj`` uses.
 
     :param override_name: name of a mesh object chosen in the operator ('' = the remembered one).
-    :raises SimplifyError: when there is no usable mesh.
+    :raises SphereSetError: when there is no usable mesh.
     """
     if override_name:
         source = bpy.data.objects.get(override_name)
         if source is None:
-            raise SimplifyError(f"the source mesh '{override_name}' does not exist")
+            raise SphereSetError(f"the source mesh '{override_name}' does not exist")
     else:
         source = obj.get("uos_source")
         if not isinstance(source, bpy.types.Object):
-            raise SimplifyError("Fit needs the source mesh, and this sphere set remembers none "
+            raise SphereSetError("Fit needs the source mesh, and this sphere set remembers none "
                                 "(or it was deleted); choose one in Source Mesh")
     if source.type != 'MESH' or is_sphere_set(source):
         kind = "a sphere set" if is_sphere_set(source) else f"a {source.type.lower()}"
-        raise SimplifyError(f"Fit needs a mesh as source, but '{source.name}' is {kind}")
+        raise SphereSetError(f"Fit needs a mesh as source, but '{source.name}' is {kind}")
     vertices, triangles = mesh_data.evaluated_world_triangles(source, depsgraph)
     if len(triangles) == 0:
-        raise SimplifyError(f"the source mesh '{source.name}' has no faces")
+        raise SphereSetError(f"the source mesh '{source.name}' has no faces")
     return source, (vertices, triangles)
 
 
@@ -179,7 +142,7 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
     def _inputs(self, obj, depsgraph):
         """World spheres (and the mesh for a fit) of ``obj``; cheap checks only."""
         if self.in_place and (obj.library is not None or obj.override_library is not None):
-            raise SimplifyError("it is linked from a library, so it cannot be changed in place")
+            raise SphereSetError("it is linked from a library, so it cannot be changed in place")
         centers, radii, matrix, scale = world_spheres(obj)
         fit_source, mesh = None, None
         if self.mode in reduce.FIT_MODES:
@@ -193,9 +156,9 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
         try:
             reduction = yield from self.reduce(uos, self.mode, centers, radii, mesh, progress)
         except reduce.ReductionError as ex:
-            raise SimplifyError(str(ex)) from ex
+            raise SphereSetError(str(ex)) from ex
         if len(reduction.radii) == 0:
-            raise SimplifyError("the simplification left no spheres")
+            raise SphereSetError("the simplification left no spheres")
         local_centers, local_radii = to_object_space(matrix, scale, reduction.centers, reduction.radii)
         warnings = []
         measurements = None
@@ -229,7 +192,7 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
     def _new_object(context, job):
         source = job.obj
         obj = mesh_data.new_sphere_set_object(f"{source.name} Simplified", job.centers, job.radii,
-                                              _target_collection(context, source))
+                                              target_collection(context, source))
         try:
             obj.matrix_world = source.matrix_world.copy()
             for key in _COPIED_KEYS:
@@ -273,7 +236,7 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
         for obj in targets:  # every cheap check first, so bad input fails before any work
             try:
                 inputs.append(self._inputs(obj, depsgraph))
-            except SimplifyError as ex:
+            except SphereSetError as ex:
                 self.report({'ERROR'}, f"Cannot simplify '{obj.name}': {ex}")
                 return {'CANCELLED'}
 
@@ -282,7 +245,7 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
             lambda obj: reduce.STAGES[self.mode] + (1 if self.measure else 0),
             lambda obj, progress: self._compute(uos, obj, inputs[targets.index(obj)], progress),
             cancelled="Simplifying '{}' was cancelled; nothing was changed",
-            failed="Cannot simplify '{}'", errors=(SimplifyError,))
+            failed="Cannot simplify '{}'", errors=(SphereSetError,))
         if computed is None:
             return {'CANCELLED'}
 
@@ -321,17 +284,17 @@ class OBJECT_OT_uos_measure(jobs.BackgroundOperator, bpy.types.Operator):
 
         def measure(obj, progress):
             if obj.mode == 'EDIT':
-                raise SimplifyError("it is in Edit Mode; leave Edit Mode first")
+                raise SphereSetError("it is in Edit Mode; leave Edit Mode first")
             radii = mesh_data.read_radii(obj.data)
             if radii is None or len(radii) == 0:
-                raise SimplifyError("it has no spheres")
+                raise SphereSetError("it has no spheres")
             centers = mesh_data.read_vertices(obj.data)
             return obj, (yield lambda: stats.measure(uos, centers, radii, progress))
 
         results = yield from jobs.compute_all(
             self, context.window_manager, uos, targets, lambda obj: 1, measure,
             cancelled="Measuring '{}' was cancelled; nothing was changed",
-            failed="Cannot measure '{}'", errors=(SimplifyError, stats.MeasureUnavailable))
+            failed="Cannot measure '{}'", errors=(SphereSetError, stats.MeasureUnavailable))
         if results is None:
             return {'CANCELLED'}
         for obj, measurements in results:

@@ -11,8 +11,7 @@ import bpy
 from bpy.props import EnumProperty, FloatProperty
 
 from . import jobs, mesh_data, native
-from .operators import _target_collection, is_sphere_set
-from .simplify import SimplifyError, world_spheres
+from .sphere_sets import SphereSetError, is_sphere_set, target_collection, world_spheres
 
 SURFACE_ITEMS = (
     ('UNION', "Union", "The exact surface of the union of spheres"),
@@ -84,13 +83,13 @@ class OBJECT_OT_uos_mesh_from_spheres(jobs.BackgroundOperator, bpy.types.Operato
         meshes = yield from jobs.compute_all(
             self, context.window_manager, uos, targets, lambda obj: 2, surface,
             cancelled="Meshing '{}' was cancelled; nothing was created",
-            failed="Cannot mesh '{}'", errors=(SimplifyError,))
+            failed="Cannot mesh '{}'", errors=(SphereSetError,))
         if meshes is None:
             return {'CANCELLED'}
         made = []
         for obj, (vertices, triangles) in zip(targets, meshes):
             new = mesh_data.new_mesh_object(f"{obj.name} Surface", vertices, triangles,
-                                            _target_collection(context, obj))
+                                            target_collection(context, obj))
             made.append(new)
             self.report({'INFO'}, f"'{new.name}': {len(triangles)} triangles ({self.surface.lower()})")
         jobs.select_results(context, targets, made)

@@ -139,7 +139,6 @@ class FakeWindowManager:
 
 
 def test_progress_feeds_window_manager(addon):
-    operators = sys.modules[ADDON + ".operators"]
 
     wm = FakeWindowManager()
     progress = sys.modules[ADDON + ".jobs"]._Progress(wm, 2)
@@ -155,14 +154,14 @@ def test_progress_feeds_window_manager(addon):
 
 def test_progress_is_fed_by_uos(factory_scene, uos, addon):
     """The real callback is called (on the calling thread) and reaches 1."""
-    operators = sys.modules[ADDON + ".operators"]
+    conversion = sys.modules[ADDON + ".convert"]
     mesh_data = sys.modules[ADDON + ".mesh_data"]
     cube = bpy.data.objects["Cube"]
     vertices, triangles = mesh_data.evaluated_world_triangles(cube, bpy.context.evaluated_depsgraph_get())
 
     wm = FakeWindowManager()
     progress = sys.modules[ADDON + ".jobs"]._Progress(wm, 1)
-    progress.start(0, operators._STAGES['VOLUME'])
+    progress.start(0, conversion._STAGES['VOLUME'])
     uos.convert_mesh(vertices, triangles, resolution=16, progress=progress)
     assert len(wm.values) > 2
     assert wm.values == sorted(wm.values)

@@ -16,6 +16,7 @@ from bl_helpers import ADDON, select_only, sphere_objects
 def stand_for_convert(reports, **options):
     """The Convert operator's methods on plain attributes (no RNA instance headless)."""
     operators = sys.modules[ADDON + ".operators"]
+    conversion = sys.modules[ADDON + ".convert"]
     cls = operators.OBJECT_OT_uos_convert
 
     class Stand:
@@ -31,7 +32,7 @@ def stand_for_convert(reports, **options):
             reports.append((set(kind), message))
 
     stand = Stand()
-    for name, value in vars(operators.ConvertOptions(**options)).items():
+    for name, value in vars(conversion.ConvertOptions(**options)).items():
         setattr(stand, name, value)
     stand.simplify, stand.measure = 'NONE', False
     return stand

@@ -6,7 +6,7 @@ import bpy
 import numpy as np
 import pytest
 
-from bl_helpers import ADDON, select_only, sphere_objects, spheres_of, world_bounds
+from bl_helpers import ADDON, select_only, sphere_objects, spheres_of
 
 
 def convert(**options):
@@ -218,7 +218,6 @@ def test_operator_is_undoable(factory_scene, uos):
 
 
 def test_cancel_from_progress_callback(factory_scene, uos, addon, monkeypatch):
-    operators = sys.modules[ADDON + ".operators"]
     monkeypatch.setattr(sys.modules[ADDON + ".jobs"]._Progress, "__call__", lambda self, stage, fraction: False)
     select_only(bpy.data.objects["Cube"])
     before = set(bpy.data.objects.keys())

@@ -61,39 +61,39 @@ def surface_gap(points, centres, radii):
 
 
 def test_routes_are_the_librarys(addon, uos):
-    operators = sys.modules[ADDON + ".operators"]
+    conversion = sys.modules[ADDON + ".convert"]
     names = [name for name, _description in uos.routes()]
     assert names == ["auto", "volume", "winding", "vertices", "raycast", "scan"]
     # Every mesh route of the Source menu is a uos route under its lower-case name.
     props = bpy.ops.object.uos_convert.get_rna_type().properties
     items = [item.identifier for item in props["source"].enum_items]
-    assert set(operators.MESH_ROUTES.values()) == set(items) - {'POINTS', 'POINTS_WINDING'}
-    for name, item in operators.MESH_ROUTES.items():
+    assert set(conversion.MESH_ROUTES.values()) == set(items) - {'POINTS', 'POINTS_WINDING'}
+    for name, item in conversion.MESH_ROUTES.items():
         assert name in names and item.lower() == name
-    assert operators.METHODS['WINDING'] == "winding number"
+    assert conversion.METHODS['WINDING'] == "winding number"
     assert "winding number" in props["source"].enum_items['WINDING'].description
     assert "shells" in props["source"].enum_items['WINDING'].description
 
 
 def test_mesh_route_asks_the_library(addon, uos):
-    operators = sys.modules[ADDON + ".operators"]
+    conversion = sys.modules[ADDON + ".convert"]
     v = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1],
                   [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]], float)
     t = np.array([[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
                   [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]])
-    assert operators.mesh_route(uos, 'AUTO', v, t) == ('VOLUME', "closed mesh")
-    assert operators.mesh_route(uos, 'AUTO', v, t[2:]) == ('WINDING', "mesh not closed (4 border edges)")
-    assert operators.mesh_route(uos, 'AUTO', v, t[2:]) == (
+    assert conversion.mesh_route(uos, 'AUTO', v, t) == ('VOLUME', "closed mesh")
+    assert conversion.mesh_route(uos, 'AUTO', v, t[2:]) == ('WINDING', "mesh not closed (4 border edges)")
+    assert conversion.mesh_route(uos, 'AUTO', v, t[2:]) == (
         'WINDING', uos.choose_mesh_route(v, t[2:])[1])
     for item in ('VOLUME', 'WINDING', 'VERTICES', 'RAYCAST'):
-        assert operators.mesh_route(uos, item, v, t[2:]) == (item, "")
+        assert conversion.mesh_route(uos, item, v, t[2:]) == (item, "")
     no_faces = np.zeros((0, 3), np.int64)
-    assert operators.mesh_route(uos, 'AUTO', v, no_faces) == ('POINTS', "mesh without faces")
-    assert operators.mesh_route(uos, 'POINTS', v, t) == ('POINTS', "")
-    assert operators.mesh_route(uos, 'POINTS_WINDING', v, t) == ('POINTS_WINDING', "")
-    assert operators.mesh_route(uos, 'WINDING', v, no_faces) == ('POINTS_WINDING', "mesh without faces")
-    with pytest.raises(operators.ConversionError, match="no faces"):
-        operators.mesh_route(uos, 'VOLUME', v, no_faces)
+    assert conversion.mesh_route(uos, 'AUTO', v, no_faces) == ('POINTS', "mesh without faces")
+    assert conversion.mesh_route(uos, 'POINTS', v, t) == ('POINTS', "")
+    assert conversion.mesh_route(uos, 'POINTS_WINDING', v, t) == ('POINTS_WINDING', "")
+    assert conversion.mesh_route(uos, 'WINDING', v, no_faces) == ('POINTS_WINDING', "mesh without faces")
+    with pytest.raises(conversion.ConversionError, match="no faces"):
+        conversion.mesh_route(uos, 'VOLUME', v, no_faces)
 
 
 def test_auto_open_cube_takes_the_winding_number(factory_scene, uos, capfd):
@@ -206,11 +206,12 @@ class _ActiveLayout:
     ('AUTO', True), ('WINDING', True), ('RAYCAST', True), ('VOLUME', False), ('VERTICES', False)])
 def test_shell_thickness_is_active_for_the_routes_that_use_it(factory_scene, addon, source, active):
     operators = sys.modules[ADDON + ".operators"]
+    conversion = sys.modules[ADDON + ".convert"]
 
     class Stand:
         layout = _ActiveLayout()
 
-    for name, value in vars(operators.ConvertOptions(source=source)).items():
+    for name, value in vars(conversion.ConvertOptions(source=source)).items():
         setattr(Stand, name, value)
     Stand.simplify, Stand.measure = 'NONE', True
     operators.OBJECT_OT_uos_convert.draw(Stand, bpy.context)

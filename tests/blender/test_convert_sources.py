@@ -98,8 +98,8 @@ def test_operator_properties(addon):
     assert props["shell_thickness"].subtype == 'DISTANCE'
     for name in ("views", "verification", "shell_thickness"):
         assert props[name].description
-    operators = sys.modules[ADDON + ".operators"]
-    assert set(operators.VERIFICATIONS.values()) == {"auto", "view-rays", "sight-lines", "both", "none"}
+    conversion = sys.modules[ADDON + ".convert"]
+    assert set(conversion.VERIFICATIONS.values()) == {"auto", "view-rays", "sight-lines", "both", "none"}
 
 
 def test_redo_and_undo_flags_unchanged(addon):
@@ -209,9 +209,9 @@ def test_points_by_their_winding_number(factory_scene, uos, capfd):
     again = convert(source='WINDING', resolution=RESOLUTION)
     assert again["uos_method"] == "point-cloud winding number"
     assert np.array_equal(spheres_of(again)[1], radii)
-    operators = sys.modules[ADDON + ".operators"]
-    options = operators.ConvertOptions
-    assert operators.conversion_stages(dots, options(source='POINTS_WINDING')) == 10
+    conversion = sys.modules[ADDON + ".convert"]
+    options = conversion.ConvertOptions
+    assert conversion.conversion_stages(dots, options(source='POINTS_WINDING')) == 10
 
 
 def test_points_without_normals_fail_cleanly(factory_scene, uos, addon):
@@ -227,6 +227,7 @@ def test_points_without_normals_fail_cleanly(factory_scene, uos, addon):
 
     # The operator itself returns CANCELLED with exactly one error naming the object.
     operators = sys.modules[ADDON + ".operators"]
+    conversion = sys.modules[ADDON + ".convert"]
     cls = operators.OBJECT_OT_uos_convert
     reports = []
 
@@ -240,7 +241,7 @@ def test_points_without_normals_fail_cleanly(factory_scene, uos, addon):
             reports.append((set(kind), message))
 
     stand = Stand()
-    for name, value in vars(operators.ConvertOptions(source='POINTS')).items():
+    for name, value in vars(conversion.ConvertOptions(source='POINTS')).items():
         setattr(stand, name, value)
     stand.simplify, stand.measure = 'NONE', False
     assert sys.modules[ADDON + ".jobs"].run(stand._execute(bpy.context)) == {'CANCELLED'}
@@ -268,17 +269,17 @@ def test_verification_reaches_the_native_code(factory_scene, uos, capfd, verific
 
 
 def test_progress_stages_per_route(factory_scene, addon):
-    operators = sys.modules[ADDON + ".operators"]
+    conversion = sys.modules[ADDON + ".convert"]
     cube = bpy.data.objects["Cube"]
-    options = operators.ConvertOptions
-    assert operators.conversion_stages(cube, options(source='VOLUME')) == 5
-    assert operators.conversion_stages(cube, options(source='WINDING')) == 8
-    assert operators.conversion_stages(cube, options(source='RAYCAST')) == 5  # auto: both
-    assert operators.conversion_stages(cube, options(source='RAYCAST', verification='VIEW_RAYS')) == 4
-    assert operators.conversion_stages(cube, options(source='POINTS')) == 3  # auto: sight lines
-    assert operators.conversion_stages(cube, options(source='RAYCAST', verification='BOTH')) == 5
-    assert operators.conversion_stages(cube, options(source='POINTS', verification='NONE')) == 2
-    assert operators.conversion_stages(cube, options(source='AUTO')) == 8  # volume or winding
+    options = conversion.ConvertOptions
+    assert conversion.conversion_stages(cube, options(source='VOLUME')) == 5
+    assert conversion.conversion_stages(cube, options(source='WINDING')) == 8
+    assert conversion.conversion_stages(cube, options(source='RAYCAST')) == 5  # auto: both
+    assert conversion.conversion_stages(cube, options(source='RAYCAST', verification='VIEW_RAYS')) == 4
+    assert conversion.conversion_stages(cube, options(source='POINTS')) == 3  # auto: sight lines
+    assert conversion.conversion_stages(cube, options(source='RAYCAST', verification='BOTH')) == 5
+    assert conversion.conversion_stages(cube, options(source='POINTS', verification='NONE')) == 2
+    assert conversion.conversion_stages(cube, options(source='AUTO')) == 8  # volume or winding
 
 
 @pytest.mark.skipif(not hasattr(bpy.types, "PointCloud"), reason="no point-cloud objects")
@@ -315,11 +316,12 @@ def test_point_cloud_object(factory_scene, uos):
 def test_draw_shows_the_new_options(factory_scene, addon):
     from bl_helpers import RecordingLayout
     operators = sys.modules[ADDON + ".operators"]
+    conversion = sys.modules[ADDON + ".convert"]
 
     class Stand:
         layout = RecordingLayout()
 
-    for name, value in vars(operators.ConvertOptions(source='RAYCAST')).items():
+    for name, value in vars(conversion.ConvertOptions(source='RAYCAST')).items():
         setattr(Stand, name, value)
     Stand.simplify, Stand.measure = 'NONE', True
     operators.OBJECT_OT_uos_convert.draw(Stand, bpy.context)

@@ -6,7 +6,6 @@ and the fit's cover figures in the sidebar.
 
 import json
 import math
-import os
 import re
 import sys
 import xml.etree.ElementTree as ET

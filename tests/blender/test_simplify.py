@@ -267,7 +267,6 @@ def test_bad_value_from_uos_is_reported(factory_scene, uos):
 
 def test_cancel_changes_nothing(factory_scene, uos, addon, monkeypatch):
     obj = convert_cube()
-    operators = sys.modules[ADDON + ".operators"]
     monkeypatch.setattr(sys.modules[ADDON + ".jobs"]._Progress, "__call__", lambda self, stage, fraction: False)
     before = scene_state()
     select_only(obj)

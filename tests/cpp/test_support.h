@@ -227,7 +227,7 @@ inline std::size_t hausdorff_violations(const SphereSet& spheres, const std::fun
                         ADD_FAILURE() << "union reaches a point " << f << " outside the surface at " << p.transpose();
                 } else if (f < -eps && f > -eps - 4 * w) {
                     ++shell;
-                    if (!(index.depth(p) > 0) && ++bad <= 5 && report)
+                    if (!index.inside(p) && ++bad <= 5 && report)
                         ADD_FAILURE() << "union misses a point " << -f << " inside the surface at " << p.transpose();
                 }
                 if (std::abs(f) < w) {  // project onto the surface
@@ -245,8 +245,8 @@ inline std::size_t hausdorff_violations(const SphereSet& spheres, const std::fun
                         n = gradient(p).normalized();
                     }
                     ++surface;
-                    const bool in = index.depth(p) > 0;
-                    const bool crosses = in ? !index.inside(p + eps * n) : index.depth(p - eps * n) > 0;
+                    const bool in = index.inside(p);
+                    const bool crosses = in ? !index.inside(p + eps * n) : index.inside(p - eps * n);
                     if (!crosses && ++bad <= 5 && report)
                         ADD_FAILURE() << "true surface point " << p.transpose() << " is over " << eps
                                       << " from the union surface";
