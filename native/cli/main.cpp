@@ -142,6 +142,22 @@ std::string out_of_memory(const std::string& route) {
     return "out of memory";
 }
 
+/// The conversion @p convert returns, with its errors naming @p what (the input file or
+/// files): a library error or running out of memory becomes one uos::Error "WHAT: ...",
+/// the latter with a hint for @p route; a cancel passes through as it is.
+template <class Convert>
+uos::ConvertResult naming_errors(const std::string& what, const std::string& route, Convert&& convert) {
+    try {
+        return convert();
+    } catch (const uos::Cancelled&) {
+        throw;
+    } catch (const uos::Error& e) {
+        throw uos::Error(what + ": " + e.what());
+    } catch (const std::bad_alloc&) {
+        throw uos::Error(what + ": " + out_of_memory(route));
+    }
+}
+
 int run_convert(const ConvertArgs& a) {
     uos::check_output_path(a.output, uos::OutputKind::Spheres);  // before any work
     const std::string& input = a.inputs.front();
@@ -227,15 +243,7 @@ int run_convert(const ConvertArgs& a) {
         if (!a.quiet)
             std::fprintf(stderr, "%s: grid '%s', inside %s %g\n", input.c_str(), grid->getName().c_str(),
                          volume.rule == uos::InsideRule::Below ? "below" : "above", volume.threshold);
-        try {
-            result = uos::convert_volume(volume, options, progress);
-        } catch (const uos::Cancelled&) {
-            throw;
-        } catch (const uos::Error& e) {
-            throw uos::Error(input + ": " + e.what());
-        } catch (const std::bad_alloc&) {
-            throw uos::Error(input + ": " + out_of_memory(route));
-        }
+        result = naming_errors(input, route, [&] { return uos::convert_volume(volume, options, progress); });
         result.route = "volume";
         result.route_reason = asked ? "" : kind;
     } else if (points) {
@@ -263,15 +271,7 @@ int run_convert(const ConvertArgs& a) {
                              describe_views(scan).c_str());
         }
         mesh_options.route = requested;
-        try {
-            result = uos::convert_scan_route(scan, mesh_options, progress);
-        } catch (const uos::Cancelled&) {
-            throw;
-        } catch (const uos::Error& e) {
-            throw uos::Error(what + ": " + e.what());
-        } catch (const std::bad_alloc&) {
-            throw uos::Error(what + ": " + out_of_memory(route));
-        }
+        result = naming_errors(what, route, [&] { return uos::convert_scan_route(scan, mesh_options, progress); });
         result.route_reason = asked ? "" : kind;
     } else {
         auto mesh = uos::read_mesh(input);
@@ -293,16 +293,8 @@ int run_convert(const ConvertArgs& a) {
             auto_reason = choice.reason;
             mesh_options.route = choice.route;  // chosen once: the topology check is not run again
         }
-        try {
-            result = uos::convert_mesh_route(mesh, mesh_options, progress);
-            if (!asked) result.route_reason = auto_reason;
-        } catch (const uos::Cancelled&) {
-            throw;
-        } catch (const uos::Error& e) {
-            throw uos::Error(input + ": " + e.what());
-        } catch (const std::bad_alloc&) {
-            throw uos::Error(input + ": " + out_of_memory(route));
-        }
+        result = naming_errors(input, route, [&] { return uos::convert_mesh_route(mesh, mesh_options, progress); });
+        if (!asked) result.route_reason = auto_reason;
         route = result.route;
     }
     uos::write_spheres(a.output, result.spheres, a.ascii);
