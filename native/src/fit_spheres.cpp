@@ -352,6 +352,208 @@ std::vector<Ball> refine_step(const std::vector<Ball>& balls, const std::vector<
 
 using namespace detail;
 
+namespace {
+
+/// The candidate balls: inscribed balls (radius the distance to the surface) at the given
+/// centres that lie inside the mesh, thinned by a stride to at most max(6000, 4 @p count),
+/// one per centre (duplicates would count towards the budget twice).
+std::vector<detail::Ball> inscribed_candidates(const SphereSet& candidates, const MeshDistance& dist, double diag,
+                                               std::size_t count) {
+    std::vector<detail::Ball> cand;
+    const std::size_t limit = std::max<std::size_t>(6000, 4 * count);
+    const std::size_t stride = std::max<std::size_t>(1, (candidates.size() + limit - 1) / limit);
+    std::vector<Vec3> centers;
+    for (std::size_t i = 0; i < candidates.size(); i += stride)
+        centers.push_back(candidates.centers.row(Eigen::Index(i)).transpose());
+    std::vector<double> r(centers.size());
+    std::vector<char> inside(centers.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, centers.size(), 64), [&](const auto& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            const double s = dist.signed_distance(centers[i]);
+            inside[i] = s < 0;
+            r[i] = -s;
+        }
+    });
+    for (std::size_t i = 0; i < centers.size(); ++i)
+        if (inside[i] && r[i] > 1e-9 * diag) cand.push_back({centers[i], r[i]});
+    std::sort(cand.begin(), cand.end(), [](const detail::Ball& a, const detail::Ball& b) {
+        return std::lexicographical_compare(a.c.data(), a.c.data() + 3, b.c.data(), b.c.data() + 3);
+    });
+    cand.erase(std::unique(cand.begin(), cand.end(),
+                           [](const detail::Ball& a, const detail::Ball& b) { return a.c == b.c; }),
+               cand.end());
+    if (cand.empty()) throw Error("fit: no candidate sphere centre lies inside the source mesh");
+    if (cand.size() < count)
+        throw Error("fit: only " + std::to_string(cand.size()) + " candidate spheres for a count of " +
+                    std::to_string(count) + " (convert at a finer resolution)");
+    return cand;
+}
+
+/// Exactly @p count of the candidates @p cand (which may be thinned): the greedy set cover
+/// of the @p samples at the smallest cover distance (bisected) that needs at most @p count
+/// balls; the rest of the budget on what is left uncovered at smaller distances, and, when
+/// still short (candidates with nothing left to cover), the candidates farthest from the
+/// chosen centres. @p cover_distance receives the distance found.
+std::vector<detail::Ball> select_by_cover(std::vector<detail::Ball> cand, const std::vector<Vec3>& samples,
+                                          const detail::PointGrid& grid, std::size_t count, double diag,
+                                          double& cover_distance, const Progress& progress) {
+    using detail::greedy_cover;
+    std::vector<char> covered(samples.size(), 0);
+    std::vector<std::size_t> selected;
+    double d_hi = diag / 256.0, d_lo = 0.0;
+    auto bracket = [&] {
+        for (;;) {
+            selected.clear();
+            std::fill(covered.begin(), covered.end(), 0);
+            const auto in_grid = [&](std::size_t j, auto&& f) { grid.for_each_in_ball(cand[j].c, cand[j].r + d_hi, f); };
+            if (greedy_cover(cand.size(), in_grid, count, selected, covered)) return;
+            d_lo = d_hi;
+            d_hi *= 2.0;
+            if (d_hi > 4 * diag) throw Error("fit: the candidates cannot cover the mesh surface");
+        }
+    };
+    bracket();
+    // Small counts need a large cover distance, where every candidate holds most samples:
+    // thin the candidates so that the cover lists stay within about 30 million entries.
+    {
+        const std::size_t probe = std::min<std::size_t>(cand.size(), 128);
+        double held = 0;
+        for (std::size_t k = 0; k < probe; ++k) {
+            const detail::Ball& b = cand[k * cand.size() / probe];
+            grid.for_each_in_ball(b.c, b.r + d_hi, [&](std::uint32_t) { held += 1; });
+        }
+        const double estimate = held / double(probe) * double(cand.size());
+        const auto keep = std::max<std::size_t>(4 * count, std::size_t(double(cand.size()) * 3e7 / estimate));
+        if (estimate > 3e7 && keep < cand.size()) {
+            std::vector<detail::Ball> thinned;
+            for (std::size_t k = 0; k < keep; ++k) thinned.push_back(cand[k * cand.size() / keep]);
+            cand = std::move(thinned);
+            d_lo = 0.0;
+            bracket();
+        }
+    }
+    const detail::CoverLists lists(cand, grid, d_hi);
+    std::vector<std::size_t> best = selected;
+    for (int it = 0; it < 16; ++it) {
+        const double mid = 0.5 * (d_lo + d_hi);
+        selected.clear();
+        std::fill(covered.begin(), covered.end(), 0);
+        const auto in_lists = [&](std::size_t j, auto&& f) { lists.for_each(j, mid, f); };
+        if (greedy_cover(cand.size(), in_lists, count, selected, covered)) {
+            d_hi = mid;
+            best = selected;
+        } else {
+            d_lo = mid;
+        }
+        progress.report("fit: select", 0.1 + 0.6 * double(it + 1) / 16.0);
+    }
+    // Spend the rest of the budget on what is not covered at smaller distances.
+    selected = best;
+    for (double d = d_lo; selected.size() < count && d > 1e-6 * diag; d *= 0.5) {
+        std::fill(covered.begin(), covered.end(), 0);
+        for (std::size_t j : selected) lists.for_each(j, d, [&](std::uint32_t i) { covered[i] = 1; });
+        greedy_cover(cand.size(), [&](std::size_t j, auto&& f) { lists.for_each(j, d, f); }, count, selected,
+                     covered);
+    }
+    // Rarely the budget is still not spent: add the candidates farthest from the chosen centres.
+    if (selected.size() < count) {
+        std::vector<double> gap(cand.size(), std::numeric_limits<double>::infinity());
+        std::vector<char> chosen(cand.size(), 0);
+        auto take = [&](std::size_t j) {
+            chosen[j] = 1;
+            for (std::size_t k = 0; k < cand.size(); ++k) gap[k] = std::min(gap[k], (cand[k].c - cand[j].c).norm());
+        };
+        for (std::size_t j : selected) take(j);
+        while (selected.size() < count) {
+            std::size_t far = 0;
+            double most = -1;
+            for (std::size_t k = 0; k < cand.size(); ++k)
+                if (!chosen[k] && gap[k] > most) { most = gap[k]; far = k; }
+            selected.push_back(far);
+            take(far);
+        }
+    }
+    cover_distance = d_hi;
+    std::vector<detail::Ball> balls;
+    for (std::size_t j : selected) balls.push_back(cand[j]);
+    return balls;
+}
+
+/// The fit's error on a state: the largest two-sided sample error (mesh samples to the
+/// balls, union-surface and crease samples to the mesh) plus twice the mean, since the
+/// maximum leads and the mean keeps the rest of the surface (and the volume) from drifting.
+/// Fills @p near (each mesh sample's ball, through @p lists) and the union samples @p us,
+/// their spheres @p uo and their signed distances outside the mesh @p ur.
+double fit_error(const std::vector<detail::Ball>& bs, const std::vector<Vec3>& samples, const detail::NearList& lists,
+                 const MeshDistance& dist, double union_spacing, detail::Nearest& near, std::vector<Vec3>& us,
+                 std::vector<std::uint32_t>& uo, std::vector<double>& ur) {
+    near = detail::nearest_in_lists(samples, bs, lists);
+    const SphereSet set = detail::to_sphere_set(bs);
+    us = sample_union_surface(set, union_spacing, &uo);
+    std::vector<std::array<std::uint32_t, 2>> pairs;
+    const auto creases = sample_union_creases(set, 0.5 * union_spacing, &pairs);
+    for (std::size_t k = 0; k < creases.size(); ++k) {
+        us.push_back(creases[k]);
+        uo.push_back(pairs[k][0]);
+        us.push_back(creases[k]);
+        uo.push_back(pairs[k][1]);
+    }
+    ur.assign(us.size(), 0.0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, us.size(), 256), [&](const auto& range) {
+        for (std::size_t q = range.begin(); q != range.end(); ++q) ur[q] = -dist.signed_distance(us[q]);
+    });
+    double worst_err = 0, sum = 0;
+    for (double d : near.d) { worst_err = std::max(worst_err, std::abs(d)); sum += std::abs(d); }
+    for (double d : ur) { worst_err = std::max(worst_err, std::abs(d)); sum += std::abs(d); }
+    return worst_err + 2.0 * sum / double(near.d.size() + ur.size());
+}
+
+/// Refinement: up to @p iterations steps (detail::refine_step) from @p balls with a halving
+/// step when a trial is worse, returning the best state by fit_error. Each mesh sample looks
+/// at its nearest balls (the lists refreshed every 8 rounds).
+std::vector<detail::Ball> refine(std::vector<detail::Ball> balls, const std::vector<Vec3>& samples,
+                                 const MeshDistance& dist, double sample_spacing, double offset, double diag,
+                                 int iterations, const Progress& progress) {
+    const double union_spacing = 1.5 * sample_spacing;
+    detail::NearList lists = detail::near_lists(samples, balls);
+    detail::Nearest near;
+    std::vector<Vec3> us;
+    std::vector<std::uint32_t> uo;
+    std::vector<double> ur;
+    double err = fit_error(balls, samples, lists, dist, union_spacing, near, us, uo, ur);
+    std::vector<detail::Ball> best_balls = balls;
+    double best_err = err;
+    double step = 0.5 * std::max(offset, sample_spacing);
+    for (int it = 0; it < iterations; ++it) {
+        if (it > 0 && it % 8 == 0) lists = detail::near_lists(samples, balls);
+        auto trial = detail::refine_step(balls, samples, near, us, uo, ur, std::max(err, 1e-12 * diag), step);
+        detail::Nearest tn;
+        std::vector<Vec3> tus;
+        std::vector<std::uint32_t> tuo;
+        std::vector<double> tur;
+        const double terr = fit_error(trial, samples, lists, dist, union_spacing, tn, tus, tuo, tur);
+        if (terr < best_err) {
+            best_err = terr;
+            best_balls = trial;
+        }
+        if (terr <= err * 1.02) {
+            balls = std::move(trial);
+            near = std::move(tn);
+            us = std::move(tus);
+            uo = std::move(tuo);
+            ur = std::move(tur);
+            err = terr;
+        } else {
+            step *= 0.5;
+            if (step < 0.02 * sample_spacing) break;  // converged
+        }
+        progress.report("fit: refine", double(it + 1) / double(iterations));
+    }
+    return best_balls;
+}
+
+}  // namespace
+
 FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, const FitOptions& options,
                       const Progress& progress) {
     validate_mesh(mesh, "the fit's source mesh");
@@ -365,216 +567,43 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
     if (!(diag > 0)) throw Error("fit: the source mesh is degenerate (zero extent)");
     const MeshDistance dist(mesh);
 
-    // Candidates: inscribed balls at the given centres, thinned to a few thousand.
-    std::vector<Ball> cand;
-    {
-        const std::size_t limit = std::max<std::size_t>(6000, 4 * options.count);
-        const std::size_t stride = std::max<std::size_t>(1, (candidates.size() + limit - 1) / limit);
-        std::vector<Vec3> centers;
-        for (std::size_t i = 0; i < candidates.size(); i += stride)
-            centers.push_back(candidates.centers.row(Eigen::Index(i)).transpose());
-        std::vector<double> r(centers.size());
-        std::vector<char> inside(centers.size());
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, centers.size(), 64), [&](const auto& range) {
-            for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                const double s = dist.signed_distance(centers[i]);
-                inside[i] = s < 0;
-                r[i] = -s;
-            }
-        });
-        for (std::size_t i = 0; i < centers.size(); ++i)
-            if (inside[i] && r[i] > 1e-9 * diag) cand.push_back({centers[i], r[i]});
-        // One candidate per centre: duplicates would count towards the budget twice.
-        std::sort(cand.begin(), cand.end(), [](const Ball& a, const Ball& b) {
-            return std::lexicographical_compare(a.c.data(), a.c.data() + 3, b.c.data(), b.c.data() + 3);
-        });
-        cand.erase(std::unique(cand.begin(), cand.end(), [](const Ball& a, const Ball& b) { return a.c == b.c; }),
-                   cand.end());
-    }
-    if (cand.empty()) throw Error("fit: no candidate sphere centre lies inside the source mesh");
-    if (cand.size() < options.count)
-        throw Error("fit: only " + std::to_string(cand.size()) + " candidate spheres for a count of " +
-                    std::to_string(options.count) + " (convert at a finer resolution)");
-
+    std::vector<detail::Ball> cand = inscribed_candidates(candidates, dist, diag, options.count);
     const std::size_t nsamples =
         options.surface_samples ? options.surface_samples : std::clamp<std::size_t>(20000 + 60 * options.count, 20000, 120000);
-    const auto samples = sample_surface(mesh, nsamples);
+    const auto samples = detail::sample_surface(mesh, nsamples);
     const double area = mesh_area(mesh);
     FitResult result;
     result.sample_spacing = std::sqrt(area / double(nsamples));
-    const PointGrid grid(samples, std::max(diag / 64.0, 2.0 * result.sample_spacing));
+    const detail::PointGrid grid(samples, std::max(diag / 64.0, 2.0 * result.sample_spacing));
     progress.report("fit: select", 0.0);
-
-    // Bisect the cover distance: the smallest one whose greedy cover needs <= count balls.
-    std::vector<char> covered(samples.size(), 0);
-    std::vector<std::size_t> selected;
-    double d_hi = diag / 256.0, d_lo = 0.0;
-    auto bracket = [&] {
-        for (;;) {
-            selected.clear();
-            std::fill(covered.begin(), covered.end(), 0);
-            const auto in_grid = [&](std::size_t j, auto&& f) { grid.for_each_in_ball(cand[j].c, cand[j].r + d_hi, f); };
-            if (greedy_cover(cand.size(), in_grid, options.count, selected, covered)) return;
-            d_lo = d_hi;
-            d_hi *= 2.0;
-            if (d_hi > 4 * diag) throw Error("fit: the candidates cannot cover the mesh surface");
-        }
-    };
-    bracket();
-    // Small counts need a large cover distance, where every candidate holds most samples:
-    // thin the candidates so that the cover lists stay within about 30 million entries.
-    {
-        const std::size_t probe = std::min<std::size_t>(cand.size(), 128);
-        double held = 0;
-        for (std::size_t k = 0; k < probe; ++k) {
-            const Ball& b = cand[k * cand.size() / probe];
-            grid.for_each_in_ball(b.c, b.r + d_hi, [&](std::uint32_t) { held += 1; });
-        }
-        const double estimate = held / double(probe) * double(cand.size());
-        const auto keep = std::max<std::size_t>(4 * options.count, std::size_t(double(cand.size()) * 3e7 / estimate));
-        if (estimate > 3e7 && keep < cand.size()) {
-            std::vector<Ball> thinned;
-            for (std::size_t k = 0; k < keep; ++k) thinned.push_back(cand[k * cand.size() / keep]);
-            cand = std::move(thinned);
-            d_lo = 0.0;
-            bracket();
-        }
-    }
-    const CoverLists lists(cand, grid, d_hi);
-    std::vector<std::size_t> best = selected;
-    for (int it = 0; it < 16; ++it) {
-        const double mid = 0.5 * (d_lo + d_hi);
-        selected.clear();
-        std::fill(covered.begin(), covered.end(), 0);
-        const auto in_lists = [&](std::size_t j, auto&& f) { lists.for_each(j, mid, f); };
-        if (greedy_cover(cand.size(), in_lists, options.count, selected, covered)) {
-            d_hi = mid;
-            best = selected;
-        } else {
-            d_lo = mid;
-        }
-        progress.report("fit: select", 0.1 + 0.6 * double(it + 1) / 16.0);
-    }
-    // Spend the rest of the budget on what is not covered at smaller distances.
-    selected = best;
-    for (double d = d_lo; selected.size() < options.count && d > 1e-6 * diag; d *= 0.5) {
-        std::fill(covered.begin(), covered.end(), 0);
-        for (std::size_t j : selected) lists.for_each(j, d, [&](std::uint32_t i) { covered[i] = 1; });
-        greedy_cover(cand.size(), [&](std::size_t j, auto&& f) { lists.for_each(j, d, f); }, options.count, selected,
-                     covered);
-    }
-    // Rarely (candidates with nothing left to cover) the budget is still not spent: add the
-    // candidates farthest from the chosen centres.
-    if (selected.size() < options.count) {
-        std::vector<double> gap(cand.size(), std::numeric_limits<double>::infinity());
-        std::vector<char> chosen(cand.size(), 0);
-        auto take = [&](std::size_t j) {
-            chosen[j] = 1;
-            for (std::size_t k = 0; k < cand.size(); ++k) gap[k] = std::min(gap[k], (cand[k].c - cand[j].c).norm());
-        };
-        for (std::size_t j : selected) take(j);
-        while (selected.size() < options.count) {
-            std::size_t far = 0;
-            double most = -1;
-            for (std::size_t k = 0; k < cand.size(); ++k)
-                if (!chosen[k] && gap[k] > most) { most = gap[k]; far = k; }
-            selected.push_back(far);
-            take(far);
-        }
-    }
-    result.cover_distance = d_hi;
-    std::vector<Ball> balls;
-    for (std::size_t j : selected) balls.push_back(cand[j]);
+    std::vector<detail::Ball> balls =
+        select_by_cover(std::move(cand), samples, grid, options.count, diag, result.cover_distance, progress);
     progress.report("fit: select", 1.0);
 
-    // Grow: half the largest sample distance (balanced), or all of it plus the spacing.
-    Nearest near = nearest_balls(samples, balls);
+    // Balanced: every ball grows by half the largest distance of a sample outside them.
+    const detail::Nearest near = detail::nearest_balls(samples, balls);
     const double worst = *std::max_element(near.d.begin(), near.d.end());
-    {
-        result.offset = 0.5 * std::max(0.0, worst);
-        for (auto& b : balls) b.r += result.offset;
-    }
+    result.offset = 0.5 * std::max(0.0, worst);
+    for (auto& b : balls) b.r += result.offset;
 
-    const int iterations = options.refine_iterations;
-    if (iterations > 0) {
-        // Refine, keeping the best state by the largest two-sided sample error. Each mesh
-        // sample looks at its kNear nearest balls (refreshed every few rounds); the union
-        // samples come with the sphere they lie on.
-        const double union_spacing = 1.5 * result.sample_spacing;
-        NearList lists = near_lists(samples, balls);
-        auto evaluate = [&](const std::vector<Ball>& bs, Nearest& nr, std::vector<Vec3>& us,
-                            std::vector<std::uint32_t>& uo, std::vector<double>& ur) {
-            nr = nearest_in_lists(samples, bs, lists);
-            const SphereSet set = to_sphere_set(bs);
-            us = sample_union_surface(set, union_spacing, &uo);
-            std::vector<std::array<std::uint32_t, 2>> pairs;
-            const auto creases = sample_union_creases(set, 0.5 * union_spacing, &pairs);
-            for (std::size_t k = 0; k < creases.size(); ++k) {
-                us.push_back(creases[k]);
-                uo.push_back(pairs[k][0]);
-                us.push_back(creases[k]);
-                uo.push_back(pairs[k][1]);
-            }
-            ur.assign(us.size(), 0.0);
-            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, us.size(), 256), [&](const auto& range) {
-                for (std::size_t q = range.begin(); q != range.end(); ++q) ur[q] = -dist.signed_distance(us[q]);
-            });
-            // The largest sample error plus twice the mean: the maximum leads, the mean
-            // keeps the rest of the surface (and the volume) from drifting.
-            double worst_err = 0, sum = 0;
-            for (double d : nr.d) { worst_err = std::max(worst_err, std::abs(d)); sum += std::abs(d); }
-            for (double d : ur) { worst_err = std::max(worst_err, std::abs(d)); sum += std::abs(d); }
-            return worst_err + 2.0 * sum / double(nr.d.size() + ur.size());
-        };
-        std::vector<Vec3> us;
-        std::vector<std::uint32_t> uo;
-        std::vector<double> ur;
-        double err = evaluate(balls, near, us, uo, ur);
-        std::vector<Ball> best_balls = balls;
-        double best_err = err;
-        double step = 0.5 * std::max(result.offset, result.sample_spacing);
-        for (int it = 0; it < iterations; ++it) {
-            if (it > 0 && it % 8 == 0) lists = near_lists(samples, balls);
-            auto trial = refine_step(balls, samples, near, us, uo, ur, std::max(err, 1e-12 * diag), step);
-            Nearest tn;
-            std::vector<Vec3> tus;
-            std::vector<std::uint32_t> tuo;
-            std::vector<double> tur;
-            const double terr = evaluate(trial, tn, tus, tuo, tur);
-            if (terr < best_err) {
-                best_err = terr;
-                best_balls = trial;
-            }
-            if (terr <= err * 1.02) {
-                balls = std::move(trial);
-                near = std::move(tn);
-                us = std::move(tus);
-                uo = std::move(tuo);
-                ur = std::move(tur);
-                err = terr;
-            } else {
-                step *= 0.5;
-                if (step < 0.02 * result.sample_spacing) break;  // converged
-            }
-            progress.report("fit: refine", double(it + 1) / double(iterations));
-        }
-        balls = std::move(best_balls);
-    }
+    if (options.refine_iterations > 0)
+        balls = refine(std::move(balls), samples, dist, result.sample_spacing, result.offset, diag,
+                       options.refine_iterations, progress);
     if (options.conservative) {
-        const auto fit = conservative_fit(mesh, dist, std::move(balls), result.sample_spacing, diag, progress);
+        const auto fit = detail::conservative_fit(mesh, dist, std::move(balls), result.sample_spacing, diag, progress);
         balls = fit.balls;
         result.worst_gap = fit.worst_gap;
         result.worst_protrusion = fit.worst_protrusion;
         result.cover_certified = fit.certified;
     } else {
         // Sampled figures (no bound): the fit's samples outside, its union's surface outside.
-        for (double d : nearest_balls(samples, balls).d) result.worst_gap = std::max(result.worst_gap, d);
+        for (double d : detail::nearest_balls(samples, balls).d) result.worst_gap = std::max(result.worst_gap, d);
         std::vector<Vec3> us;
         std::vector<std::uint32_t> uo;
         std::vector<double> ur;
-        protrusion(balls, dist, 1.5 * result.sample_spacing, us, uo, ur, &result.worst_protrusion);
+        detail::protrusion(balls, dist, 1.5 * result.sample_spacing, us, uo, ur, &result.worst_protrusion);
     }
-    result.spheres = to_sphere_set(balls);
+    result.spheres = detail::to_sphere_set(balls);
     progress.report("fit: refine", 1.0);
     if (options.measure) result.distance = union_mesh_distance(result.spheres, mesh, diag / 500.0);
     return result;
