@@ -20,7 +20,7 @@ import traceback
 
 import bpy
 
-from . import native
+from . import mesh_data, native
 
 
 class JobState:
@@ -237,16 +237,15 @@ def off_main(call):
 
 def create_all(make, items):
     """``[make(item) for item in items]``, all or nothing: when one fails, the objects made so
-    far are removed with their meshes and the error is raised again."""
+    far are removed with their data and actions (``make`` cleans up after itself) and the
+    error is raised again."""
     created = []
     try:
         for item in items:
             created.append(make(item))
     except Exception:
         for obj in created:  # leave the scene as it was
-            mesh = obj.data
-            bpy.data.objects.remove(obj)
-            bpy.data.meshes.remove(mesh)
+            mesh_data.remove_new_object(obj)
         raise
     return created
 

@@ -198,6 +198,31 @@ def add_point_attribute(mesh, name, values):
     return attribute
 
 
+def remove_new_object(obj):
+    """Undo the creation of ``obj``, made in this operator run: remove it, its action, and its
+    mesh or metaball data with theirs (:func:`remove_data`), leaving no orphan data behind."""
+    data = obj.data
+    action = obj.animation_data.action if obj.animation_data is not None else None
+    bpy.data.objects.remove(obj)
+    if action is not None:
+        bpy.data.actions.remove(action)
+    remove_data(data)
+
+
+def remove_data(data):
+    """Remove a mesh or metaball datablock made in this operator run, with its action
+    (nothing for None)."""
+    if data is None:
+        return
+    action = data.animation_data.action if getattr(data, "animation_data", None) is not None else None
+    if isinstance(data, bpy.types.Mesh):
+        bpy.data.meshes.remove(data)
+    elif isinstance(data, bpy.types.MetaBall):
+        bpy.data.metaballs.remove(data)
+    if action is not None:
+        bpy.data.actions.remove(action)
+
+
 def new_sphere_set_object(name, centers, radii, collection):
     """Create and link an object with a :func:`new_sphere_set_mesh`."""
     mesh = new_sphere_set_mesh(name, centers, radii)

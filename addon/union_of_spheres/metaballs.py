@@ -143,12 +143,14 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(jobs.BackgroundOperator, bpy.types.O
             done = dict(zip(big, simplified))
             plans = [(obj, (done[obj].centers, done[obj].radii) if obj in done else s) for obj, s in plans]
 
-        made = []
-        for obj, spheres in plans:
+        def make(plan):
+            obj, spheres = plan
             frames = _morph_frames(obj) if spheres is None else None
             radii = frames[0][2] if frames else spheres[1]
             blend = self.blend if self.blend > 0.0 else _default_blend(radii)
-            made.append(self._make(context, obj, spheres, frames, blend))
+            return self._make(context, obj, spheres, frames, blend)
+
+        made = jobs.create_all(make, plans)  # all or nothing: a failure leaves the scene as it was
         jobs.select_results(context, targets, made)
         for obj in made:
             self.report({'INFO'}, f"'{obj.name}': {len(obj.data.elements)} metaball elements")
@@ -156,25 +158,34 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(jobs.BackgroundOperator, bpy.types.O
 
     @staticmethod
     def _make(context, source, spheres, frames, blend):
-        """The Metaball object of ``source`` (static spheres, or per-frame ``frames``)."""
+        """The Metaball object of ``source`` (static spheres, or per-frame ``frames``); on a
+        failure what it made is removed and the error raised again."""
         name = f"{source.name} Metaballs"
         centres, radii = spheres if spheres is not None else frames[0][1:]
         mball = bpy.data.metaballs.new(name)
-        mball.threshold = THRESHOLD
-        extent = float(np.linalg.norm((centres + radii[:, None]).max(0) - (centres - radii[:, None]).min(0)))
-        mball.resolution = max(float(radii.min()) / 2.0, extent / 200.0)
-        mball.render_resolution = max(float(radii.min()) / 3.0, extent / 400.0)
-        influence, stiffness = element_parameters(radii, blend)
-        for c, big, s in zip(centres, influence, stiffness):
-            element = mball.elements.new()
-            element.co = c
-            element.radius = big
-            element.stiffness = s
-        obj = bpy.data.objects.new(name, mball)
-        target_collection(context, source).objects.link(obj)
-        obj["uos_metaball_blend"] = blend
-        if frames:
-            OBJECT_OT_uos_sphere_set_to_metaballs._keyframe(mball, frames, blend)
+        obj = None
+        try:
+            mball.threshold = THRESHOLD
+            extent = float(np.linalg.norm((centres + radii[:, None]).max(0) - (centres - radii[:, None]).min(0)))
+            mball.resolution = max(float(radii.min()) / 2.0, extent / 200.0)
+            mball.render_resolution = max(float(radii.min()) / 3.0, extent / 400.0)
+            influence, stiffness = element_parameters(radii, blend)
+            for c, big, s in zip(centres, influence, stiffness):
+                element = mball.elements.new()
+                element.co = c
+                element.radius = big
+                element.stiffness = s
+            if frames:
+                OBJECT_OT_uos_sphere_set_to_metaballs._keyframe(mball, frames, blend)
+            obj = bpy.data.objects.new(name, mball)
+            obj["uos_metaball_blend"] = blend
+            target_collection(context, source).objects.link(obj)
+        except Exception:
+            if obj is not None:
+                mesh_data.remove_new_object(obj)
+            else:
+                mesh_data.remove_data(mball)
+            raise
         return obj
 
     @staticmethod

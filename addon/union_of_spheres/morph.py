@@ -12,7 +12,7 @@ scene as it was.
 import bpy
 from bpy.props import EnumProperty, IntProperty, StringProperty
 
-from . import jobs, match_sources, morph_object, selection_order
+from . import jobs, match_sources, mesh_data, morph_object, selection_order
 from .sphere_sets import target_collection
 
 PATH_ITEMS = (
@@ -152,11 +152,7 @@ class OBJECT_OT_uos_morph(jobs.BackgroundOperator, match_sources.MatchProperties
             morph_object.keyframe_factor(obj, self.frame_start, self.frame_length, self.easing,
                                          context.scene.frame_current)
         except Exception:
-            mesh, action = obj.data, obj.animation_data and obj.animation_data.action
-            bpy.data.objects.remove(obj)
-            bpy.data.meshes.remove(mesh)
-            if action is not None:
-                bpy.data.actions.remove(action)
+            mesh_data.remove_new_object(obj)
             raise
         return obj
 

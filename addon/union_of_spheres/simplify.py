@@ -202,9 +202,7 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
             display_nodes.add_display_modifier(obj)
             display_nodes.copy_filter(source, obj)
         except Exception:
-            mesh = obj.data
-            bpy.data.objects.remove(obj)
-            bpy.data.meshes.remove(mesh)
+            mesh_data.remove_new_object(obj)
             raise
         return obj
 

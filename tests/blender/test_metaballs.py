@@ -86,3 +86,49 @@ def test_morph_metaballs_are_keyframed_from_first_to_last_key():
             k = np.argmin(np.linalg.norm(src - c, axis=1))
             assert np.linalg.norm(src[k] - c) < 1e-4
             assert rr == pytest.approx(element_parameters(src_r[k:k + 1], 0.05)[0][0], rel=1e-4)
+
+
+def _datablocks():
+    return (set(bpy.data.objects.keys()), set(bpy.data.metaballs.keys()), set(bpy.data.actions.keys()))
+
+
+def test_a_failure_on_any_object_leaves_the_scene_as_it_was(monkeypatch):
+    """All or nothing: when the second of two objects fails, the first one's metaballs are
+    removed too, and a failure after keyframing (a morph) leaves no object, metaball data
+    or action behind."""
+    from union_of_spheres import metaballs
+    first = _sphere_set("MbFirst", [[0, 0, 0]], [0.5])
+    second = _sphere_set("MbSecond", [[3, 0, 0]], [0.5])
+    real = metaballs.element_parameters
+    calls = []
+
+    def fail_second(radii, blend):
+        calls.append(1)
+        if len(calls) == 2:
+            raise RuntimeError("planted failure")
+        return real(radii, blend)
+
+    monkeypatch.setattr(metaballs, "element_parameters", fail_second)
+    select_only(first, second)
+    before = _datablocks()
+    with pytest.raises(RuntimeError, match="planted failure"):
+        bpy.ops.object.uos_sphere_set_to_metaballs(blend=0.1)
+    assert len(calls) == 2
+    assert _datablocks() == before
+    monkeypatch.setattr(metaballs, "element_parameters", real)
+
+    a = _sphere_set("MbKeyA", [[0, 0, 0], [0.8, 0, 0]], [0.4, 0.3])
+    b = _sphere_set("MbKeyB", [[0, 2, 0], [0.5, 2.5, 0]], [0.3, 0.35])
+    select_only(a, b)
+    assert bpy.ops.object.uos_morph(order="MbKeyA;MbKeyB", frame_start=1, frame_length=10) == {'FINISHED'}
+    morph = bpy.context.active_object
+    select_only(morph)
+    before = _datablocks()
+
+    def no_collection(context, source):
+        raise RuntimeError("planted link failure")
+
+    monkeypatch.setattr(metaballs, "target_collection", no_collection)
+    with pytest.raises(RuntimeError, match="planted link failure"):
+        bpy.ops.object.uos_sphere_set_to_metaballs(blend=0.05)
+    assert _datablocks() == before
