@@ -23,6 +23,15 @@ def _evaluated_vertices(obj):
         obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh_clear()
 
 
+def _morph(name_a, name_b):
+    """A morph over frames 1-11 between two small sphere sets named ``name_a`` and ``name_b``."""
+    a = _sphere_set(name_a, [[0, 0, 0], [0.8, 0, 0]], [0.4, 0.3])
+    b = _sphere_set(name_b, [[0, 2, 0], [0.5, 2.5, 0]], [0.3, 0.35])
+    select_only(a, b)
+    assert bpy.ops.object.uos_morph(order=f"{name_a};{name_b}", frame_start=1, frame_length=10) == {'FINISHED'}
+    return bpy.context.active_object
+
+
 def test_lone_element_surface_is_its_sphere():
     obj = _sphere_set("MbLone", [[1.0, 0.0, 0.0]], [0.5])
     select_only(obj)
@@ -65,12 +74,7 @@ def test_above_the_element_limit_it_asks_to_simplify():
 
 
 def test_morph_metaballs_are_keyframed_from_first_to_last_key():
-    a = _sphere_set("MbA", [[0, 0, 0], [0.8, 0, 0]], [0.4, 0.3])
-    b = _sphere_set("MbB", [[0, 2, 0], [0.5, 2.5, 0]], [0.3, 0.35])
-    select_only(a, b)
-    assert bpy.ops.object.uos_morph(order="MbA;MbB", frame_start=1, frame_length=10) == {'FINISHED'}
-    morph = bpy.context.active_object
-    select_only(morph)
+    select_only(_morph("MbA", "MbB"))
     assert bpy.ops.object.uos_sphere_set_to_metaballs(blend=0.05) == {'FINISHED'}
     made = bpy.context.active_object
     scene = bpy.context.scene
@@ -117,12 +121,7 @@ def test_a_failure_on_any_object_leaves_the_scene_as_it_was(monkeypatch):
     assert _datablocks() == before
     monkeypatch.setattr(metaballs, "element_parameters", real)
 
-    a = _sphere_set("MbKeyA", [[0, 0, 0], [0.8, 0, 0]], [0.4, 0.3])
-    b = _sphere_set("MbKeyB", [[0, 2, 0], [0.5, 2.5, 0]], [0.3, 0.35])
-    select_only(a, b)
-    assert bpy.ops.object.uos_morph(order="MbKeyA;MbKeyB", frame_start=1, frame_length=10) == {'FINISHED'}
-    morph = bpy.context.active_object
-    select_only(morph)
+    select_only(_morph("MbKeyA", "MbKeyB"))
     before = _datablocks()
 
     def no_collection(context, source):
