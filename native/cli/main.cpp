@@ -460,8 +460,7 @@ int run_stats(const StatsArgs& a) {
         uos::Vec3 lo, hi;
         uos::mesh_bounds(mesh, lo, hi);
         const double diag = (hi - lo).norm();
-        const auto d =
-            uos::union_mesh_distance(spheres, mesh, uos::default_distance_spacing(spheres, mesh), diag / 500.0);
+        const auto d = uos::union_mesh_distance(spheres, mesh, 0.0);  // the library's default sampling
         std::printf("against %s (bounding-box diagonal %g; distances sampled at %g):\n", a.mesh.c_str(), diag,
                     d.accuracy);
         std::printf("  Hausdorff %g (%.3f%%): union to mesh %g, mesh to union %g\n", d.hausdorff,

@@ -397,19 +397,8 @@ PYBIND11_MODULE(uos, m) {
           [](const DoubleArray& centers, const DoubleArray& radii, const DoubleArray& vertices,
              const IndexArray& triangles, double spacing, double far_distance) {
               const SphereSet s = to_spheres(centers, radii);
-              if (!(far_distance >= 0)) throw Error("surface distance: far_distance must be >= 0");
               const TriangleMesh mesh = to_mesh(vertices, triangles);
-              return without_gil([&] {
-                  if (spacing == 0.0) {
-                      Vec3 lo, hi;
-                      mesh_bounds(mesh, lo, hi);
-                      return union_mesh_distance(s, mesh, default_distance_spacing(s, mesh), (hi - lo).norm() / 500.0,
-                                                 far_distance);
-                  }
-                  const double h = spacing;
-                  if (!(h > 0)) throw Error("surface distance: spacing must be positive");
-                  return union_mesh_distance(s, mesh, h, 0.0, far_distance);
-              });
+              return without_gil([&] { return union_mesh_distance(s, mesh, spacing, 0.0, far_distance); });
           },
           py::arg("centers"), py::arg("radii"), py::arg("vertices"), py::arg("triangles"), py::kw_only(),
           py::arg("spacing") = 0.0, py::arg("far_distance") = 0.0,

@@ -44,6 +44,15 @@ UnionSurfaceSamples union_surface_samples(const SphereSet& spheres, double spaci
 SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing,
                                     double mesh_spacing, double far_distance) {
     validate_mesh(mesh, "mesh");
+    if (!(far_distance >= 0)) throw Error("surface distance: far_distance must be >= 0");
+    if (spacing == 0.0) {  // the default: the union as dense as is affordable, the mesh at 1/500
+        if (spheres.size() == 0) throw Error("surface distance: no spheres");
+        Vec3 lo, hi;
+        mesh_bounds(mesh, lo, hi);
+        spacing = default_distance_spacing(spheres, mesh);
+        if (mesh_spacing == 0.0) mesh_spacing = (hi - lo).norm() / 500.0;
+    }
+    if (!(spacing > 0)) throw Error("surface distance: spacing must be positive (0: the default)");
     return union_mesh_distance(union_surface_samples(spheres, spacing), mesh, mesh_spacing, far_distance);
 }
 

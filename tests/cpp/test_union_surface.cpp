@@ -81,6 +81,7 @@ TEST(UnionSurface, LoneSphereIsSampledEvenly) {
 }  // namespace
 }  // namespace uos
 
+#include "uos/error.h"
 #include "uos/surface_distance.h"
 
 namespace uos {
@@ -115,6 +116,25 @@ TEST(SurfaceDistance, SphereAgainstItsMeshAndAShiftedMesh) {
     EXPECT_GT(shifted.mean, 0.03);
     EXPECT_GT(shifted.union_samples, 1000u);
     EXPECT_GT(shifted.mesh_samples, 1000u);
+}
+
+TEST(SurfaceDistance, SpacingZeroIsTheDefaultSampling) {
+    // Spacing 0: the union at default_distance_spacing, the mesh at 1/500 of its diagonal.
+    const auto ball = make_sphere_set({Vec3(0, 0, 0), Vec3(0.8, 0, 0)}, {1.0, 0.6});
+    const TriangleMesh mesh = uv_sphere(Vec3(0.1, 0, 0), 1.0, 32, 64);
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const double h = default_distance_spacing(ball, mesh);
+    const auto given = union_mesh_distance(ball, mesh, h, (hi - lo).norm() / 500.0);
+    const auto by_default = union_mesh_distance(ball, mesh, 0.0);
+    EXPECT_EQ(by_default.hausdorff, given.hausdorff);
+    EXPECT_EQ(by_default.mean, given.mean);
+    EXPECT_EQ(by_default.accuracy, given.accuracy);
+    EXPECT_EQ(by_default.union_samples, given.union_samples);
+    EXPECT_EQ(by_default.mesh_samples, given.mesh_samples);
+    EXPECT_THROW(union_mesh_distance(ball, mesh, -1.0), Error);
+    EXPECT_THROW(union_mesh_distance(ball, mesh, 0.0, 0.0, -1.0), Error);
+    EXPECT_THROW(union_mesh_distance(SphereSet{}, mesh, 0.0), Error);
 }
 
 }  // namespace

@@ -25,6 +25,8 @@ struct SurfaceDistance {
 /// @brief Sample both surfaces at @p spacing; union samples are measured to the mesh with
 /// CGAL's AABB tree, mesh samples (CGAL's sample_triangle_soup grid, plus the vertices) to the nearest union sample
 /// with CGAL's kd-tree.
+/// @param spacing the union's sampling spacing; 0: default_distance_spacing, with the mesh
+/// then sampled at 1/500 of its bounding-box diagonal unless @p mesh_spacing is given.
 /// @param mesh_spacing the mesh's sampling spacing when it differs (0: @p spacing); the
 /// stated accuracy is the larger of the two.
 /// @param far_distance when > 0, list the spheres with a union-surface sample farther than this.
