@@ -472,11 +472,7 @@ PYBIND11_MODULE(uos, m) {
                   validate_mesh(mesh, "mesh");
                   auto grid = mesh_to_level_set(mesh, voxel_size);
                   grid->setName(grid_name);
-                  // io::File writes by path: to the temporary file, renamed into place.
-                  replace_output_file(path, OutputKind::Volume, [&](const std::string& temp) {
-                      openvdb::io::File(temp).write({grid});
-                      return true;
-                  });
+                  write_vdb_grid(path, grid);
                   return 0;
               });
           },
@@ -493,10 +489,7 @@ PYBIND11_MODULE(uos, m) {
               grid->setName(grid_name);
               grid->setGridClass(level_set ? openvdb::GRID_LEVEL_SET : openvdb::GRID_FOG_VOLUME);
               without_gil([&] {
-                  replace_output_file(path, OutputKind::Volume, [&](const std::string& temp) {
-                      openvdb::io::File(temp).write({grid});
-                      return true;
-                  });
+                  write_vdb_grid(path, grid);
                   return 0;
               });
           },

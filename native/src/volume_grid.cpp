@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "uos/error.h"
+#include "uos/output_path.h"
 #include "vdb_layout.h"
 
 namespace uos {
@@ -186,6 +187,15 @@ openvdb::FloatGrid::Ptr read_vdb_grid(const std::string& path, const std::string
     }
     throw Error(path + ": grid '" + chosen + "' holds " + base->valueType() +
                 " values; a scalar float or double grid is needed");
+}
+
+void write_vdb_grid(const std::string& path, openvdb::GridBase::ConstPtr grid) {
+    init_openvdb();
+    // io::File writes by path: to the temporary file, renamed into place.
+    replace_output_file(path, OutputKind::Volume, [&](const std::string& temp) {
+        openvdb::io::File(temp).write(openvdb::GridCPtrVec{grid});
+        return true;
+    });
 }
 
 openvdb::FloatGrid::Ptr grid_from_dense(const float* values, int nx, int ny, int nz,

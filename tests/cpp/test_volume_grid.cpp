@@ -615,3 +615,34 @@ TEST(VdbRead, BoolBytesOtherThanZeroOrOneAreRefused) {
     bad_flag[flag_at + flag_bytes.size() - 1] = char(254);
     EXPECT_NE(expect_uos_error(write_bytes("bad_flag.vdb", bad_flag)).find("neither 0 nor 1"), std::string::npos);
 }
+
+TEST(VdbWrite, WrittenGridReadsBackAndAFailedWriteKeepsTheFile) {
+    uos::init_openvdb();
+    auto sphere = tools::createLevelSetSphere<FloatGrid>(1.0f, Vec3f(0.5f, 0, 0), 0.1f);
+    sphere->setName("ball");
+    const std::string path = (temp_dir() / "written.vdb").string();
+    uos::write_vdb_grid(path, sphere);
+    const auto back = uos::read_vdb_grid(path, "ball");
+    EXPECT_EQ(back->activeVoxelCount(), sphere->activeVoxelCount());
+    EXPECT_EQ(back->getGridClass(), GRID_LEVEL_SET);
+    const auto names = uos::list_vdb_grids(path);
+    ASSERT_EQ(names.size(), 1u);
+    EXPECT_EQ(names[0].first, "ball");
+    // Over an existing file: the new grid replaces it whole.
+    auto small = tools::createLevelSetSphere<FloatGrid>(0.5f, Vec3f(0, 0, 0), 0.1f);
+    small->setName("small");
+    uos::write_vdb_grid(path, small);
+    ASSERT_EQ(uos::list_vdb_grids(path).size(), 1u);
+    EXPECT_EQ(uos::list_vdb_grids(path)[0].first, "small");
+    // A path that cannot be written (its folder is missing) names it, and the other file stays.
+    const std::string before = read_bytes(path);
+    const std::string bad = (temp_dir() / "missing" / "x.vdb").string();
+    try {
+        uos::write_vdb_grid(bad, sphere);
+        ADD_FAILURE() << "no error for " << bad;
+    } catch (const uos::Error& e) {
+        EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(read_bytes(path), before);
+    EXPECT_FALSE(fs::exists(bad));
+}

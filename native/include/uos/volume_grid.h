@@ -40,6 +40,11 @@ std::vector<std::pair<std::string, std::string>> list_vdb_grids(const std::strin
 /// @throws uos::Error naming the file and grid when it is missing or not scalar.
 openvdb::FloatGrid::Ptr read_vdb_grid(const std::string& path, const std::string& grid_name);
 
+/// @brief Write @p grid (named as it is) as the only grid of the .vdb file @p path, through a
+/// temporary file renamed into place: a failed write leaves an existing file as it was.
+/// @throws uos::Error naming @p path when it cannot be written (see replace_output_file).
+void write_vdb_grid(const std::string& path, openvdb::GridBase::ConstPtr grid);
+
 /// @brief A float grid from a dense array indexed [i][j][k] (x fastest last: value at
 /// i*ny*nz + j*nz + k), with voxel (0,0,0) centred at @p origin and cubic voxels of
 /// size @p voxel_size. Values equal to @p background are left inactive.
