@@ -172,7 +172,8 @@ std::vector<LinkSpheres> robot_spheres(const RobotModel& robot, const RobotSpher
     if (options.resolution < 4) throw Error("robot: the resolution must be at least 4");
     const std::string robot_name = robot.path.empty() ? robot.name : robot.path;
     // The overrides before reading any mesh: a wrong name is reported at once.
-    for (const auto& [name, count] : options.overrides) {
+    for (const auto& entry : options.overrides) {
+        const std::string& name = entry.first;  // not a structured binding: lambdas cannot capture those (clang)
         const auto it = std::find_if(robot.links.begin(), robot.links.end(),
                                      [&](const RobotLink& l) { return l.name == name; });
         if (it == robot.links.end() || it->geometries.empty())
