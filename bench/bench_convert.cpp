@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <string>
 
-#include "uos/convert.h"
-#include "uos/mesh_io.h"
+#include "uos/convert/convert.h"
+#include "uos/io/mesh_io.h"
 
 int main(int argc, char** argv) {
     if (argc != 3) {

@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "uos/convert.h"
-#include "uos/fit_spheres.h"
-#include "uos/mesh_io.h"
-#include "uos/surface_distance.h"
-#include "uos/volume_overlap.h"
+#include "uos/convert/convert.h"
+#include "uos/convert/fit_spheres.h"
+#include "uos/io/mesh_io.h"
+#include "uos/measure/surface_distance.h"
+#include "uos/measure/volume_overlap.h"
 
 int main(int argc, char** argv) {
     if (argc < 4) {

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "uos/convert.h"
-#include "uos/fit_spheres.h"
-#include "uos/mesh_io.h"
-#include "uos/sphere_matching.h"
+#include "uos/convert/convert.h"
+#include "uos/convert/fit_spheres.h"
+#include "uos/io/mesh_io.h"
+#include "uos/match/sphere_matching.h"
 
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {

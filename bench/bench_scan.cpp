@@ -25,17 +25,17 @@
 #include <string>
 #include <vector>
 
-#include "uos/convert.h"
-#include "uos/mesh_io.h"
-#include "uos/ray_cast_sampling.h"
-#include "uos/surface_distance.h"
+#include "uos/convert/convert.h"
+#include "uos/io/mesh_io.h"
+#include "uos/convert/ray_cast_sampling.h"
+#include "uos/measure/surface_distance.h"
 
 namespace {
 
 using namespace uos;
 using K = CGAL::Simple_cartesian<double>;
 
-/// A simulated range scanner (copied from tests/cpp/test_scan_route.cpp): @p scanners
+/// A simulated range scanner (copied from tests/cpp/convert/test_scan_route.cpp): @p scanners
 /// positions, each casting rays (first hits) through a square grid of @p spacing on the plane
 /// through the model's centre facing it. @p rays gets the number of rays cast.
 RangeScan simulated_scan(const TriangleMesh& mesh, const std::vector<Vec3>& scanners, double spacing,

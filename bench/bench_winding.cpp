@@ -13,8 +13,8 @@
 
 #include "../tests/cpp/test_sampling.h"
 #include "../tests/cpp/test_shapes.h"
-#include "uos/conversion_route.h"
-#include "uos/mesh_io.h"
+#include "uos/convert/conversion_route.h"
+#include "uos/io/mesh_io.h"
 
 int main(int argc, char** argv) {
     if (argc < 3 || argc > 5) {

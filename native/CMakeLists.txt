@@ -9,14 +9,16 @@ find_package(yaml-cpp REQUIRED)        # cuRobo's sphere YAML
 find_package(nlohmann_json REQUIRED)   # sphere-set JSON
 
 # The core library: every computation lives here (no Python, no Blender).
-file(GLOB UOS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# Grouped by stage (src/<stage>/, headers in include/uos/<stage>/, pipeline steps in
+# include/uos/<stage>/internal/); the sources' own headers sit beside them.
+file(GLOB_RECURSE UOS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(uos_core SHARED ${UOS_SOURCES})
 set_target_properties(uos_core PROPERTIES OUTPUT_NAME uos LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-target_include_directories(uos_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(uos_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(uos_core PUBLIC Eigen3::Eigen OpenVDB::openvdb CGAL::CGAL TBB::tbb TBB::tbbmalloc)
 target_link_libraries(uos_core PRIVATE assimp::assimp urdfdom::urdfdom_model yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(uos_core PUBLIC CGAL_LINKED_WITH_TBB)
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp PROPERTIES
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/core/version.cpp PROPERTIES
   COMPILE_DEFINITIONS UOS_VERSION="${PROJECT_VERSION}")  # the one place the version is written
 target_compile_options(uos_core PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
 uos_sanitize(uos_core)

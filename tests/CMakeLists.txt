@@ -2,13 +2,14 @@ find_package(GTest REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
-file(GLOB UOS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/test_*.cpp)
+file(GLOB_RECURSE UOS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/test_*.cpp)  # cpp/<stage>/
 add_executable(uos_tests ${UOS_TEST_SOURCES})
 # The robot tests parse what the library writes with the libraries planners use.
 target_link_libraries(uos_tests PRIVATE uos_core GTest::gtest GTest::gtest_main urdfdom::urdfdom_model yaml-cpp
   nlohmann_json::nlohmann_json)
-# White-box tests of internal steps (test_conservative_fit.cpp) include native/src headers.
-target_include_directories(uos_tests PRIVATE ${PROJECT_SOURCE_DIR}/native/src)
+# White-box tests of internal steps (convert/test_conservative_fit.cpp) include native/src
+# headers; the shared helpers (test_support.h, ...) sit in cpp/ above the stage folders.
+target_include_directories(uos_tests PRIVATE ${PROJECT_SOURCE_DIR}/native/src ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_compile_definitions(uos_tests PRIVATE UOS_CGAL_DATA_TARBALL="/usr/share/doc/libcgal-dev/data.tar.gz")
 set_target_properties(uos_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 uos_sanitize(uos_tests)

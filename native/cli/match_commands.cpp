@@ -10,12 +10,12 @@
 #include <fstream>
 #include <random>
 
-#include "uos/error.h"
-#include "uos/morph.h"
-#include "uos/output_path.h"
-#include "uos/registration.h"
-#include "uos/shape_distance.h"
-#include "uos/sphere_io.h"
+#include "uos/core/error.h"
+#include "uos/match/morph.h"
+#include "uos/core/output_path.h"
+#include "uos/match/registration.h"
+#include "uos/match/shape_distance.h"
+#include "uos/io/sphere_io.h"
 
 namespace uos::cli {
 namespace {

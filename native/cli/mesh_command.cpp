@@ -6,13 +6,13 @@
 #include <chrono>
 #include <cstdio>
 
-#include "uos/blobby_mesh.h"
-#include "uos/error.h"
-#include "uos/mesh_io.h"
-#include "uos/mesh_topology.h"
-#include "uos/output_path.h"
-#include "uos/sphere_io.h"
-#include "uos/union_mesh.h"
+#include "uos/surface/blobby_mesh.h"
+#include "uos/core/error.h"
+#include "uos/io/mesh_io.h"
+#include "uos/core/mesh_topology.h"
+#include "uos/core/output_path.h"
+#include "uos/io/sphere_io.h"
+#include "uos/surface/union_mesh.h"
 
 namespace uos::cli {
 

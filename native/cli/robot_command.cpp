@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <map>
 
-#include "uos/error.h"
-#include "uos/link_sphere_files.h"
-#include "uos/robot_model.h"
-#include "uos/robot_spheres.h"
+#include "uos/core/error.h"
+#include "uos/io/link_sphere_files.h"
+#include "uos/io/robot_model.h"
+#include "uos/convert/robot_spheres.h"
 
 namespace uos::cli {
 namespace {

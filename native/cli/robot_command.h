@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "uos/progress.h"
+#include "uos/core/progress.h"
 
 namespace uos::cli {
 

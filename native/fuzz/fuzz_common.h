@@ -18,7 +18,7 @@
 
 #include <unistd.h>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos_fuzz {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "fuzz_common.h"
-#include "uos/mesh_io.h"
+#include "uos/io/mesh_io.h"
 
 namespace uos_fuzz {
 

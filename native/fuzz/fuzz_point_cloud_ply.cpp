@@ -1,7 +1,7 @@
 // libFuzzer target: uos::is_point_cloud_ply and uos::read_point_cloud (range scans and
 // oriented point clouds: x, y, z with normals, view directions or a scanner_position comment).
 #include "fuzz_common.h"
-#include "uos/point_cloud_io.h"
+#include "uos/io/point_cloud_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     static const uos_fuzz::TempFile file("pointcloud", ".ply");

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "fuzz_common.h"
-#include "uos/sphere_io.h"
+#include "uos/io/sphere_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     static const uos_fuzz::TempFile file("sphere", ".ply");

@@ -4,7 +4,7 @@
 // system library without coverage instrumentation, so libFuzzer is guided only by the
 // library's own code here; ASan still sees its heap through the interceptors.
 #include "fuzz_common.h"
-#include "uos/volume_grid.h"
+#include "uos/core/volume_grid.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
     uos::init_openvdb();

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <string>
 
-#include "uos/volume_grid.h"
+#include "uos/core/volume_grid.h"
 
 namespace {
 

@@ -9,10 +9,10 @@
 #include <thread>
 #include <vector>
 
-#include "uos/error.h"
-#include "uos/progress.h"
-#include "uos/sphere_set.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/error.h"
+#include "uos/core/progress.h"
+#include "uos/core/sphere_set.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos::bindings {
 

@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "binding_support.h"
-#include "uos/morph.h"
-#include "uos/registration.h"
-#include "uos/shape_distance.h"
-#include "uos/sphere_features.h"
-#include "uos/sphere_matching.h"
-#include "uos/sphere_parts.h"
+#include "uos/match/morph.h"
+#include "uos/match/registration.h"
+#include "uos/match/shape_distance.h"
+#include "uos/match/sphere_features.h"
+#include "uos/match/sphere_matching.h"
+#include "uos/match/sphere_parts.h"
 
 namespace uos::bindings {
 namespace {

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "binding_support.h"
-#include "uos/link_sphere_files.h"
-#include "uos/link_spheres.h"
+#include "uos/io/link_sphere_files.h"
+#include "uos/io/link_spheres.h"
 
 namespace uos::bindings {
 namespace {

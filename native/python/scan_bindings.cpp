@@ -5,9 +5,9 @@
 #include <optional>
 
 #include "binding_support.h"
-#include "uos/point_cloud_io.h"
-#include "uos/range_scan.h"
-#include "uos/ray_cast_sampling.h"
+#include "uos/io/point_cloud_io.h"
+#include "uos/core/range_scan.h"
+#include "uos/convert/ray_cast_sampling.h"
 
 namespace uos::bindings {
 namespace {

@@ -2,8 +2,8 @@
 #include <cstdint>
 
 #include "binding_support.h"
-#include "uos/blobby_mesh.h"
-#include "uos/union_mesh.h"
+#include "uos/surface/blobby_mesh.h"
+#include "uos/surface/union_mesh.h"
 
 namespace uos::bindings {
 namespace {

@@ -8,9 +8,9 @@
 #include <random>
 #include <vector>
 
-#include "uos/sphere_set.h"
-#include "uos/triangle_mesh.h"
-#include "uos/union_surface.h"
+#include "uos/core/sphere_set.h"
+#include "uos/core/triangle_mesh.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos::test {
 

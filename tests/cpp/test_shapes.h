@@ -7,7 +7,7 @@
 #include <set>
 #include <vector>
 
-#include "uos/triangle_mesh.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos::test {
 

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "uos/convert.h"
-#include "uos/fit_spheres.h"
-#include "uos/mesh_io.h"
-#include "uos/volume_grid.h"
+#include "uos/convert/convert.h"
+#include "uos/convert/fit_spheres.h"
+#include "uos/io/mesh_io.h"
+#include "uos/core/volume_grid.h"
 
 namespace uos::test {
 
@@ -177,8 +177,8 @@ inline DenseSolid dense_solid(const AnalyticSolid& solid, double voxel) {
 
 #include <atomic>
 
-#include "uos/sphere_set.h"
-#include "uos/union_surface.h"
+#include "uos/core/sphere_set.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos::test {
 

@@ -1,7 +1,7 @@
 """Mesh files (OFF, OBJ, STL, PLY; glTF, FBX, COLLADA, 3DS through Assimp) as people have
 them: what the readers read, and the one clear error (naming the file and the line or
 element) for what they refuse. The same files through the CLI give that error and exit 1.
-CGAL's own data set is read as CGAL reads it (tests/cpp/test_mesh_io.cpp)."""
+CGAL's own data set is read as CGAL reads it (tests/cpp/io/test_mesh_io.cpp)."""
 import os
 import struct
 import subprocess

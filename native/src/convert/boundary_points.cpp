@@ -1,11 +1,11 @@
-#include "uos/boundary_points.h"
+#include "uos/convert/internal/boundary_points.h"
 
 #include <openvdb/tree/LeafManager.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

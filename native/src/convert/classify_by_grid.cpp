@@ -1,4 +1,4 @@
-#include "uos/classify_by_grid.h"
+#include "uos/convert/internal/classify_by_grid.h"
 
 #include <openvdb/tools/Interpolation.h>
 #include <tbb/blocked_range.h>

@@ -1,4 +1,4 @@
-#include "uos/classify_by_normals.h"
+#include "uos/convert/internal/classify_by_normals.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,4 +1,4 @@
-#include "conservative_fit.h"
+#include "convert/conservative_fit.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -7,8 +7,8 @@
 #include <cmath>
 #include <limits>
 
-#include "indexed_regular_triangulation.h"
-#include "uos/union_surface.h"
+#include "core/indexed_regular_triangulation.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos::detail {
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "fit_support.h"
-#include "uos/progress.h"
+#include "convert/fit_support.h"
+#include "uos/core/progress.h"
 
 namespace uos::detail {
 

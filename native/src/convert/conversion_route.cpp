@@ -1,4 +1,4 @@
-#include "uos/conversion_route.h"
+#include "uos/convert/conversion_route.h"
 
 #include <algorithm>
 #include <cctype>
@@ -6,11 +6,11 @@
 #include <optional>
 #include <sstream>
 
-#include "uos/error.h"
-#include "uos/mesh_topology.h"
-#include "uos/point_splats.h"
-#include "uos/ray_cast_sampling.h"
-#include "model_scale.h"
+#include "uos/core/error.h"
+#include "uos/core/mesh_topology.h"
+#include "uos/convert/internal/point_splats.h"
+#include "uos/convert/ray_cast_sampling.h"
+#include "convert/model_scale.h"
 
 namespace uos {
 namespace {

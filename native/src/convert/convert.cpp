@@ -1,4 +1,4 @@
-#include "uos/convert.h"
+#include "uos/convert/convert.h"
 
 #include <openvdb/tools/Count.h>
 #include <tbb/task_group.h>
@@ -7,18 +7,18 @@
 #include <cmath>
 #include <sstream>
 
-#include "uos/boundary_points.h"
-#include "uos/classify_by_grid.h"
-#include "uos/classify_by_normals.h"
-#include "uos/delaunay_spheres.h"
-#include "number_text.h"
-#include "uos/error.h"
-#include "uos/mesh_to_level_set.h"
-#include "uos/mesh_topology.h"
-#include "uos/point_splats.h"
-#include "uos/winding_number_solid.h"
-#include "model_scale.h"
-#include "stage_timer.h"
+#include "uos/convert/internal/boundary_points.h"
+#include "uos/convert/internal/classify_by_grid.h"
+#include "uos/convert/internal/classify_by_normals.h"
+#include "uos/convert/internal/delaunay_spheres.h"
+#include "core/number_text.h"
+#include "uos/core/error.h"
+#include "uos/core/mesh_to_level_set.h"
+#include "uos/core/mesh_topology.h"
+#include "uos/convert/internal/point_splats.h"
+#include "uos/convert/internal/winding_number_solid.h"
+#include "convert/model_scale.h"
+#include "core/stage_timer.h"
 
 namespace uos {
 

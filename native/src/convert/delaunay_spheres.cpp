@@ -1,4 +1,4 @@
-#include "uos/delaunay_spheres.h"
+#include "uos/convert/internal/delaunay_spheres.h"
 
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -12,7 +12,7 @@
 #include <numeric>
 #include <tuple>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

@@ -1,4 +1,4 @@
-#include "uos/fast_winding_number.h"
+#include "uos/convert/internal/fast_winding_number.h"
 
 #include <tbb/parallel_for.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

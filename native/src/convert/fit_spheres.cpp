@@ -1,4 +1,4 @@
-#include "uos/fit_spheres.h"
+#include "uos/convert/fit_spheres.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -13,11 +13,11 @@
 #include <random>
 #include <string>
 
-#include "uos/error.h"
-#include "uos/mesh_topology.h"
-#include "uos/union_surface.h"
-#include "conservative_fit.h"
-#include "fit_support.h"
+#include "uos/core/error.h"
+#include "uos/core/mesh_topology.h"
+#include "uos/surface/union_surface.h"
+#include "convert/conservative_fit.h"
+#include "convert/fit_support.h"
 
 namespace uos {
 namespace detail {

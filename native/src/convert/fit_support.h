@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "uos/sphere_set.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/sphere_set.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos::detail {
 

@@ -1,4 +1,4 @@
-#include "uos/mesh_orientation.h"
+#include "uos/convert/internal/mesh_orientation.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -6,7 +6,7 @@
 
 #include <numeric>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

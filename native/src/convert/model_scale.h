@@ -6,8 +6,8 @@
 #pragma once
 #include <cmath>
 
-#include "uos/convert.h"
-#include "uos/triangle_mesh.h"
+#include "uos/convert/convert.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos::detail {
 

@@ -1,4 +1,4 @@
-#include "uos/point_splats.h"
+#include "uos/convert/internal/point_splats.h"
 
 #include <CGAL/Kd_tree.h>
 #include <CGAL/Orthogonal_k_neighbor_search.h>
@@ -11,8 +11,8 @@
 #include <cmath>
 #include <utility>
 
-#include "uos/delaunay_spheres.h"
-#include "uos/error.h"
+#include "uos/convert/internal/delaunay_spheres.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

@@ -1,5 +1,5 @@
 // Primitive solids as triangle meshes: boxes directly, round solids as surfaces of revolution.
-#include "uos/primitive_meshes.h"
+#include "uos/convert/internal/primitive_meshes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

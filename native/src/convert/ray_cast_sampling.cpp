@@ -1,4 +1,4 @@
-#include "uos/ray_cast_sampling.h"
+#include "uos/convert/ray_cast_sampling.h"
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
@@ -16,8 +16,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "number_text.h"
-#include "uos/error.h"
+#include "core/number_text.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

@@ -1,19 +1,19 @@
 // Per-link conservative sphere fits of a robot within one budget.
-#include "uos/robot_spheres.h"
+#include "uos/convert/robot_spheres.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
-#include "grid_surface.h"
-#include "model_scale.h"
-#include "uos/convert.h"
-#include "uos/error.h"
-#include "uos/fit_spheres.h"
-#include "uos/mesh_io.h"
-#include "uos/mesh_topology.h"
-#include "uos/primitive_meshes.h"
-#include "uos/winding_number_solid.h"
+#include "surface/grid_surface.h"
+#include "convert/model_scale.h"
+#include "uos/convert/convert.h"
+#include "uos/core/error.h"
+#include "uos/convert/fit_spheres.h"
+#include "uos/io/mesh_io.h"
+#include "uos/core/mesh_topology.h"
+#include "uos/convert/internal/primitive_meshes.h"
+#include "uos/convert/internal/winding_number_solid.h"
 
 namespace uos {
 namespace {

@@ -1,4 +1,4 @@
-#include "uos/scan_verification.h"
+#include "uos/convert/internal/scan_verification.h"
 
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Kd_tree.h>
@@ -14,11 +14,11 @@
 #include <cmath>
 #include <sstream>
 
-#include "sphere_ray_tree.h"
-#include "parallel_batches.h"
-#include "number_text.h"
-#include "uos/error.h"
-#include "uos/ray_cast_sampling.h"
+#include "convert/sphere_ray_tree.h"
+#include "core/parallel_batches.h"
+#include "core/number_text.h"
+#include "uos/core/error.h"
+#include "uos/convert/ray_cast_sampling.h"
 
 namespace uos {
 namespace {

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "uos/sphere_set.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos::detail {
 

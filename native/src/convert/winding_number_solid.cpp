@@ -1,4 +1,4 @@
-#include "uos/winding_number_solid.h"
+#include "uos/convert/internal/winding_number_solid.h"
 
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/Morphology.h>
@@ -10,13 +10,13 @@
 #include <cmath>
 #include <memory>
 
-#include "parallel_batches.h"
-#include "uos/error.h"
-#include "uos/fast_winding_number.h"
-#include "uos/mesh_orientation.h"
-#include "uos/volume_grid.h"
-#include "stage_timer.h"
-#include "vdb_interrupter.h"
+#include "core/parallel_batches.h"
+#include "uos/core/error.h"
+#include "uos/convert/internal/fast_winding_number.h"
+#include "uos/convert/internal/mesh_orientation.h"
+#include "uos/core/volume_grid.h"
+#include "core/stage_timer.h"
+#include "core/vdb_interrupter.h"
 
 namespace uos {
 namespace {

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <string>
 
-#include "uos/output_path.h"
+#include "uos/core/output_path.h"
 
 namespace uos::detail {
 

@@ -1,10 +1,10 @@
-#include "uos/mesh_to_level_set.h"
+#include "uos/core/mesh_to_level_set.h"
 
 #include <openvdb/tools/MeshToVolume.h>
 
-#include "uos/error.h"
-#include "uos/volume_grid.h"
-#include "vdb_interrupter.h"
+#include "uos/core/error.h"
+#include "uos/core/volume_grid.h"
+#include "core/vdb_interrupter.h"
 
 namespace uos {
 

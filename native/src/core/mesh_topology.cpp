@@ -1,4 +1,4 @@
-#include "uos/mesh_topology.h"
+#include "uos/core/mesh_topology.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/compute_normal.h>
@@ -9,7 +9,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

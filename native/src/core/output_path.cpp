@@ -1,4 +1,4 @@
-#include "uos/output_path.h"
+#include "uos/core/output_path.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -13,7 +13,7 @@
 #include <filesystem>
 #include <random>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <string>
 
-#include "uos/progress.h"
+#include "uos/core/progress.h"
 
 namespace uos::detail {
 

@@ -1,8 +1,8 @@
-#include "uos/range_scan.h"
+#include "uos/core/range_scan.h"
 
 #include <cmath>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

@@ -1,4 +1,4 @@
-#include "uos/sphere_set.h"
+#include "uos/core/sphere_set.h"
 
 #include <algorithm>
 #include <array>
@@ -9,7 +9,7 @@
 #include <tuple>
 #include <unordered_set>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

@@ -1,4 +1,4 @@
-#include "uos/thread_limit.h"
+#include "uos/core/thread_limit.h"
 
 #include <tbb/global_control.h>
 

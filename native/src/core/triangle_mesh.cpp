@@ -1,9 +1,9 @@
-#include "uos/triangle_mesh.h"
+#include "uos/core/triangle_mesh.h"
 
 #include <cmath>
 #include <limits>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <thread>
 
-#include "uos/progress.h"
+#include "uos/core/progress.h"
 
 namespace uos::detail {
 

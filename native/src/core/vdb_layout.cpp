@@ -2,7 +2,7 @@
 /// @brief Reads a .vdb file's structure (OpenVDB's io::Archive header, MetaMap and
 /// GridDescriptor layouts) with every length checked against the bytes left, and walks
 /// the transform and tree of float and double grids the same way.
-#include "vdb_layout.h"
+#include "core/vdb_layout.h"
 
 #include <openvdb/io/Compression.h>
 #include <openvdb/io/DelayedLoadMetadata.h>
@@ -16,8 +16,8 @@
 #include <limits>
 #include <map>
 
-#include "uos/error.h"
-#include "uos/volume_grid.h"
+#include "uos/core/error.h"
+#include "uos/core/volume_grid.h"
 
 namespace uos {
 

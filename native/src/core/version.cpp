@@ -1,4 +1,4 @@
-#include "uos/version.h"
+#include "uos/core/version.h"
 
 namespace uos {
 

@@ -1,4 +1,4 @@
-#include "uos/volume_grid.h"
+#include "uos/core/volume_grid.h"
 
 #include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/Stream.h>
@@ -12,9 +12,9 @@
 #include <mutex>
 #include <sstream>
 
-#include "uos/error.h"
-#include "uos/output_path.h"
-#include "vdb_layout.h"
+#include "uos/core/error.h"
+#include "uos/core/output_path.h"
+#include "core/vdb_layout.h"
 
 namespace uos {
 

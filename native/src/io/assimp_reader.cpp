@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "corner_index.h"
-#include "mesh_file_readers.h"
-#include "uos/error.h"
+#include "io/corner_index.h"
+#include "io/mesh_file_readers.h"
+#include "uos/core/error.h"
 
 namespace uos::detail {
 

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <unordered_map>
 
-#include "uos/triangle_mesh.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos::detail {
 

@@ -1,4 +1,4 @@
-#include "uos/link_sphere_files.h"
+#include "uos/io/link_sphere_files.h"
 
 #include <tinyxml.h>
 #include <yaml-cpp/yaml.h>
@@ -13,9 +13,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "file_replace.h"
-#include "uos/error.h"
-#include "uos/output_path.h"
+#include "core/file_replace.h"
+#include "uos/core/error.h"
+#include "uos/core/output_path.h"
 
 namespace uos {
 namespace {

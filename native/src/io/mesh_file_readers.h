@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "uos/triangle_mesh.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos::detail {
 

@@ -1,4 +1,4 @@
-#include "uos/mesh_io.h"
+#include "uos/io/mesh_io.h"
 
 #include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Simple_cartesian.h>
@@ -14,9 +14,9 @@
 #include <sstream>
 #include <vector>
 
-#include "mesh_file_readers.h"
-#include "uos/error.h"
-#include "uos/output_path.h"
+#include "io/mesh_file_readers.h"
+#include "uos/core/error.h"
+#include "uos/core/output_path.h"
 
 namespace uos {
 

@@ -1,6 +1,6 @@
-#include "mesh_file_readers.h"
+#include "io/mesh_file_readers.h"
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos::detail {
 

@@ -1,8 +1,8 @@
 #include <cctype>
 
-#include "mesh_file_readers.h"
-#include "text_words.h"
-#include "uos/error.h"
+#include "io/mesh_file_readers.h"
+#include "io/text_words.h"
+#include "uos/core/error.h"
 
 namespace uos::detail {
 

@@ -1,11 +1,11 @@
-#include "ply_header.h"
+#include "io/ply_header.h"
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos::detail {
 namespace {

@@ -1,9 +1,9 @@
 #include <cmath>
 
-#include "mesh_file_readers.h"
-#include "ply_header.h"
-#include "ply_values.h"
-#include "uos/error.h"
+#include "io/mesh_file_readers.h"
+#include "io/ply_header.h"
+#include "io/ply_values.h"
+#include "uos/core/error.h"
 
 namespace uos::detail {
 

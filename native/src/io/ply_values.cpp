@@ -1,4 +1,4 @@
-#include "ply_values.h"
+#include "io/ply_values.h"
 
 #include <algorithm>
 #include <cctype>
@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "text_words.h"
-#include "uos/error.h"
+#include "io/text_words.h"
+#include "uos/core/error.h"
 
 namespace uos::detail {
 namespace {

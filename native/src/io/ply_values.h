@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "ply_header.h"
+#include "io/ply_header.h"
 
 namespace uos::detail {
 

@@ -1,4 +1,4 @@
-#include "uos/point_cloud_io.h"
+#include "uos/io/point_cloud_io.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Point_set_3.h>
@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "file_replace.h"
-#include "ply_header.h"
-#include "ply_values.h"
-#include "text_words.h"
-#include "uos/error.h"
+#include "core/file_replace.h"
+#include "io/ply_header.h"
+#include "io/ply_values.h"
+#include "io/text_words.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

@@ -1,6 +1,6 @@
 // URDF reading through urdfdom, with capsules (which urdfdom does not know) passed through as
 // cylinders and turned back afterwards.
-#include "uos/robot_model.h"
+#include "uos/io/robot_model.h"
 
 #include <console_bridge/console.h>
 #include <tinyxml.h>
@@ -16,7 +16,7 @@
 #include <sstream>
 #include <tuple>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace fs = std::filesystem;
 

@@ -1,4 +1,4 @@
-#include "uos/sphere_io.h"
+#include "uos/io/sphere_io.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Point_set_3.h>
@@ -12,10 +12,10 @@
 #include <sstream>
 #include <string>
 
-#include "file_replace.h"
-#include "ply_header.h"
-#include "ply_values.h"
-#include "uos/error.h"
+#include "core/file_replace.h"
+#include "io/ply_header.h"
+#include "io/ply_values.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

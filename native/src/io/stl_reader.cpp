@@ -3,10 +3,10 @@
 #include <cmath>
 #include <cstring>
 
-#include "corner_index.h"
-#include "mesh_file_readers.h"
-#include "text_words.h"
-#include "uos/error.h"
+#include "io/corner_index.h"
+#include "io/mesh_file_readers.h"
+#include "io/text_words.h"
+#include "uos/core/error.h"
 
 namespace uos::detail {
 namespace {

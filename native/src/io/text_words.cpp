@@ -1,4 +1,4 @@
-#include "text_words.h"
+#include "io/text_words.h"
 
 #include <cctype>
 #include <cerrno>
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos::detail {
 

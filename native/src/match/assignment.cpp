@@ -7,7 +7,7 @@
 // never touched, so at the end v <= 0 with v = 0 on free columns: together with reduced
 // costs >= 0 and = 0 on assigned edges this is the LP optimality certificate of the
 // rectangular problem (min sum c x, every row once, every column at most once).
-#include "uos/assignment.h"
+#include "uos/match/internal/assignment.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +15,7 @@
 #include <queue>
 #include <string>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

@@ -1,12 +1,12 @@
 // Morphs through a chain of models (thesis 6.4.4): match consecutive models, chain the
 // pairs into tracks, give every track a path per segment.
-#include "uos/morph.h"
+#include "uos/match/morph.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

@@ -1,5 +1,5 @@
 // Straight and screw-arc paths of sphere centres (thesis 6.4.4).
-#include "uos/morph_path.h"
+#include "uos/match/internal/morph_path.h"
 
 #include <Eigen/Geometry>
 

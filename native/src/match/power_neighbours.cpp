@@ -1,5 +1,5 @@
 // Power-diagram neighbours: the edges of CGAL's regular triangulation of (c, r^2).
-#include "uos/power_neighbours.h"
+#include "uos/match/internal/power_neighbours.h"
 
 
 #include <algorithm>
@@ -7,8 +7,8 @@
 #include <limits>
 #include <utility>
 
-#include "indexed_regular_triangulation.h"
-#include "uos/error.h"
+#include "core/indexed_regular_triangulation.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

@@ -1,5 +1,5 @@
 // Registration from matched spheres (thesis 6.4.1): alternate matching and least squares.
-#include "uos/registration.h"
+#include "uos/match/registration.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <vector>
 #include <string>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

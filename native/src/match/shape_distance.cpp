@@ -1,11 +1,11 @@
 // Shape distances between models (thesis 6.4.2).
-#include "uos/shape_distance.h"
+#include "uos/match/shape_distance.h"
 
 #include <tbb/parallel_for.h>
 
 #include <string>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

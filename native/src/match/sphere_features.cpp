@@ -8,7 +8,7 @@
 // sum (|u_i| - |v_i|)^2 and stop once that bound reaches the best energy; a pairing stops
 // as soon as its descending upper bound of tr(R H) shows it cannot beat the best.
 // A pair with a missing arm (no neighbour) turns freely and adds (|u| - |v|)^2.
-#include "uos/sphere_features.h"
+#include "uos/match/sphere_features.h"
 
 #include <Eigen/SVD>
 
@@ -17,8 +17,8 @@
 #include <limits>
 #include <numeric>
 
-#include "uos/error.h"
-#include "uos/power_neighbours.h"
+#include "uos/core/error.h"
+#include "uos/match/internal/power_neighbours.h"
 
 namespace uos {
 namespace {

@@ -14,7 +14,7 @@
 // The loop ends with a certificate over all pairs, so the result is the exact optimum of
 // the dense problem; in practice one or two rounds, with exact feature distances for a
 // few dozen pairs per sphere.
-#include "uos/sphere_matching.h"
+#include "uos/match/sphere_matching.h"
 
 #include <CGAL/Min_sphere_of_spheres_d.h>
 #include <CGAL/Min_sphere_of_spheres_d_traits_3.h>
@@ -32,11 +32,11 @@
 #include <string>
 #include <tuple>
 
-#include "uos/assignment.h"
-#include "uos/error.h"
-#include "uos/sphere_parts.h"
-#include "uos/transform_fit.h"
-#include "uos/union_measures.h"
+#include "uos/match/internal/assignment.h"
+#include "uos/core/error.h"
+#include "uos/match/sphere_parts.h"
+#include "uos/match/internal/transform_fit.h"
+#include "uos/measure/union_measures.h"
 
 namespace uos {
 namespace {

@@ -63,7 +63,7 @@
 // to a few thousand spheres: 0.15 s for 2,173); the 28,265 dense spheres of the hand take
 // about a minute and come out in some 260 parts, and there the Lanczos runs have not
 // converged (60 steps give other, fewer parts).
-#include "uos/sphere_parts.h"
+#include "uos/match/sphere_parts.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -77,8 +77,8 @@
 #include <tuple>
 #include <utility>
 
-#include "uos/error.h"
-#include "uos/power_neighbours.h"
+#include "uos/core/error.h"
+#include "uos/match/internal/power_neighbours.h"
 
 namespace uos {
 namespace {

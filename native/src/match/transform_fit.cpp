@@ -1,6 +1,6 @@
 // Least-squares transforms between matched points (weighted Kabsch / Umeyama; affine by
 // linear least squares).
-#include "uos/transform_fit.h"
+#include "uos/match/internal/transform_fit.h"
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <string>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

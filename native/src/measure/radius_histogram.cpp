@@ -1,8 +1,8 @@
-#include "uos/radius_histogram.h"
+#include "uos/measure/radius_histogram.h"
 
 #include <algorithm>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

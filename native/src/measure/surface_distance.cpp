@@ -1,4 +1,4 @@
-#include "uos/surface_distance.h"
+#include "uos/measure/surface_distance.h"
 
 #include <algorithm>
 
@@ -15,8 +15,8 @@
 #include <cmath>
 #include <iterator>
 
-#include "uos/error.h"
-#include "uos/union_surface.h"
+#include "uos/core/error.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos {
 namespace {

@@ -1,4 +1,4 @@
-#include "uos/union_measures.h"
+#include "uos/measure/union_measures.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Regular_triangulation_3.h>
@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 // Method (exact up to rounding, no quadrature in the polar direction):
 //

@@ -1,4 +1,4 @@
-#include "uos/volume_overlap.h"
+#include "uos/measure/volume_overlap.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "number_text.h"
-#include "uos/error.h"
-#include "uos/mesh_to_level_set.h"
-#include "uos/mesh_topology.h"
+#include "core/number_text.h"
+#include "uos/core/error.h"
+#include "uos/core/mesh_to_level_set.h"
+#include "uos/core/mesh_topology.h"
 
 // Both solids are sampled at the centres of one grid of cubic cells (the voxel centres of
 // the mesh's level set), each sample standing for its cell's volume h^3.

@@ -18,7 +18,7 @@
 // The criterion is sufficient, not necessary, for lying inside the union of the others: a
 // ball covered by several others can still meet its own cell (e.g. a ball whose centre
 // lies in its cell but is covered by six balls around it); such a sphere is kept.
-#include "uos/redundant_spheres.h"
+#include "uos/simplify/redundant_spheres.h"
 
 #include <CGAL/Spatial_sort_traits_adapter_3.h>
 #include <CGAL/property_map.h>
@@ -35,8 +35,8 @@
 #include <numeric>
 #include <tuple>
 
-#include "indexed_regular_triangulation.h"
-#include "uos/error.h"
+#include "core/indexed_regular_triangulation.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

@@ -1,4 +1,4 @@
-#include "uos/simplify.h"
+#include "uos/simplify/simplify.h"
 
 #include <algorithm>
 #include <optional>
@@ -7,9 +7,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "uos/error.h"
-#include "uos/redundant_spheres.h"
-#include "uos/simplify_sphericity.h"
+#include "uos/core/error.h"
+#include "uos/simplify/redundant_spheres.h"
+#include "uos/simplify/simplify_sphericity.h"
 
 namespace uos {
 namespace {

@@ -1,4 +1,4 @@
-#include "uos/simplify_sphericity.h"
+#include "uos/simplify/simplify_sphericity.h"
 
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Kd_tree.h>
@@ -15,7 +15,7 @@
 #include <limits>
 #include <numeric>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 namespace {

@@ -1,5 +1,5 @@
 // Blobby surfaces: a soft-object field accumulated on an OpenVDB grid, then volumeToMesh.
-#include "uos/blobby_mesh.h"
+#include "uos/surface/blobby_mesh.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>
@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "grid_surface.h"
-#include "number_text.h"
-#include "uos/error.h"
-#include "uos/union_mesh.h"
+#include "surface/grid_surface.h"
+#include "core/number_text.h"
+#include "uos/core/error.h"
+#include "uos/surface/union_mesh.h"
 
 namespace uos {
 

@@ -5,7 +5,7 @@
 
 #include <utility>
 
-#include "uos/triangle_mesh.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

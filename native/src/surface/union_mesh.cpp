@@ -1,5 +1,5 @@
 // The union's surface: ParticlesToLevelSet, then volumeToMesh.
-#include "uos/union_mesh.h"
+#include "uos/surface/union_mesh.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetUtil.h>
@@ -13,10 +13,10 @@
 #include <numeric>
 #include <string>
 
-#include "grid_surface.h"
-#include "number_text.h"
-#include "uos/error.h"
-#include "vdb_interrupter.h"
+#include "surface/grid_surface.h"
+#include "core/number_text.h"
+#include "uos/core/error.h"
+#include "core/vdb_interrupter.h"
 
 namespace uos {
 namespace {

@@ -1,4 +1,4 @@
-#include "uos/union_surface.h"
+#include "uos/surface/union_surface.h"
 
 #include <optional>
 
@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 
 #include "test_support.h"
-#include "uos/boundary_points.h"
+#include "uos/convert/internal/boundary_points.h"
 
 namespace uos {
 namespace {

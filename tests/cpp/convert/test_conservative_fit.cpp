@@ -1,4 +1,4 @@
-// The conservative fit's pieces (native/src/conservative_fit.h, internal): the lattice
+// The conservative fit's pieces (native/src/convert/conservative_fit.h, internal): the lattice
 // samples' covering radius, the growth that makes every sample held, the power-diagram hole
 // certificate, and the whole pass on a cube: checked against brute force and dense points.
 #include <gtest/gtest.h>
@@ -7,10 +7,10 @@
 #include <cmath>
 #include <limits>
 
-#include "conservative_fit.h"
+#include "convert/conservative_fit.h"
 #include "test_sampling.h"
 #include "test_support.h"
-#include "uos/primitive_meshes.h"
+#include "uos/convert/internal/primitive_meshes.h"
 
 namespace uos::detail {
 namespace {

@@ -12,10 +12,10 @@
 #include <cmath>
 
 #include "test_support.h"
-#include "uos/convert.h"
-#include "uos/error.h"
-#include "uos/mesh_io.h"
-#include "uos/mesh_topology.h"
+#include "uos/convert/convert.h"
+#include "uos/core/error.h"
+#include "uos/io/mesh_io.h"
+#include "uos/core/mesh_topology.h"
 
 namespace uos {
 namespace {

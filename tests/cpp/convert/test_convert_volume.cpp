@@ -6,10 +6,10 @@
 #include <cmath>
 
 #include "test_support.h"
-#include "uos/boundary_points.h"
-#include "uos/convert.h"
-#include "uos/error.h"
-#include "uos/union_surface.h"
+#include "uos/convert/internal/boundary_points.h"
+#include "uos/convert/convert.h"
+#include "uos/core/error.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos {
 namespace {

@@ -6,9 +6,9 @@
 #include <array>
 #include <random>
 
-#include "uos/delaunay_spheres.h"
-#include "uos/error.h"
-#include "uos/progress.h"
+#include "uos/convert/internal/delaunay_spheres.h"
+#include "uos/core/error.h"
+#include "uos/core/progress.h"
 
 namespace uos {
 namespace {

@@ -15,12 +15,12 @@
 #include <tuple>
 
 #include "test_support.h"
-#include "uos/convert.h"
-#include "uos/error.h"
-#include "uos/fit_spheres.h"
-#include "uos/surface_distance.h"
-#include "uos/union_surface.h"
-#include "uos/volume_overlap.h"
+#include "uos/convert/convert.h"
+#include "uos/core/error.h"
+#include "uos/convert/fit_spheres.h"
+#include "uos/measure/surface_distance.h"
+#include "uos/surface/union_surface.h"
+#include "uos/measure/volume_overlap.h"
 
 namespace uos {
 namespace {

@@ -9,14 +9,14 @@
 #include "test_sampling.h"
 #include "test_shapes.h"
 #include "test_support.h"
-#include "uos/conversion_route.h"
-#include "uos/convert.h"
-#include "uos/error.h"
-#include "uos/fast_winding_number.h"
-#include "uos/mesh_io.h"
-#include "uos/point_splats.h"
-#include "uos/ray_cast_sampling.h"
-#include "uos/union_surface.h"
+#include "uos/convert/conversion_route.h"
+#include "uos/convert/convert.h"
+#include "uos/core/error.h"
+#include "uos/convert/internal/fast_winding_number.h"
+#include "uos/io/mesh_io.h"
+#include "uos/convert/internal/point_splats.h"
+#include "uos/convert/ray_cast_sampling.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos {
 namespace {

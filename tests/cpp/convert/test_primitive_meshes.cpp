@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "uos/error.h"
-#include "uos/mesh_topology.h"
-#include "uos/primitive_meshes.h"
+#include "uos/core/error.h"
+#include "uos/core/mesh_topology.h"
+#include "uos/convert/internal/primitive_meshes.h"
 
 namespace uos {
 namespace {

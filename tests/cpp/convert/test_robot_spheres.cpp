@@ -14,10 +14,10 @@
 
 #include "test_sampling.h"
 #include "test_support.h"
-#include "uos/error.h"
-#include "uos/fast_winding_number.h"
-#include "uos/link_sphere_files.h"
-#include "uos/robot_spheres.h"
+#include "uos/core/error.h"
+#include "uos/convert/internal/fast_winding_number.h"
+#include "uos/io/link_sphere_files.h"
+#include "uos/convert/robot_spheres.h"
 
 namespace fs = std::filesystem;
 

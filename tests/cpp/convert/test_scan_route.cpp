@@ -12,14 +12,14 @@
 #include <set>
 
 #include "test_support.h"
-#include "uos/classify_by_normals.h"
-#include "uos/convert.h"
-#include "uos/delaunay_spheres.h"
-#include "uos/error.h"
-#include "uos/mesh_io.h"
-#include "uos/ray_cast_sampling.h"
-#include "uos/scan_verification.h"
-#include "uos/surface_distance.h"
+#include "uos/convert/internal/classify_by_normals.h"
+#include "uos/convert/convert.h"
+#include "uos/convert/internal/delaunay_spheres.h"
+#include "uos/core/error.h"
+#include "uos/io/mesh_io.h"
+#include "uos/convert/ray_cast_sampling.h"
+#include "uos/convert/internal/scan_verification.h"
+#include "uos/measure/surface_distance.h"
 
 namespace uos {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "uos/error.h"
-#include "uos/sphere_set.h"
+#include "uos/core/error.h"
+#include "uos/core/sphere_set.h"
 
 using namespace uos;
 

@@ -8,7 +8,7 @@
 #include <set>
 #include <thread>
 
-#include "uos/thread_limit.h"
+#include "uos/core/thread_limit.h"
 
 namespace uos {
 namespace {

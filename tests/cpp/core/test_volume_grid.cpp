@@ -18,11 +18,11 @@
 #include <string>
 #include <vector>
 
-#include "../../native/src/vdb_layout.h"
-#include "uos/error.h"
-#include "uos/mesh_io.h"
-#include "uos/mesh_to_level_set.h"
-#include "uos/volume_grid.h"
+#include "core/vdb_layout.h"
+#include "uos/core/error.h"
+#include "uos/io/mesh_io.h"
+#include "uos/core/mesh_to_level_set.h"
+#include "uos/core/volume_grid.h"
 
 namespace {
 

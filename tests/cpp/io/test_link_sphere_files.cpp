@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "uos/error.h"
-#include "uos/link_sphere_files.h"
+#include "uos/core/error.h"
+#include "uos/io/link_sphere_files.h"
 
 using namespace uos;
 namespace fs = std::filesystem;

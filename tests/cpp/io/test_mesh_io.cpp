@@ -11,9 +11,9 @@
 #include <set>
 
 #include "test_support.h"
-#include "uos/error.h"
-#include "uos/mesh_io.h"
-#include "uos/mesh_topology.h"
+#include "uos/core/error.h"
+#include "uos/io/mesh_io.h"
+#include "uos/core/mesh_topology.h"
 
 namespace uos::test {
 namespace {

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "uos/error.h"
-#include "uos/point_cloud_io.h"
-#include "uos/sphere_io.h"
+#include "uos/core/error.h"
+#include "uos/io/point_cloud_io.h"
+#include "uos/io/sphere_io.h"
 
 using namespace uos;
 namespace fs = std::filesystem;

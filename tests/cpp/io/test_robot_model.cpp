@@ -9,8 +9,8 @@
 #include <string>
 
 #include "test_support.h"
-#include "uos/error.h"
-#include "uos/robot_model.h"
+#include "uos/core/error.h"
+#include "uos/io/robot_model.h"
 
 namespace fs = std::filesystem;
 

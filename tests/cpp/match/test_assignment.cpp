@@ -5,8 +5,8 @@
 #include <functional>
 #include <random>
 
-#include "uos/assignment.h"
-#include "uos/error.h"
+#include "uos/match/internal/assignment.h"
+#include "uos/core/error.h"
 
 using namespace uos;
 

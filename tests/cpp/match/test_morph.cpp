@@ -5,8 +5,8 @@
 #include <tuple>
 
 #include "test_support.h"
-#include "uos/error.h"
-#include "uos/morph.h"
+#include "uos/core/error.h"
+#include "uos/match/morph.h"
 
 using namespace uos;
 using namespace uos::test;

@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "uos/morph_path.h"
+#include "uos/match/internal/morph_path.h"
 
 using namespace uos;
 

@@ -7,9 +7,9 @@
 #include <random>
 
 #include "test_support.h"
-#include "uos/error.h"
-#include "uos/registration.h"
-#include "uos/simplify.h"
+#include "uos/core/error.h"
+#include "uos/match/registration.h"
+#include "uos/simplify/simplify.h"
 
 using namespace uos;
 using namespace uos::test;

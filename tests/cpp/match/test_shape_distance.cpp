@@ -5,7 +5,7 @@
 #include <random>
 
 #include "test_support.h"
-#include "uos/shape_distance.h"
+#include "uos/match/shape_distance.h"
 
 using namespace uos;
 using namespace uos::test;

@@ -8,9 +8,9 @@
 #include <numeric>
 #include <random>
 
-#include "uos/error.h"
-#include "uos/power_neighbours.h"
-#include "uos/sphere_features.h"
+#include "uos/core/error.h"
+#include "uos/match/internal/power_neighbours.h"
+#include "uos/match/sphere_features.h"
 
 using namespace uos;
 

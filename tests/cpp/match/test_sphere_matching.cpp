@@ -9,11 +9,11 @@
 #include <utility>
 
 #include "test_support.h"
-#include "uos/assignment.h"
-#include "uos/error.h"
-#include "uos/sphere_matching.h"
-#include "uos/sphere_parts.h"
-#include "uos/transform_fit.h"
+#include "uos/match/internal/assignment.h"
+#include "uos/core/error.h"
+#include "uos/match/sphere_matching.h"
+#include "uos/match/sphere_parts.h"
+#include "uos/match/internal/transform_fit.h"
 
 using namespace uos;
 using namespace uos::test;

@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "test_support.h"
-#include "uos/error.h"
-#include "uos/fit_spheres.h"
-#include "uos/simplify.h"
-#include "uos/sphere_parts.h"
+#include "uos/core/error.h"
+#include "uos/convert/fit_spheres.h"
+#include "uos/simplify/simplify.h"
+#include "uos/match/sphere_parts.h"
 
 namespace uos {
 namespace {

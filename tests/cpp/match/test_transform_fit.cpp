@@ -5,8 +5,8 @@
 
 #include <random>
 
-#include "uos/error.h"
-#include "uos/transform_fit.h"
+#include "uos/core/error.h"
+#include "uos/match/internal/transform_fit.h"
 
 using namespace uos;
 

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <random>
 
-#include "uos/convert.h"
-#include "uos/union_measures.h"
-#include "uos/volume_overlap.h"
+#include "uos/convert/convert.h"
+#include "uos/measure/union_measures.h"
+#include "uos/measure/volume_overlap.h"
 
 namespace uos {
 namespace {

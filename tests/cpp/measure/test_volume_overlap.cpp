@@ -7,10 +7,10 @@
 #include <map>
 
 #include "test_support.h"
-#include "uos/convert.h"
-#include "uos/mesh_io.h"
-#include "uos/union_measures.h"
-#include "uos/volume_overlap.h"
+#include "uos/convert/convert.h"
+#include "uos/io/mesh_io.h"
+#include "uos/measure/union_measures.h"
+#include "uos/measure/volume_overlap.h"
 
 namespace uos {
 namespace {

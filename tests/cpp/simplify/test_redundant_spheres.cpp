@@ -12,11 +12,11 @@
 #include <random>
 
 #include "test_support.h"
-#include "uos/convert.h"
-#include "uos/error.h"
-#include "uos/redundant_spheres.h"
-#include "uos/simplify_sphericity.h"
-#include "uos/union_surface.h"
+#include "uos/convert/convert.h"
+#include "uos/core/error.h"
+#include "uos/simplify/redundant_spheres.h"
+#include "uos/simplify/simplify_sphericity.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos {
 namespace {

@@ -12,11 +12,11 @@
 #include <tuple>
 
 #include "test_support.h"
-#include "uos/convert.h"
-#include "uos/error.h"
-#include "uos/simplify.h"
-#include "uos/surface_distance.h"
-#include "uos/union_surface.h"
+#include "uos/convert/convert.h"
+#include "uos/core/error.h"
+#include "uos/simplify/simplify.h"
+#include "uos/measure/surface_distance.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos {
 namespace {

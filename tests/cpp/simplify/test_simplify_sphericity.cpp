@@ -11,9 +11,9 @@
 #include <random>
 
 #include "test_support.h"
-#include "uos/convert.h"
-#include "uos/error.h"
-#include "uos/simplify_sphericity.h"
+#include "uos/convert/convert.h"
+#include "uos/core/error.h"
+#include "uos/simplify/simplify_sphericity.h"
 
 namespace uos {
 namespace {

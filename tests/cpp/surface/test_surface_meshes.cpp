@@ -8,12 +8,12 @@
 #include <utility>
 
 #include "test_support.h"
-#include "uos/blobby_mesh.h"
-#include "uos/error.h"
-#include "uos/mesh_io.h"
-#include "uos/mesh_topology.h"
-#include "uos/union_measures.h"
-#include "uos/union_mesh.h"
+#include "uos/surface/blobby_mesh.h"
+#include "uos/core/error.h"
+#include "uos/io/mesh_io.h"
+#include "uos/core/mesh_topology.h"
+#include "uos/measure/union_measures.h"
+#include "uos/surface/union_mesh.h"
 
 using namespace uos;
 using namespace uos::test;

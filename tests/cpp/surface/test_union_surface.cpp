@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "uos/union_surface.h"
+#include "uos/surface/union_surface.h"
 
 namespace uos {
 namespace {
@@ -81,8 +81,8 @@ TEST(UnionSurface, LoneSphereIsSampledEvenly) {
 }  // namespace
 }  // namespace uos
 
-#include "uos/error.h"
-#include "uos/surface_distance.h"
+#include "uos/core/error.h"
+#include "uos/measure/surface_distance.h"
 
 namespace uos {
 namespace {

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "uos/convert.h"
-#include "uos/range_scan.h"
-#include "uos/scan_verification.h"
-#include "uos/triangle_mesh.h"
+#include "uos/convert/convert.h"
+#include "uos/core/range_scan.h"
+#include "uos/convert/internal/scan_verification.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

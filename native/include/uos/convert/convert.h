@@ -5,14 +5,14 @@
 #include <utility>
 #include <vector>
 
-#include "uos/progress.h"
-#include "uos/radius_histogram.h"
-#include "uos/range_scan.h"
-#include "uos/ray_cast_sampling.h"
-#include "uos/scan_verification.h"
-#include "uos/sphere_set.h"
-#include "uos/triangle_mesh.h"
-#include "uos/volume_grid.h"
+#include "uos/core/progress.h"
+#include "uos/measure/radius_histogram.h"
+#include "uos/core/range_scan.h"
+#include "uos/convert/ray_cast_sampling.h"
+#include "uos/convert/internal/scan_verification.h"
+#include "uos/core/sphere_set.h"
+#include "uos/core/triangle_mesh.h"
+#include "uos/core/volume_grid.h"
 
 namespace uos {
 

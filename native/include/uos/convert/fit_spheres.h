@@ -4,10 +4,10 @@
 #pragma once
 #include <cstddef>
 
-#include "uos/progress.h"
-#include "uos/sphere_set.h"
-#include "uos/surface_distance.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/progress.h"
+#include "uos/core/sphere_set.h"
+#include "uos/measure/surface_distance.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

@@ -4,9 +4,9 @@
 #pragma once
 #include <vector>
 
-#include "uos/progress.h"
-#include "uos/range_scan.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/progress.h"
+#include "uos/core/range_scan.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "uos/link_spheres.h"
-#include "uos/progress.h"
-#include "uos/robot_model.h"
-#include "uos/triangle_mesh.h"
+#include "uos/io/link_spheres.h"
+#include "uos/core/progress.h"
+#include "uos/io/robot_model.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

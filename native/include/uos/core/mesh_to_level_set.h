@@ -3,8 +3,8 @@
 #pragma once
 #include <openvdb/openvdb.h>
 
-#include "uos/progress.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/progress.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "uos/triangle_mesh.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

@@ -4,7 +4,7 @@
 #include <functional>
 #include <string>
 
-#include "uos/error.h"
+#include "uos/core/error.h"
 
 namespace uos {
 

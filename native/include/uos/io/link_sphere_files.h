@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "uos/link_spheres.h"
+#include "uos/io/link_spheres.h"
 
 namespace uos {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "uos/sphere_set.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

@@ -14,7 +14,7 @@
 #pragma once
 #include <string>
 
-#include "uos/range_scan.h"
+#include "uos/core/range_scan.h"
 
 namespace uos {
 

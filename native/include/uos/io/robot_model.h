@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "uos/link_spheres.h"
-#include "uos/sphere_set.h"
+#include "uos/io/link_spheres.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

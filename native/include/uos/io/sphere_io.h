@@ -3,7 +3,7 @@
 #pragma once
 #include <string>
 
-#include "uos/sphere_set.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

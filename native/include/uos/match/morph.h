@@ -5,9 +5,9 @@
 
 #include <Eigen/Core>
 
-#include "uos/morph_path.h"
-#include "uos/progress.h"
-#include "uos/sphere_matching.h"
+#include "uos/match/internal/morph_path.h"
+#include "uos/core/progress.h"
+#include "uos/match/sphere_matching.h"
 
 namespace uos {
 

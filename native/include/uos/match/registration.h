@@ -3,9 +3,9 @@
 #pragma once
 #include <Eigen/Core>
 
-#include "uos/progress.h"
-#include "uos/sphere_matching.h"
-#include "uos/transform_fit.h"
+#include "uos/core/progress.h"
+#include "uos/match/sphere_matching.h"
+#include "uos/match/internal/transform_fit.h"
 
 namespace uos {
 

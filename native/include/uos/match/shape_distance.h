@@ -4,8 +4,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "uos/progress.h"
-#include "uos/sphere_matching.h"
+#include "uos/core/progress.h"
+#include "uos/match/sphere_matching.h"
 
 namespace uos {
 

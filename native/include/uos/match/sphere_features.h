@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "uos/sphere_set.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

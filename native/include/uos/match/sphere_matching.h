@@ -10,10 +10,10 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "uos/assignment.h"
-#include "uos/progress.h"
-#include "uos/sphere_features.h"
-#include "uos/sphere_set.h"
+#include "uos/match/internal/assignment.h"
+#include "uos/core/progress.h"
+#include "uos/match/sphere_features.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

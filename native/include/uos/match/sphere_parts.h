@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "uos/sphere_set.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

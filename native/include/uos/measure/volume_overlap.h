@@ -1,9 +1,9 @@
 /// @file volume_overlap.h
 /// @brief Volume overlap (intersection over union) of a union of spheres and a closed mesh.
 #pragma once
-#include "uos/progress.h"
-#include "uos/sphere_set.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/progress.h"
+#include "uos/core/sphere_set.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

@@ -5,8 +5,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "uos/progress.h"
-#include "uos/sphere_set.h"
+#include "uos/core/progress.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "uos/progress.h"
-#include "uos/sphere_set.h"
+#include "uos/core/progress.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

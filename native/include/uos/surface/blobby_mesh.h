@@ -1,10 +1,10 @@
 /// @file blobby_mesh.h
 /// @brief A blobby (soft-object) surface over a sphere set (thesis 2.2.4; Blinn, Wyvill).
 #pragma once
-#include "uos/progress.h"
-#include "uos/sphere_set.h"
-#include "uos/surface_mesh_options.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/progress.h"
+#include "uos/core/sphere_set.h"
+#include "uos/surface/surface_mesh_options.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

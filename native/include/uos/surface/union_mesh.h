@@ -3,10 +3,10 @@
 #pragma once
 #include <functional>
 
-#include "uos/progress.h"
-#include "uos/sphere_set.h"
-#include "uos/surface_mesh_options.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/progress.h"
+#include "uos/core/sphere_set.h"
+#include "uos/surface/surface_mesh_options.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "uos/sphere_set.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 

@@ -3,9 +3,9 @@
 #pragma once
 #include <vector>
 
-#include "uos/progress.h"
-#include "uos/sphere_set.h"
-#include "uos/volume_grid.h"
+#include "uos/core/progress.h"
+#include "uos/core/sphere_set.h"
+#include "uos/core/volume_grid.h"
 
 namespace uos {
 

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "uos/delaunay_spheres.h"
-#include "uos/volume_grid.h"
+#include "uos/convert/internal/delaunay_spheres.h"
+#include "uos/core/volume_grid.h"
 
 namespace uos {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "uos/delaunay_spheres.h"
+#include "uos/convert/internal/delaunay_spheres.h"
 
 namespace uos {
 

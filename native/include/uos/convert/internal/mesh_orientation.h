@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <string>
 
-#include "uos/triangle_mesh.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

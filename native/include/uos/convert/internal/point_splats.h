@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "uos/range_scan.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/range_scan.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

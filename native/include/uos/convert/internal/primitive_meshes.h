@@ -6,7 +6,7 @@
 /// solid; their vertices lie outside it by a factor 1 / cos(pi / segments) for the cylinder
 /// and about 1 / cos(pi sqrt(2) / segments) for spheres and capsules (1.0021 and 1.0043 at 48).
 #pragma once
-#include "uos/triangle_mesh.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "uos/delaunay_spheres.h"
-#include "uos/progress.h"
-#include "uos/range_scan.h"
+#include "uos/convert/internal/delaunay_spheres.h"
+#include "uos/core/progress.h"
+#include "uos/core/range_scan.h"
 
 namespace uos {
 

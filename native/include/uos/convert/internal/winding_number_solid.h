@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "uos/progress.h"
-#include "uos/triangle_mesh.h"
+#include "uos/core/progress.h"
+#include "uos/core/triangle_mesh.h"
 
 namespace uos {
 

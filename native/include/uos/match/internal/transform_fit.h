@@ -4,7 +4,7 @@
 #pragma once
 #include <Eigen/Core>
 
-#include "uos/sphere_set.h"
+#include "uos/core/sphere_set.h"
 
 namespace uos {
 
