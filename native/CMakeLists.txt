@@ -41,8 +41,9 @@ if(UOS_BUILD_PYTHON)
   endif()
   find_package(Python 3.11 EXACT REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 REQUIRED CONFIG)
-  pybind11_add_module(uos_python MODULE python/uos_module.cpp python/match_bindings.cpp python/surface_bindings.cpp
-    python/scan_bindings.cpp python/robot_bindings.cpp)
+  pybind11_add_module(uos_python MODULE python/uos_module.cpp python/bind_core.cpp python/bind_io.cpp
+    python/bind_surface.cpp python/bind_measure.cpp python/bind_simplify.cpp python/bind_convert.cpp
+    python/bind_match.cpp)  # one binding file per stage
   set_target_properties(uos_python PROPERTIES OUTPUT_NAME uos
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
     BUILD_WITH_INSTALL_RPATH TRUE INSTALL_RPATH "$ORIGIN:$ORIGIN/../lib")

@@ -4,6 +4,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <thread>
@@ -89,16 +91,25 @@ auto without_gil(F&& f) {
     return f();
 }
 
-/// Register the matching functions (match_bindings.cpp).
-void bind_matching(py::module_& m);
+/// SimplifyResult of the .pyi: a simplification (bind_simplify.cpp) or a budget fit
+/// (bind_convert.cpp); a fit's cover figures (FitResult) are nan / False for a simplification.
+struct PySimplified {
+    SphereSet spheres;
+    std::vector<std::int64_t> cluster;
+    double sigma = 0, error_bound = 0, hausdorff = std::nan(""), mean_distance = std::nan("");
+    std::size_t redundant_removed = 0;
+    double worst_gap = std::nan(""), worst_protrusion = std::nan("");
+    bool cover_certified = false;
+};
 
-/// Register the range-scan types, ray casting and point-cloud files (scan_bindings.cpp).
-void bind_scans(py::module_& m);
-
-/// Register the surface meshers (surface_bindings.cpp).
-void bind_surfaces(py::module_& m);
-
-/// Register the sphere-set files of kinematic trees (robot_bindings.cpp).
-void bind_robots(py::module_& m);
+/// One registration function per stage of the library (bind_<stage>.cpp), called by
+/// uos_module.cpp in the order that registers every type before a function returns it.
+void bind_core(py::module_& m);
+void bind_io(py::module_& m);
+void bind_surface(py::module_& m);
+void bind_measure(py::module_& m);
+void bind_simplify(py::module_& m);
+void bind_convert(py::module_& m);
+void bind_match(py::module_& m);
 
 }  // namespace uos::bindings

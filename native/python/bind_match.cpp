@@ -102,7 +102,7 @@ py::array_t<double> per_path_vector(const Morph& m, const Get& get) {
 
 }  // namespace
 
-void bind_matching(py::module_& m) {
+void bind_match(py::module_& m) {
     using Weights = std::tuple<double, double, double>;
     const Weights unit{1.0, 1.0, 1.0};
     using Models = std::vector<std::pair<DoubleArray, DoubleArray>>;

@@ -1,13 +1,18 @@
-// Bindings of the range-scan route's inputs: RangeScan, view directions, ray casting of a
-// mesh and point-cloud PLY files.
+// Bindings of the core stage (uos/core/): range scans (RangeScan), threads, .vdb grids and
+// mesh topology.
 #include <pybind11/stl.h>
+
+#include <openvdb/openvdb.h>
 
 #include <optional>
 
 #include "binding_support.h"
-#include "uos/io/point_cloud_io.h"
 #include "uos/core/range_scan.h"
-#include "uos/convert/ray_cast_sampling.h"
+#include "uos/core/mesh_to_level_set.h"
+#include "uos/core/mesh_topology.h"
+#include "uos/core/output_path.h"
+#include "uos/core/thread_limit.h"
+#include "uos/core/volume_grid.h"
 
 namespace uos::bindings {
 namespace {
@@ -60,7 +65,7 @@ py::array_t<double> view_array(const RangeScan& s, bool positions) {
 
 }  // namespace
 
-void bind_scans(py::module_& m) {
+void bind_core(py::module_& m) {
     py::class_<RangeScan>(m, "RangeScan", "Boundary points with the direction each was seen from (thesis 3.3).")
         .def(py::init(&make_scan), py::arg("points"), py::arg("directions") = py::none(), py::kw_only(),
              py::arg("scanner") = py::none(), py::arg("view") = py::none(),
@@ -84,34 +89,57 @@ void bind_scans(py::module_& m) {
                    " views>";
         });
 
-    m.def("view_directions", [](int count) { return points_array(view_directions(count)); }, py::arg("count"),
-          "(count, 3) unit directions: cube faces (6), + corners (14), + edges (26), else a Fibonacci lattice.");
-
-    m.def("ray_cast_mesh",
-          [](const DoubleArray& vertices, const IndexArray& triangles, int views, int resolution, double spacing,
-             double shell_thickness, const py::object& progress) {
-              const TriangleMesh mesh = to_mesh(vertices, triangles);
-              RayCastOptions o;
-              o.views = views;
-              o.resolution = resolution;
-              o.spacing = spacing;
-              o.shell_thickness = shell_thickness;
-              const Progress p = to_progress(progress);
-              return without_gil([&] { return ray_cast_mesh(mesh, o, p); });
+    m.def("set_thread_limit", &set_thread_limit, py::arg("count"),
+          "Let the library use at most count threads in this process (0: no limit, one per CPU).");
+    m.def("thread_limit", &thread_limit, "The threads the library may use now.");
+    m.def("vdb_grids", &list_vdb_grids, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
+          "(name, type) of every grid in a .vdb file.");
+    m.def("mesh_to_vdb",
+          [](const std::string& path, const DoubleArray& vertices, const IndexArray& triangles,
+             double voxel_size, const std::string& grid_name) {
+              check_output_path(path, OutputKind::Volume);  // before the work
+              TriangleMesh mesh = to_mesh(vertices, triangles);
+              without_gil([&] {
+                  validate_mesh(mesh, "mesh");
+                  auto grid = mesh_to_level_set(mesh, voxel_size);
+                  grid->setName(grid_name);
+                  write_vdb_grid(path, grid);
+                  return 0;
+              });
           },
-          py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("views") = 14,
-          py::arg("resolution") = 128, py::arg("spacing") = 0.0, py::arg("shell_thickness") = 0.0,
-          py::arg("progress") = py::none(),
-          "First hits of parallel rays from each view direction (thesis 3.4), with CGAL's AABB tree.");
-
-    m.def("read_point_cloud", &read_point_cloud, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
-          "A point-cloud PLY: x y z with nx ny nz, view_x view_y view_z, or a "
-          "'comment scanner_position X Y Z' header line; 'comment scan_spacing D' gives delta.");
-    m.def("write_point_cloud", &write_point_cloud, py::arg("path"), py::arg("scan"), py::kw_only(),
-          py::arg("ascii") = false, py::call_guard<py::gil_scoped_release>(),
-          "Write a scan as a point-cloud PLY (temporary file, then rename).");
-    m.def("is_point_cloud_ply", &is_point_cloud_ply, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
-          "True for a PLY with vertices but no faces and no radius property.");
+          py::arg("path"), py::arg("vertices"), py::arg("triangles"), py::kw_only(), py::arg("voxel_size"),
+          py::arg("grid") = "surface", "Write the narrow-band level set of a mesh to a .vdb file.");
+    m.def("dense_to_vdb",
+          [](const std::string& path, const FloatArray& values, double voxel_size, std::array<double, 3> origin,
+             const std::string& grid_name, float background, bool level_set) {
+              check_output_path(path, OutputKind::Volume);  // before the work
+              if (values.ndim() != 3) throw Error("values must be an (nx, ny, nz) array");
+              auto grid = grid_from_dense(values.data(), int(values.shape(0)), int(values.shape(1)),
+                                          int(values.shape(2)), voxel_size, origin.data(), background);
+              grid->setName(grid_name);
+              grid->setGridClass(level_set ? openvdb::GRID_LEVEL_SET : openvdb::GRID_FOG_VOLUME);
+              without_gil([&] {
+                  write_vdb_grid(path, grid);
+                  return 0;
+              });
+          },
+          py::arg("path"), py::arg("values"), py::kw_only(), py::arg("voxel_size") = 1.0,
+          py::arg("origin") = std::array<double, 3>{0, 0, 0}, py::arg("grid") = "density",
+          py::arg("background") = 0.0f, py::arg("level_set") = false,
+          "Write a dense array as a .vdb grid (fog unless level_set).");
+    m.def("mesh_topology",
+          [](const DoubleArray& vertices, const IndexArray& triangles) {
+              TriangleMesh mesh = to_mesh(vertices, triangles);
+              MeshTopology t = without_gil([&] { return mesh_topology(mesh); });
+              py::dict d;
+              d["closed"] = t.closed;
+              d["components"] = t.components;
+              d["border_edges"] = t.border_edges;
+              d["is_polygon_mesh"] = t.is_polygon_mesh;
+              return d;
+          },
+          py::arg("vertices"), py::arg("triangles"),
+          "{'closed', 'components', 'border_edges', 'is_polygon_mesh'} of a triangle soup.");
 }
 
 }  // namespace uos::bindings

@@ -1,5 +1,8 @@
-// Bindings of the sphere sets of kinematic trees (robots, parented Blender objects): the
-// sphere-set files for planners and simulators (URDF, cuRobo YAML, MJCF, JSON).
+// Bindings of the io stage (uos/io/): mesh, sphere and point-cloud files, and the sphere sets
+// of kinematic trees (robots, parented Blender objects) for planners and simulators (URDF,
+// cuRobo YAML, MJCF, JSON).
+#include <pybind11/stl.h>
+
 #include <cmath>
 #include <set>
 #include <string>
@@ -8,6 +11,9 @@
 #include "binding_support.h"
 #include "uos/io/link_sphere_files.h"
 #include "uos/io/link_spheres.h"
+#include "uos/io/mesh_io.h"
+#include "uos/io/point_cloud_io.h"
+#include "uos/io/sphere_io.h"
 
 namespace uos::bindings {
 namespace {
@@ -81,7 +87,47 @@ LinkSpheres to_link(const py::handle& item, std::size_t index) {
 
 }  // namespace
 
-void bind_robots(py::module_& m) {
+void bind_io(py::module_& m) {
+    m.def("read_mesh",
+          [](const std::string& path) {
+              TriangleMesh mesh = without_gil([&] { return read_mesh(path); });
+              py::array_t<std::uint32_t> tris({static_cast<py::ssize_t>(mesh.triangles.size()), py::ssize_t(3)});
+              auto w = tris.mutable_unchecked<2>();
+              for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+                  for (int k = 0; k < 3; ++k) w(py::ssize_t(i), k) = mesh.triangles[i][std::size_t(k)];
+              return py::make_tuple(points_array(mesh.vertices), tris);
+          },
+          py::arg("path"),
+          "Read a mesh file (.obj .off .ply .stl; .gltf .glb .fbx .dae .3ds through Assimp, node transforms and "
+          "units applied, meshes merged) as (vertices (V,3), triangles (T,3)).");
+    m.def("mesh_file_extensions", &mesh_file_extensions, "The extensions read_mesh reads (lower case, with the dot).");
+    m.def("read_spheres",
+          [](const std::string& path) {
+              SphereSet s = without_gil([&] { return read_spheres(path); });
+              return py::make_tuple(s.centers, s.radii);
+          },
+          py::arg("path"), "Read a sphere PLY (ascii or binary) as (centers (N,3), radii (N,)).");
+    m.def("write_spheres",
+          [](const std::string& path, const DoubleArray& centers, const DoubleArray& radii, bool ascii) {
+              const auto c = to_points(centers, "centers");
+              if (radii.ndim() != 1 || radii.shape(0) != static_cast<py::ssize_t>(c.size()))
+                  throw Error("radii must be a (N,) array matching centers");
+              std::vector<double> r(radii.data(), radii.data() + radii.shape(0));
+              SphereSet s = make_sphere_set(c, r);
+              without_gil([&] { write_spheres(path, s, ascii); return 0; });
+          },
+          py::arg("path"), py::arg("centers"), py::arg("radii"), py::kw_only(), py::arg("ascii") = false,
+          "Write a sphere PLY: float x, y, z, radius per vertex (binary little-endian by default).");
+
+    m.def("read_point_cloud", &read_point_cloud, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
+          "A point-cloud PLY: x y z with nx ny nz, view_x view_y view_z, or a "
+          "'comment scanner_position X Y Z' header line; 'comment scan_spacing D' gives delta.");
+    m.def("write_point_cloud", &write_point_cloud, py::arg("path"), py::arg("scan"), py::kw_only(),
+          py::arg("ascii") = false, py::call_guard<py::gil_scoped_release>(),
+          "Write a scan as a point-cloud PLY (temporary file, then rename).");
+    m.def("is_point_cloud_ply", &is_point_cloud_ply, py::arg("path"), py::call_guard<py::gil_scoped_release>(),
+          "True for a PLY with vertices but no faces and no radius property.");
+
     m.def("write_link_spheres",
           [](const std::string& path, const py::sequence& links, const std::string& name,
              const std::string& source_urdf) {

@@ -22,7 +22,7 @@ py::tuple mesh_arrays(const TriangleMesh& m) {
 
 }  // namespace
 
-void bind_surfaces(py::module_& m) {
+void bind_surface(py::module_& m) {
     m.def("union_mesh",
           [](const DoubleArray& centers, const DoubleArray& radii, double voxel_size, double adaptivity,
              const py::object& progress) {
