@@ -76,24 +76,6 @@ class Converted(NamedTuple):
     route_reason: str = ""  # why Automatic took it (the library's reason for meshes with faces)
 
 
-# Stages uos reports, per route (only used to spread the progress bar): volume "mesh to
-# level set", "boundary points", "delaunay", "circumspheres", "classify"; .vdb the last four;
-# winding number "orient", "distance band", "winding number", "shells", then the volume
-# route's last four; vertices "delaunay", "circumspheres"; ray casting "ray casting",
-# "delaunay", "circumspheres"; points "delaunay", "circumspheres"; the two scan routes then
-# add their verification stages (_VERIFICATION_STAGES: "sight lines" and/or "view rays"; Auto
-# runs both for ray casting, whose spacing is known, and sight lines alone for point clouds).
-_STAGES = {'VOLUME': 5, 'WINDING': 8, 'VERTICES': 2, 'VDB': 4, 'RAYCAST': 3, 'POINTS': 2,
-           'POINTS_WINDING': 10}
-_VERIFICATION_STAGES = {'VIEW_RAYS': 1, 'SIGHT_LINES': 1, 'BOTH': 2, 'NONE': 0}
-
-
-def _verification_stages(route, verification):
-    if verification == 'AUTO':
-        return 2 if route == 'RAYCAST' else 1
-    return _VERIFICATION_STAGES[verification]
-
-
 def _volume_path(volume):
     """Absolute path of the .vdb a volume datablock reads at the current frame."""
     if volume.packed_file is not None:
@@ -283,21 +265,3 @@ def convert_volume_object(uos, obj, depsgraph, options, progress):
     centers = mesh_data.transform_points(matrix, result.centers)
     radii = result.radii * scale
     return Converted(centers, radii, result.voxel_size * scale, "vdb", result, warnings, None, 'VDB')
-
-
-def conversion_stages(obj, options):
-    """How many progress stages ``uos`` reports when converting ``obj`` with ``options``
-    (for 'AUTO', which is decided later, the most of the routes it can take: volume or
-    winding number)."""
-    if obj.type == 'VOLUME':
-        return _STAGES['VDB']
-    if obj.type != 'MESH' or options.source == 'POINTS_WINDING':
-        route = points_route(options.source)
-        if route == 'POINTS_WINDING':
-            return _STAGES[route]
-        return _STAGES['POINTS'] + _verification_stages('POINTS', options.verification)
-    if options.source == 'AUTO':
-        return max(_STAGES['VOLUME'], _STAGES['WINDING'])
-    if options.source in ('RAYCAST', 'POINTS'):
-        return _STAGES[options.source] + _verification_stages(options.source, options.verification)
-    return _STAGES[options.source]

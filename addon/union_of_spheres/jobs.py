@@ -43,9 +43,10 @@ class JobState:
 class _Progress:
     """Feeds the ``uos`` progress callback into the window manager's progress bar.
 
-    ``uos`` reports each stage from 0 to 1 in turn; object ``index`` of ``count``
-    occupies [index / count, (index + 1) / count] of the bar, split evenly over
-    the ``stages`` expected for it (:meth:`start`). The bar never moves back.
+    ``uos`` reports one fraction of each call's whole work, rising from 0 to 1 across its
+    stages. Object ``index`` of ``count`` occupies [index / count, (index + 1) / count] of
+    the bar (:meth:`start`); work that makes several ``uos`` calls for one object gives each
+    call its :meth:`part` of that share. The bar never moves back.
     Calls from threads other than the one that created it only record the value in
     ``state`` (bpy must not be touched from other threads; the modal operator shows it).
     Returns False, which makes ``uos`` raise ``uos.Cancelled``, once ``state`` is cancelled.
@@ -55,26 +56,25 @@ class _Progress:
         self.window_manager = window_manager
         self.count = max(count, 1)
         self.index = 0
-        self.stages = 1
-        self.seen = []
         self.stage = ""
         self.value = 0.0
         self.state = state if state is not None else JobState()
         self.thread = threading.get_ident()
 
-    def start(self, index, stages):
-        """Begin object ``index``, whose conversion reports ``stages`` stages."""
+    def start(self, index):
+        """Begin object ``index``."""
         self.index = index
-        self.stages = max(stages, 1)
-        self.seen = []
 
-    def __call__(self, stage, fraction):
+    def part(self, lo, hi):
+        """The callback of one ``uos`` call that is the part ``lo``..``hi`` (fractions) of the
+        object's work; it has :meth:`part` too."""
+        return _Part(self, lo, hi)
+
+    def __call__(self, stage, within):
+        """``within``: the fraction of the current object's work done."""
         try:
             self.stage = stage
-            if stage not in self.seen:
-                self.seen.append(stage)
-            done = len(self.seen) - 1 + min(max(float(fraction), 0.0), 1.0)
-            within = min(done / max(self.stages, len(self.seen)), 1.0)
+            within = min(max(float(within), 0.0), 1.0)
             self.value = max(self.value, (self.index + within) / self.count)
             self.state.value, self.state.stage = self.value, stage
             if threading.get_ident() == self.thread:
@@ -82,6 +82,24 @@ class _Progress:
         except Exception:  # never let the bar break a conversion
             pass
         return not self.state.cancel_requested
+
+
+class _Part:
+    """A ``uos`` progress callback for the part ``lo``..``hi`` of an object's work."""
+
+    def __init__(self, progress, lo, hi):
+        self.progress, self.lo, self.hi = progress, lo, hi
+
+    def part(self, lo, hi):
+        span = self.hi - self.lo
+        return _Part(self.progress, self.lo + lo * span, self.lo + hi * span)
+
+    def __call__(self, stage, fraction):
+        try:
+            fraction = min(max(float(fraction), 0.0), 1.0)
+        except (TypeError, ValueError):
+            fraction = 0.0
+        return self.progress(stage, self.lo + fraction * (self.hi - self.lo))
 
 
 def run(work):
@@ -188,11 +206,12 @@ def job_state(operator):
     return state if state is not None else JobState()
 
 
-def compute_all(operator, window_manager, uos, objects, stages, compute, *, cancelled, failed, errors=()):
+def compute_all(operator, window_manager, uos, objects, compute, *, cancelled, failed, errors=()):
     """Work generator: ``[(yield from compute(obj, progress)) for obj in objects]`` under one
     progress bar (``compute`` is a work generator too).
 
-    ``stages(obj)`` is how many stages ``uos`` reports for ``obj`` (it spreads the bar).
+    ``compute`` passes ``progress`` to its ``uos`` call, or ``progress.part(lo, hi)`` to each
+    of several.
     On the first failure, reports one error naming the object and returns ``None``:
     ``cancelled.format(name)`` for ``uos.Cancelled``, ``failed.format(name) + ": " + message``
     for ``uos.UosError`` and the given ``errors``, with the exception type for anything else.
@@ -203,7 +222,7 @@ def compute_all(operator, window_manager, uos, objects, stages, compute, *, canc
     window_manager.progress_begin(0.0, 1.0)
     try:
         for index, obj in enumerate(objects):
-            progress.start(index, stages(obj))
+            progress.start(index)
             state.subject = obj.name
             ok, result = yield from _guarded(operator, uos, compute(obj, progress),
                                              cancelled.format(obj.name), failed.format(obj.name), errors)
@@ -215,12 +234,11 @@ def compute_all(operator, window_manager, uos, objects, stages, compute, *, canc
     return results
 
 
-def compute_one(operator, window_manager, uos, stages, compute, *, cancelled, failed, errors=()):
-    """Work generator: ``compute(progress)`` (a work generator) under a progress bar of
-    ``stages`` stages, for work that is not per object; like :func:`compute_all`, returns
+def compute_one(operator, window_manager, uos, compute, *, cancelled, failed, errors=()):
+    """Work generator: ``compute(progress)`` (a work generator) under a progress bar, for
+    work that is not per object; like :func:`compute_all`, returns
     ``None`` after reporting ``cancelled`` or ``failed + ": " + message``."""
     progress = _Progress(window_manager, 1, job_state(operator))
-    progress.start(0, stages)
     window_manager.progress_begin(0.0, 1.0)
     try:
         ok, result = yield from _guarded(operator, uos, compute(progress), cancelled, failed, errors)

@@ -22,8 +22,8 @@ import bpy
 import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
-from . import jobs, morph_object, native, reduce
-from .convert import ConversionError, ConvertOptions, conversion_stages, convert_mesh_object, convert_volume_object
+from . import jobs, morph_object, native
+from .convert import ConversionError, ConvertOptions, convert_mesh_object, convert_volume_object
 from .sphere_sets import SphereSetError, is_sphere_set, world_spheres
 
 SOURCE_TYPES = {'MESH', 'VOLUME'}
@@ -68,12 +68,6 @@ def check_source(obj):
         raise SourceError("it is in Edit Mode; leave Edit Mode first")
 
 
-def stages(obj, resolution):
-    """Progress stages ``uos`` reports for :func:`sphere_model` (at most)."""
-    convert = 0 if is_sphere_set(obj) else conversion_stages(obj, ConvertOptions(resolution=resolution))
-    return convert + reduce.STAGES['COUNT']
-
-
 def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
     """Work generator (:mod:`.jobs`): the world-space sphere set of ``obj`` within ``budget`` spheres (no scene changes).
 
@@ -87,7 +81,9 @@ def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
             raise SourceError(str(ex)) from ex
     else:
         convert = convert_mesh_object if obj.type == 'MESH' else convert_volume_object
-        converted = yield from convert(uos, obj, depsgraph, ConvertOptions(resolution=resolution), progress)
+        # The conversion, then (when over budget) the simplification: its share of the bar.
+        converted = yield from convert(uos, obj, depsgraph, ConvertOptions(resolution=resolution),
+                                       progress.part(0.0, 0.7))
         centers, radii, result = converted.centers, converted.radii, converted.result
         warnings = converted.warnings
         warnings.extend(f"{obj.name}: {w}" for w in result.warnings)
@@ -95,7 +91,7 @@ def sphere_model(uos, obj, depsgraph, budget, resolution, progress):
             raise SourceError("no spheres were made (is the object empty?)")
     count = len(radii)
     if count > budget:
-        simplified = yield lambda: uos.simplify(centers, radii, count=int(budget), progress=progress)
+        simplified = yield lambda: uos.simplify(centers, radii, count=int(budget), progress=progress.part(0.7, 1.0))
         centers, radii = simplified.centers, simplified.radii
     return SphereModel(obj=obj, centers=np.asarray(centers, dtype=np.float64),
                        radii=np.asarray(radii, dtype=np.float64), converted=not is_sphere_set(obj),
@@ -121,7 +117,7 @@ def sphere_models(operator, context, objects, verb):
     unique = list(dict.fromkeys(objects))
     budget, resolution = operator.sphere_budget, operator.resolution
     models = yield from jobs.compute_all(
-        operator, context.window_manager, uos, unique, lambda obj: stages(obj, resolution),
+        operator, context.window_manager, uos, unique,
         lambda obj, progress: sphere_model(uos, obj, depsgraph, budget, resolution, progress),
         cancelled="Cancelled while preparing the spheres of '{}'; nothing was changed",
         failed=f"Cannot {verb} '{{}}'", errors=ERRORS)

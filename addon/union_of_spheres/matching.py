@@ -94,7 +94,7 @@ class OBJECT_OT_uos_shape_distance(jobs.BackgroundOperator, match_sources.MatchP
         arrays = [model.arrays() for model in models]
         keywords = dict(iterations=int(self.iterations), **self.match_keywords())
         matrix = yield from jobs.compute_one(
-            self, context.window_manager, uos, 1,  # one stage, "distance matrix"
+            self, context.window_manager, uos,
             lambda progress: match_sources.with_object_names(
                 lambda: uos.distance_matrix(arrays, progress=progress, **keywords), objects, uos),
             cancelled="Shape Distance was cancelled; nothing was changed",
@@ -204,7 +204,7 @@ class OBJECT_OT_uos_register_to_active(jobs.BackgroundOperator, match_sources.Ma
             return (yield lambda: uos.register_spheres(*model.arrays(), *goal.arrays(), **keywords))
 
         found = yield from jobs.compute_all(
-            self, context.window_manager, uos, moving, lambda obj: 1, register,
+            self, context.window_manager, uos, moving, register,
             cancelled="Registering '{}' was cancelled; nothing was moved",
             failed=f"Cannot register '{{}}' to '{target.name}'")
         if found is None:

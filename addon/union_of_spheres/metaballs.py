@@ -135,7 +135,7 @@ class OBJECT_OT_uos_sphere_set_to_metaballs(jobs.BackgroundOperator, bpy.types.O
                 return (yield lambda: uos.simplify(*spheres, count=ELEMENT_LIMIT, progress=progress))
 
             simplified = yield from jobs.compute_all(
-                self, context.window_manager, uos, big, lambda obj: 2, simplify,
+                self, context.window_manager, uos, big, simplify,
                 cancelled="Simplifying '{}' was cancelled; nothing was created",
                 failed="Cannot simplify '{}'")
             if simplified is None:

@@ -119,7 +119,7 @@ class OBJECT_OT_uos_morph(jobs.BackgroundOperator, match_sources.MatchProperties
         arrays = [model.arrays() for model in models]
         keywords = dict(path=self.path.lower(), iterations=int(self.iterations), **self.match_keywords())
         morph = yield from jobs.compute_one(
-            self, context.window_manager, uos, 1,  # one stage, "morph", over the whole chain
+            self, context.window_manager, uos,
             lambda progress: match_sources.with_object_names(
                 lambda: uos.build_morph(arrays, progress=progress, **keywords), keys, uos),
             cancelled="Morph was cancelled; nothing was created", failed=f"Cannot morph {names}")

@@ -15,7 +15,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 
 from . import display_nodes, jobs, mesh_data, native, reduce, stats
 from .convert import (AUTO_MEASURE_LIMIT, CONVERTIBLE_TYPES, HAS_POINT_CLOUDS, METHODS, Conversion, ConversionError,
-                      conversion_stages, convert_mesh_object, convert_points, convert_volume_object)
+                      convert_mesh_object, convert_points, convert_volume_object)
 from .sphere_sets import is_sphere_set, target_collection
 
 
@@ -210,7 +210,10 @@ class OBJECT_OT_uos_convert(jobs.BackgroundOperator, reduce.ReductionProperties,
         if self.simplify in reduce.FIT_MODES and obj.type != 'MESH':
             raise ConversionError("Fit needs a mesh, but it is a volume; choose another Simplify mode")
         convert = {'MESH': convert_mesh_object, 'VOLUME': convert_volume_object}.get(obj.type, convert_points)
-        converted = yield from convert(uos, obj, depsgraph, self, progress)
+        # The object's share of the bar: the conversion, then the simplification, the measurements.
+        reduce_end = 1.0 - (0.1 if self.measure else 0.0)
+        convert_end = reduce_end - (0.4 if self.simplify != 'NONE' else 0.0)
+        converted = yield from convert(uos, obj, depsgraph, self, progress.part(0.0, convert_end))
         centers, radii, voxel, method, result, warnings, mesh = converted[:7]
         route = converted.route
         route_note = (f"auto: {converted.route_reason}"
@@ -224,7 +227,8 @@ class OBJECT_OT_uos_convert(jobs.BackgroundOperator, reduce.ReductionProperties,
         reduction = None
         if self.simplify != 'NONE':
             try:
-                reduction = yield from self.reduce(uos, self.simplify, centers, radii, mesh, progress)
+                reduction = yield from self.reduce(uos, self.simplify, centers, radii, mesh,
+                                                   progress.part(convert_end, reduce_end))
             except reduce.ReductionError as ex:
                 raise ConversionError(str(ex)) from ex
             centers, radii = reduction.centers, reduction.radii
@@ -233,7 +237,8 @@ class OBJECT_OT_uos_convert(jobs.BackgroundOperator, reduce.ReductionProperties,
         measurements = None
         if self.measure and len(radii) <= AUTO_MEASURE_LIMIT:
             try:  # the new object has the identity matrix: world space is its object space
-                measurements = yield from jobs.off_main(lambda: stats.measure(uos, centers, radii, progress))
+                measurements = yield from jobs.off_main(
+                    lambda: stats.measure(uos, centers, radii, progress.part(reduce_end, 1.0)))
             except uos.Cancelled:
                 raise
             except (stats.MeasureUnavailable, uos.UosError) as ex:
@@ -294,12 +299,8 @@ class OBJECT_OT_uos_convert(jobs.BackgroundOperator, reduce.ReductionProperties,
 
         depsgraph = context.evaluated_depsgraph_get()
 
-        def stages(obj):
-            return (conversion_stages(obj, self) + reduce.STAGES.get(self.simplify, 0)
-                    + (1 if self.measure else 0))
-
         conversions = yield from jobs.compute_all(
-            self, context.window_manager, uos, sources, stages,
+            self, context.window_manager, uos, sources,
             lambda obj, progress: self._convert(uos, obj, depsgraph, progress),
             cancelled="Conversion of '{}' was cancelled; nothing was created",
             failed="Cannot convert '{}'", errors=(ConversionError,))

@@ -33,9 +33,6 @@ MODE_ITEMS = (
 FIT_MODES = {'FIT', 'FIT_CONSERVATIVE'}
 NONE_ITEM = ('NONE', "None", "Keep every sphere the conversion makes")
 
-# Stages reported by uos, per mode (only used to spread the progress bar).
-STAGES = {'SPHERICITY': 2, 'TOLERANCE': 2, 'COUNT': 2, 'FIT': 3, 'FIT_CONSERVATIVE': 3}
-
 
 class ReductionError(Exception):
     """A problem with the reduction options for one object, reported as is."""

@@ -154,7 +154,9 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
         start = time.perf_counter()
         centers, radii, matrix, scale, fit_source, mesh = inputs
         try:
-            reduction = yield from self.reduce(uos, self.mode, centers, radii, mesh, progress)
+            # The object's share of the bar: the reduction, then the measurements.
+            reduce_end = 0.9 if self.measure else 1.0
+            reduction = yield from self.reduce(uos, self.mode, centers, radii, mesh, progress.part(0.0, reduce_end))
         except reduce.ReductionError as ex:
             raise SphereSetError(str(ex)) from ex
         if len(reduction.radii) == 0:
@@ -165,7 +167,7 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
         if self.measure:
             name = obj.name
             measurements, warning = yield from jobs.off_main(
-                lambda: measure_or_warn(uos, local_centers, local_radii, progress, name))
+                lambda: measure_or_warn(uos, local_centers, local_radii, progress.part(reduce_end, 1.0), name))
             if warning:
                 warnings.append(warning)
         return Job(obj=obj, matrix=matrix, scale=scale, centers=local_centers, radii=local_radii,
@@ -240,7 +242,6 @@ class OBJECT_OT_uos_simplify(jobs.BackgroundOperator, reduce.ReductionProperties
 
         computed = yield from jobs.compute_all(
             self, context.window_manager, uos, targets,
-            lambda obj: reduce.STAGES[self.mode] + (1 if self.measure else 0),
             lambda obj, progress: self._compute(uos, obj, inputs[targets.index(obj)], progress),
             cancelled="Simplifying '{}' was cancelled; nothing was changed",
             failed="Cannot simplify '{}'", errors=(SphereSetError,))
@@ -290,7 +291,7 @@ class OBJECT_OT_uos_measure(jobs.BackgroundOperator, bpy.types.Operator):
             return obj, (yield lambda: stats.measure(uos, centers, radii, progress))
 
         results = yield from jobs.compute_all(
-            self, context.window_manager, uos, targets, lambda obj: 1, measure,
+            self, context.window_manager, uos, targets, measure,
             cancelled="Measuring '{}' was cancelled; nothing was changed",
             failed="Cannot measure '{}'", errors=(SphereSetError, stats.MeasureUnavailable))
         if results is None:

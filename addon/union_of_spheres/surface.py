@@ -81,7 +81,7 @@ class OBJECT_OT_uos_mesh_from_spheres(jobs.BackgroundOperator, bpy.types.Operato
             return (yield lambda: uos.blobby_mesh(centers, radii, width, progress=progress, **keywords))
 
         meshes = yield from jobs.compute_all(
-            self, context.window_manager, uos, targets, lambda obj: 2, surface,
+            self, context.window_manager, uos, targets, surface,
             cancelled="Meshing '{}' was cancelled; nothing was created",
             failed="Cannot mesh '{}'", errors=(SphereSetError,))
         if meshes is None:

@@ -42,15 +42,30 @@ std::string lower_extension(const std::string& path) {
     return ext;
 }
 
-/// Progress on stderr: one line per stage, when it ends.
+/// Progress on stderr: one line per stage when it ends (the next one begins, or the whole
+/// work is done), with the seconds since the start and the part of the whole done.
 uos::Progress stderr_progress(bool quiet) {
     if (quiet) return {};
-    auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-    return uos::Progress([start](const std::string& stage, double fraction) {
-        if (fraction >= 1.0) {
-            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
-            std::fprintf(stderr, "  %-20s done  (%.2f s)\n", stage.c_str(), s);
+    struct State {
+        std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+        std::string stage;
+        double fraction = 0;
+        bool printed = false;
+    };
+    auto st = std::make_shared<State>();
+    return uos::Progress([st](const std::string& stage, double fraction) {
+        const auto line = [&] {
+            const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - st->start).count();
+            std::fprintf(stderr, "  %-20s done  (%.2f s, %3.0f%%)\n", st->stage.c_str(), s, 100.0 * st->fraction);
+            st->printed = true;
+        };
+        if (stage != st->stage) {
+            if (!st->stage.empty() && !st->printed) line();
+            st->stage = stage;
+            st->printed = false;
         }
+        st->fraction = fraction;
+        if (fraction >= 1.0 && !st->printed) line();
         return true;
     });
 }

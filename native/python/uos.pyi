@@ -2,13 +2,11 @@
 
 Every function takes and returns numpy arrays, releases the GIL while it computes, and
 raises ``UosError`` (with what is wrong and with which input) instead of crashing.
-``progress`` callbacks are called as ``progress(stage: str, fraction: float)``; returning
-``False`` stops the work, which then raises ``Cancelled``. Stages, each reported from 0 to 1:
-volume route "mesh to level set", "boundary points", "delaunay", "circumspheres", "classify";
-winding route "orient", "distance band", "winding number", "shells", then the volume route's
-last four; .vdb and dense routes the last four; point and vertex routes "delaunay",
-"circumspheres"; ray casting "ray casting", "delaunay", "circumspheres" and its verification
-("sight lines", "view rays").
+``progress`` callbacks are called as ``progress(stage: str, fraction: float)``: ``fraction``
+is the part of the whole call done, rising from 0 to 1 across its stages, and ``stage`` names
+the step it is in (for example "mesh to level set", "delaunay", "winding number", "sight
+lines", "cluster", "fit: select"). Returning ``False`` stops the work, which then raises
+``Cancelled``.
 
 The mesh routes, their names and defaults are the library's: ``routes()`` lists them,
 ``choose_mesh_route`` says which one a mesh takes, and ``convert_mesh`` forwards to it.
@@ -237,7 +235,7 @@ def fit_spheres(
     vertices: npt.ArrayLike, triangles: npt.ArrayLike,  # the source mesh (closed), world units
     count: int, *,
     conservative: bool = False,                 # True: the union must contain the mesh's solid
-    progress: Optional[ProgressFn] = None,      # stages "fit: sample", "fit: select", "fit: refine"
+    progress: Optional[ProgressFn] = None,      # stages "fit: select", "fit: refine", "fit: conservative"
 ) -> SimplifyResult:
     """Budget fit: choose and refine `count` spheres that minimise the two-sided Hausdorff and
     mean distance to the mesh surface."""

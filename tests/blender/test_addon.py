@@ -142,26 +142,26 @@ def test_progress_feeds_window_manager(addon):
 
     wm = FakeWindowManager()
     progress = sys.modules[ADDON + ".jobs"]._Progress(wm, 2)
-    progress.start(1, 2)  # second of two objects, two stages
-    assert progress("delaunay", 0.5) is True
-    assert progress("delaunay", 1.0) is True
-    assert progress("circumspheres", 0.0) is True
-    assert progress("circumspheres", 1.0) is True
-    assert progress.stage == "circumspheres"
-    assert wm.values == pytest.approx([0.625, 0.75, 0.75, 1.0])
+    progress.start(1)  # second of two objects: [0.5, 1] of the bar
+    convert, simplify = progress.part(0.0, 0.5), progress.part(0.5, 1.0)  # two uos calls
+    assert convert("delaunay", 0.5) is True
+    assert convert("circumspheres", 1.0) is True
+    assert simplify("cluster", 0.0) is True
+    assert simplify.part(0.5, 1.0)("redundant", 1.0) is True
+    assert convert("delaunay", 0.1) is True  # a late report of an earlier part
+    assert progress.stage == "delaunay"
+    assert wm.values == pytest.approx([0.625, 0.75, 0.75, 1.0, 1.0])
     assert wm.values == sorted(wm.values)  # never moves back
 
 
 def test_progress_is_fed_by_uos(factory_scene, uos, addon):
     """The real callback is called (on the calling thread) and reaches 1."""
-    conversion = sys.modules[ADDON + ".convert"]
     mesh_data = sys.modules[ADDON + ".mesh_data"]
     cube = bpy.data.objects["Cube"]
     vertices, triangles = mesh_data.evaluated_world_triangles(cube, bpy.context.evaluated_depsgraph_get())
 
     wm = FakeWindowManager()
     progress = sys.modules[ADDON + ".jobs"]._Progress(wm, 1)
-    progress.start(0, conversion._STAGES['VOLUME'])
     uos.convert_mesh(vertices, triangles, resolution=16, progress=progress)
     assert len(wm.values) > 2
     assert wm.values == sorted(wm.values)

@@ -209,9 +209,6 @@ def test_points_by_their_winding_number(factory_scene, uos, capfd):
     again = convert(source='WINDING', resolution=RESOLUTION)
     assert again["uos_method"] == "point-cloud winding number"
     assert np.array_equal(spheres_of(again)[1], radii)
-    conversion = sys.modules[ADDON + ".convert"]
-    options = conversion.ConvertOptions
-    assert conversion.conversion_stages(dots, options(source='POINTS_WINDING')) == 10
 
 
 def test_points_without_normals_fail_cleanly(factory_scene, uos, addon):
@@ -268,18 +265,35 @@ def test_verification_reaches_the_native_code(factory_scene, uos, capfd, verific
     assert f"verified by {expected}" in capfd.readouterr().out
 
 
-def test_progress_stages_per_route(factory_scene, addon):
+class _Bar:
+    """A window manager that records the progress bar's values."""
+
+    def __init__(self):
+        self.values = []
+
+    def progress_update(self, value):
+        self.values.append(value)
+
+
+@pytest.mark.parametrize("source,verification", [
+    ('AUTO', 'AUTO'), ('VOLUME', 'AUTO'), ('WINDING', 'AUTO'), ('VERTICES', 'AUTO'),
+    ('RAYCAST', 'AUTO'), ('RAYCAST', 'VIEW_RAYS'), ('POINTS', 'AUTO'), ('POINTS', 'NONE')])
+def test_progress_bar_fills_once_per_route(factory_scene, uos, addon, source, verification):
+    """Each route's stages fill the object's share of the bar once, without going back: the
+    library reports one fraction of the whole call, so the add-on needs no table of stages."""
     conversion = sys.modules[ADDON + ".convert"]
+    jobs = sys.modules[ADDON + ".jobs"]
+    bar = _Bar()
+    progress = jobs._Progress(bar, 2)
+    progress.start(1)  # the second of two objects: the second half of the bar
+    options = conversion.ConvertOptions(source=source, verification=verification, resolution=16)
     cube = bpy.data.objects["Cube"]
-    options = conversion.ConvertOptions
-    assert conversion.conversion_stages(cube, options(source='VOLUME')) == 5
-    assert conversion.conversion_stages(cube, options(source='WINDING')) == 8
-    assert conversion.conversion_stages(cube, options(source='RAYCAST')) == 5  # auto: both
-    assert conversion.conversion_stages(cube, options(source='RAYCAST', verification='VIEW_RAYS')) == 4
-    assert conversion.conversion_stages(cube, options(source='POINTS')) == 3  # auto: sight lines
-    assert conversion.conversion_stages(cube, options(source='RAYCAST', verification='BOTH')) == 5
-    assert conversion.conversion_stages(cube, options(source='POINTS', verification='NONE')) == 2
-    assert conversion.conversion_stages(cube, options(source='AUTO')) == 8  # volume or winding
+    jobs.run(conversion.convert_mesh_object(uos, cube, bpy.context.evaluated_depsgraph_get(), options,
+                                            progress.part(0.0, 0.8)))
+    assert len(bar.values) > 2
+    assert bar.values == sorted(bar.values)
+    assert bar.values[0] == pytest.approx(0.5, abs=0.1)
+    assert bar.values[-1] == pytest.approx(0.5 + 0.5 * 0.8)
 
 
 @pytest.mark.skipif(not hasattr(bpy.types, "PointCloud"), reason="no point-cloud objects")

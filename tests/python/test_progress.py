@@ -30,13 +30,17 @@ def test_progress_reports(uos, cube):
         assert 0.0 <= fraction <= 1.0
     stages = [s for s, _ in calls]
     assert "delaunay" in stages
-    # Every stage of the mesh route reports, in pipeline order, from 0 up to 1.
+    # The stages of the mesh route in pipeline order, one fraction of the whole call rising
+    # from 0 to 1 across them: each stage starts where the one before it ended.
     first_seen = list(dict.fromkeys(stages))
     assert first_seen == MESH_STAGES
-    for s in MESH_STAGES:
-        fr = [x for st, x in calls if st == s]
-        assert fr[0] == 0.0 and fr[-1] == 1.0
-        assert fr == sorted(fr)
+    fractions = [x for _, x in calls]
+    assert fractions[0] == 0.0 and fractions[-1] == 1.0
+    assert fractions == sorted(fractions)
+    ends = [max(x for st, x in calls if st == s) for s in MESH_STAGES]
+    starts = [min(x for st, x in calls if st == s) for s in MESH_STAGES]
+    assert all(0.0 < e < 1.0 for e in ends[:-1]), ends
+    assert starts[1:] == ends[:-1]
 
 
 def test_progress_result_unchanged(uos, cube):
@@ -183,3 +187,54 @@ def test_gil_released_during_convert(uos, bunny):
     # library's worker threads compete for the CPU, not for the GIL).
     assert elapsed > 0.3, elapsed
     assert counter > 0.1 * free_rate * elapsed, (counter, elapsed, free_rate)
+
+
+def _overall(call):
+    """(stages in order of first report, fractions) of one call with a recording callback."""
+    calls = []
+    call(lambda s, x: calls.append((s, x)))
+    return list(dict.fromkeys(s for s, _ in calls)), [x for _, x in calls]
+
+
+def _long_calls(uos, cube, sphere_mesh):
+    """Every long call of the module that takes a progress callback, on small inputs."""
+    dense = uos.convert_mesh(*sphere_mesh, resolution=24)
+    c, r = dense.centers, dense.radii
+    other = uos.convert_mesh(*cube, resolution=16)
+    scan = uos.ray_cast_mesh(*sphere_mesh, views=6, resolution=32)
+    sdf, _ = shapes.sphere_sdf(16, radius=5.0)
+    few = uos.simplify(c, r, count=120)  # matching is quadratic: small sets
+    few_other = uos.simplify(other.centers, other.radii, count=80)
+    pair = [(few.centers, few.radii), (few_other.centers, few_other.radii)]
+    return {
+        "convert_mesh volume": lambda p: uos.convert_mesh(*cube, source="volume", resolution=24, progress=p),
+        "convert_mesh winding": lambda p: uos.convert_mesh(*cube, source="winding", resolution=24, progress=p),
+        "convert_mesh vertices": lambda p: uos.convert_mesh(*sphere_mesh, source="vertices", progress=p),
+        "convert_mesh raycast": lambda p: uos.convert_mesh(*sphere_mesh, source="raycast", views=6, resolution=32,
+                                                           progress=p),
+        "convert_scan": lambda p: uos.convert_scan(scan, progress=p),
+        "convert_scan winding": lambda p: uos.convert_scan(scan, source="winding", resolution=24, progress=p),
+        "convert_dense": lambda p: uos.convert_dense(sdf, progress=p),
+        "simplify": lambda p: uos.simplify(c, r, sphericity=0.9, progress=p),
+        "simplify count": lambda p: uos.simplify(c, r, count=20, progress=p),
+        "fit_spheres": lambda p: uos.fit_spheres(c, r, *sphere_mesh, 12, progress=p),
+        "fit_spheres conservative": lambda p: uos.fit_spheres(c, r, *sphere_mesh, 12, conservative=True, progress=p),
+        "union_mesh": lambda p: uos.union_mesh(c, r, voxel_size=0.05, progress=p),
+        "blobby_mesh": lambda p: uos.blobby_mesh(few.centers, few.radii, 0.05, voxel_size=0.05, progress=p),
+        "measure_union": lambda p: uos.measure_union(c, r, progress=p),
+        "build_morph": lambda p: uos.build_morph(pair, progress=p),
+        "distance_matrix": lambda p: uos.distance_matrix(pair + pair[:1], progress=p),
+    }
+
+
+def test_every_long_call_reports_one_rising_fraction_of_the_whole(uos, cube):
+    sphere_mesh = shapes.icosphere(3)
+    calls = _long_calls(uos, cube, sphere_mesh)
+    for name, call in calls.items():
+        stages, fractions = _overall(call)
+        assert stages and all(type(s) is str and s for s in stages), name
+        assert fractions[-1] == 1.0, (name, fractions[-1])
+        assert fractions[0] < 0.5, (name, fractions[0])
+        assert fractions == sorted(fractions), (name, [x for x, y in zip(fractions, fractions[1:]) if y < x][:3])
+        # Only the end of the whole reaches 1 (a stage that ends is not the end of the call).
+        assert fractions.index(1.0) >= len(fractions) - 2 or len(set(stages)) == 1, (name, stages)

@@ -208,10 +208,11 @@ ConvertResult convert_scan_route(const RangeScan& scan, const MeshConversionOpti
         RangeScan checked = scan;
         validate_scan(checked, "scan");
         std::size_t fitted = 0;
-        progress.report("normals", 0.0);
+        const Progress normal_part = progress.slice(0.0, 0.05);
+        normal_part.report("normals", 0.0);
         const auto normals = outward_normals(checked, &fitted);
-        progress.report("normals", 1.0);
-        result = convert_points_winding(checked.points, normals, options.convert, progress);
+        normal_part.report("normals", 1.0);
+        result = convert_points_winding(checked.points, normals, options.convert, progress.slice(0.05, 1.0));
         if (fitted)
             result.warnings.insert(result.warnings.begin(),
                                    std::to_string(fitted) + " of " + std::to_string(checked.size()) +

@@ -95,7 +95,8 @@ ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& opt
     ConvertResult result;
     result.voxel_size = xform.voxelSize()[0];
     StageTimer timer(result.stage_seconds);
-    auto points = boundary_points(volume, progress);
+    // Parts of the whole: the triangulation takes most of the time.
+    auto points = boundary_points(volume, progress.slice(0.0, 0.05));
     timer.lap("boundary points");
     result.boundary_point_count = points.size();
     if (points.size() < 4) {
@@ -106,13 +107,14 @@ ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& opt
                     ", background " + fmt(volume.grid->background()) + "; inside is " +
                     (volume.rule == InsideRule::Below ? "below" : "above") + " the threshold)");
     }
-    const auto spheres = delaunay_spheres(points, progress);
+    const auto spheres = delaunay_spheres(points, progress.slice(0.05, 0.95));
     timer.lap("delaunay");
-    progress.report("classify", 0.0);
+    const Progress classify = progress.slice(0.95, 1.0);
+    classify.report("classify", 0.0);
     const auto inside = classify_by_grid(spheres, volume);
     timer.lap("classify");
     finish(result, spheres, inside, options);
-    progress.report("classify", 1.0);
+    classify.report("classify", 1.0);
     if (options.keep_boundary_points) result.boundary_points = std::move(points);
     timer.lap("output");
     return result;
@@ -165,8 +167,10 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
     const auto scale = detail::ModelScale::for_voxel(voxel);
     openvdb::FloatGrid::Ptr grid;
     try {
-        grid = scale.identity() ? mesh_to_level_set(mesh, voxel, progress)
-                                : mesh_to_level_set(scale.mesh(mesh), voxel / scale.factor, progress);
+        // The level set takes about half of the time, the volume route the rest.
+        const Progress level_set = progress.slice(0.0, 0.5);
+        grid = scale.identity() ? mesh_to_level_set(mesh, voxel, level_set)
+                                : mesh_to_level_set(scale.mesh(mesh), voxel / scale.factor, level_set);
     } catch (...) {
         checks.wait();
         throw;
@@ -194,7 +198,7 @@ ConvertResult convert_mesh(const TriangleMesh& mesh, const ConvertOptions& optio
     volume.grid = grid;
     volume.threshold = 0.0f;
     volume.rule = InsideRule::Below;
-    ConvertResult result = convert_scaled_volume(volume, scale, options, progress);
+    ConvertResult result = convert_scaled_volume(volume, scale, options, progress.slice(0.5, 1.0));
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh to level set", t_level_set});
     result.stage_seconds.insert(result.stage_seconds.begin(), {"mesh checks (concurrent)", t_topology});
     result.warnings.insert(result.warnings.begin(), warnings.begin(), warnings.end());
@@ -222,14 +226,16 @@ ConvertResult convert_winding_solid(const TriangleMesh& mesh, bool orient, const
     wo.beta = options.winding_beta;
     wo.orient = orient;
     if (!orient) wo.subject = "the points";
-    WindingSolid solid = scale.identity() ? winding_number_solid(mesh, wo, progress)
-                                          : winding_number_solid(scale.mesh(mesh), wo, progress);
+    // The solid takes a little less than half of the time, the volume route the rest.
+    const Progress solid_part = progress.slice(0.0, 0.45);
+    WindingSolid solid = scale.identity() ? winding_number_solid(mesh, wo, solid_part)
+                                          : winding_number_solid(scale.mesh(mesh), wo, solid_part);
     solid.grid->setName("winding number");
     VolumeGrid volume;
     volume.grid = solid.grid;
     volume.threshold = 0.0f;
     volume.rule = InsideRule::Below;
-    ConvertResult result = convert_scaled_volume(volume, scale, options, progress);
+    ConvertResult result = convert_scaled_volume(volume, scale, options, progress.slice(0.45, 1.0));
     stages.insert(stages.end(), solid.stage_seconds.begin(), solid.stage_seconds.end());
     result.stage_seconds.insert(result.stage_seconds.begin(), stages.begin(), stages.end());
     result.shell_voxels = solid.shell_voxels;
@@ -273,7 +279,8 @@ ConvertResult convert_points_winding(const std::vector<Vec3>& points, const std:
     }
     std::vector<std::pair<std::string, double>> stages;
     StageTimer timer(stages);
-    progress.report("point areas", 0.0);
+    const Progress splat_part = progress.slice(0.0, 0.05);
+    splat_part.report("point areas", 0.0);
     const std::vector<double> areas = point_areas(points);
     std::vector<std::string> warnings;
     if (oriented_points_volume(points, n, areas) < 0) {
@@ -281,9 +288,9 @@ ConvertResult convert_points_winding(const std::vector<Vec3>& points, const std:
         warnings.push_back("the normals point inwards (into the solid): converted as if flipped");
     }
     const TriangleMesh splats = oriented_point_splats(points, n, areas);
-    progress.report("point areas", 1.0);
+    splat_part.report("point areas", 1.0);
     timer.lap("point splats");
-    return convert_winding_solid(splats, false, options, progress, warnings, stages);
+    return convert_winding_solid(splats, false, options, progress.slice(0.05, 1.0), warnings, stages);
 }
 
 ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
@@ -319,7 +326,9 @@ ConvertResult convert_scan(const RangeScan& input, const ConvertOptions& options
     result.view_count = scan.views.size();
     if (scan.size() < 4)
         throw Error("a scan needs at least 4 points, got " + std::to_string(scan.size()));
-    const auto spheres = delaunay_spheres(scan.points, progress);
+    // The verification, when there is one, takes most of the time.
+    const double verifying = verification.method == Verification::None ? 1.0 : 0.15;
+    const auto spheres = delaunay_spheres(scan.points, progress.slice(0.0, verifying));
     timer.lap("delaunay");
     auto inside = classify_by_normals(spheres, scan.points, scan.directions);
     // A sphere larger than the points' bounding sphere cannot lie inside what they bound:
@@ -334,7 +343,7 @@ ConvertResult convert_scan(const RangeScan& input, const ConvertOptions& options
         if (inside[k] && !(spheres[k].radius <= bounding_radius)) inside[k] = 0;
     for (auto f : inside) result.four_dot_inside += f;
     timer.lap("four-dot test");
-    result.verification = verify_scan_spheres(spheres, inside, scan, verification, progress);
+    result.verification = verify_scan_spheres(spheres, inside, scan, verification, progress.slice(verifying, 1.0));
     timer.lap("verification");
     // Points no kept sphere touches (a sheet seen from one side only, or all their spheres
     // removed) get a skin sphere just behind them, so every point lies on the union's surface.
@@ -368,9 +377,9 @@ ConvertResult convert_mesh_raycast(const TriangleMesh& mesh, const ConvertOption
     const auto t0 = std::chrono::steady_clock::now();
     RayCastOptions ray_options = rays;
     ray_options.memory_limit_gb = options.memory_limit_gb;
-    const RangeScan scan = ray_cast_mesh(mesh, ray_options, progress);
+    const RangeScan scan = ray_cast_mesh(mesh, ray_options, progress.slice(0.0, 0.05));
     const double t_rays = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ConvertResult result = convert_scan(scan, options, verification, progress);
+    ConvertResult result = convert_scan(scan, options, verification, progress.slice(0.05, 1.0));
     result.stage_seconds.insert(result.stage_seconds.begin(), {"ray casting", t_rays});
     result.voxel_size = scan.spacing;
     return result;

@@ -45,7 +45,9 @@ std::vector<std::uint32_t> distinct_point_indices(const std::vector<Vec3>& point
 std::vector<DelaunaySphere> delaunay_spheres(const std::vector<Vec3>& points, const Progress& progress) {
     if (points.size() >= std::numeric_limits<std::uint32_t>::max())
         throw Error("delaunay: too many points (" + std::to_string(points.size()) + ")");
-    progress.report("delaunay", 0.0);
+    // The triangulation takes most of the time; the circumspheres the rest.
+    const Progress triangulation = progress.slice(0.0, 0.85), circumspheres = progress.slice(0.85, 1.0);
+    triangulation.report("delaunay", 0.0);
     const auto keep = distinct_point_indices(points);
     if (keep.size() < 4)
         throw Error("delaunay: needs at least 4 distinct boundary points, got " + std::to_string(keep.size()));
@@ -70,11 +72,11 @@ std::vector<DelaunaySphere> delaunay_spheres(const std::vector<Vec3>& points, co
         chunk.clear();
         for (std::size_t i = k; i < input.size(); i += chunks) chunk.push_back(input[i]);
         dt.insert(chunk.begin(), chunk.end());
-        progress.report("delaunay", k + 1 == chunks ? 1.0 : double(k + 1) / double(chunks));
+        triangulation.report("delaunay", k + 1 == chunks ? 1.0 : double(k + 1) / double(chunks));
     }
     if (dt.dimension() < 3) throw Error("delaunay: all boundary points are coplanar");
 
-    progress.report("circumspheres", 0.0);
+    circumspheres.report("circumspheres", 0.0);
     std::vector<Delaunay::Cell_handle> cells;
     cells.reserve(dt.number_of_finite_cells());
     for (auto c : dt.finite_cell_handles()) cells.push_back(c);
@@ -102,7 +104,7 @@ std::vector<DelaunaySphere> delaunay_spheres(const std::vector<Vec3>& points, co
     // Sort by defining vertices so that the output order does not depend on threads.
     tbb::parallel_sort(spheres.begin(), spheres.end(),
                        [](const DelaunaySphere& l, const DelaunaySphere& r) { return l.vertices < r.vertices; });
-    progress.report("circumspheres", 1.0);
+    circumspheres.report("circumspheres", 1.0);
     return spheres;
 }
 

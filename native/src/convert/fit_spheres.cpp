@@ -575,10 +575,14 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
     FitResult result;
     result.sample_spacing = std::sqrt(area / double(nsamples));
     const detail::PointGrid grid(samples, std::max(diag / 64.0, 2.0 * result.sample_spacing));
-    progress.report("fit: select", 0.0);
+    // Parts of the whole: the selection, the refinement, the conservative pass.
+    const Progress select = progress.slice(0.0, 0.3),
+                   refining = progress.slice(0.3, options.conservative ? 0.7 : 1.0),
+                   conservative = progress.slice(0.7, 1.0);
+    select.report("fit: select", 0.0);
     std::vector<detail::Ball> balls =
-        select_by_cover(std::move(cand), samples, grid, options.count, diag, result.cover_distance, progress);
-    progress.report("fit: select", 1.0);
+        select_by_cover(std::move(cand), samples, grid, options.count, diag, result.cover_distance, select);
+    select.report("fit: select", 1.0);
 
     // Balanced: every ball grows by half the largest distance of a sample outside them.
     const detail::Nearest near = detail::nearest_balls(samples, balls);
@@ -588,9 +592,9 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
 
     if (options.refine_iterations > 0)
         balls = refine(std::move(balls), samples, dist, result.sample_spacing, result.offset, diag,
-                       options.refine_iterations, progress);
+                       options.refine_iterations, refining);
     if (options.conservative) {
-        const auto fit = detail::conservative_fit(mesh, dist, std::move(balls), result.sample_spacing, diag, progress);
+        const auto fit = detail::conservative_fit(mesh, dist, std::move(balls), result.sample_spacing, diag, conservative);
         balls = fit.balls;
         result.worst_gap = fit.worst_gap;
         result.worst_protrusion = fit.worst_protrusion;
@@ -604,7 +608,7 @@ FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, con
         detail::protrusion(balls, dist, 1.5 * result.sample_spacing, us, uo, ur, &result.worst_protrusion);
     }
     result.spheres = detail::to_sphere_set(balls);
-    progress.report("fit: refine", 1.0);
+    progress.report(options.conservative ? "fit: conservative" : "fit: refine", 1.0);
     if (options.measure) result.distance = union_mesh_distance(result.spheres, mesh, diag / 500.0);
     return result;
 }

@@ -229,29 +229,30 @@ std::vector<LinkSpheres> robot_spheres(const RobotModel& robot, const RobotSpher
         const RobotLink& link = robot.links[i];
         LinkSpheres& ls = out[i];
         const std::string what = "link '" + link.name + "'";
-        // The steps' stages carry the link's name.
+        // An equal part of the whole per link; the steps' stages carry the link's name.
+        const Progress link_part = progress.part(k, fitted.size());
         const Progress step(
-            [&](const std::string& stage, double f) { return progress.report(link.name + ": " + stage, f), true; });
+            [&](const std::string& stage, double f) { return link_part.report(link.name + ": " + stage, f), true; });
         const auto t0 = std::chrono::steady_clock::now();
         try {
             // fit_spheres needs one closed surface whose closest face says inside or outside:
             // several parts (which may overlap) or an open mesh become the surface of their solid.
             TriangleMesh mesh = meshes[i];
             if (link.geometries.size() > 1 || !mesh_topology(mesh).closed)
-                mesh = solid_surface(mesh, options.resolution, step);
+                mesh = solid_surface(mesh, options.resolution, step.slice(0.0, 0.2));
             ConvertOptions co;
             co.resolution = options.resolution;
             SphereSet dense;
             // More candidates than spheres: finer, twice at most, when the count needs it.
             for (int attempt = 0; attempt < 3; ++attempt, co.resolution *= 2) {
-                dense = convert_mesh(mesh, co, step).spheres;
+                dense = convert_mesh(mesh, co, step.slice(0.2, 0.5)).spheres;
                 if (dense.size() >= 2 * counts[k]) break;
             }
             FitOptions fo;
             fo.count = counts[k];
             fo.conservative = true;
             fo.measure = false;  // LinkSpheres keeps the conservative step's figures, not FitResult::distance
-            FitResult r = fit_spheres(mesh, dense, fo, step);
+            FitResult r = fit_spheres(mesh, dense, fo, step.slice(0.5, 1.0));
             ls.spheres = std::move(r.spheres);
             ls.worst_gap = r.worst_gap;
             ls.worst_protrusion = r.worst_protrusion;
@@ -262,7 +263,7 @@ std::vector<LinkSpheres> robot_spheres(const RobotModel& robot, const RobotSpher
             throw Error((robot.path.empty() ? "" : robot.path + ": ") + what + ": " + e.what());
         }
         ls.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        progress.report("link " + link.name, 1.0);
+        link_part.report("link " + link.name, 1.0);
     }
     return out;
 }

@@ -266,9 +266,11 @@ VerificationReport verify_scan_spheres(const std::vector<DelaunaySphere>& sphere
     report.spacing = scan.spacing > 0 ? scan.spacing : estimate_point_spacing(scan.points);
     const bool lines = report.method == Verification::SightLines || report.method == Verification::Both;
     const bool rays = report.method == Verification::ViewRays || report.method == Verification::Both;
+    const double split = lines && rays ? 0.5 : lines ? 1.0 : 0.0;  // of the whole, both taking about as long
     if (lines) {
         const double tolerance = options.tolerance > 0 ? options.tolerance : report.spacing / 20.0;
-        report.removed_by_sight_lines = verify_by_sight_lines(spheres, inside, scan, tolerance, report.spacing, progress);
+        report.removed_by_sight_lines = verify_by_sight_lines(spheres, inside, scan, tolerance, report.spacing,
+                                                             progress.slice(0.0, split));
     }
     if (rays) {
         report.delta = options.delta > 0 ? options.delta : 2.0 * report.spacing;
@@ -285,7 +287,8 @@ VerificationReport verify_scan_spheres(const std::vector<DelaunaySphere>& sphere
             }
         }
         report.removed_by_view_rays =
-            verify_by_view_rays(spheres, inside, scan, views, report.delta, ray_spacing, &report, progress);
+            verify_by_view_rays(spheres, inside, scan, views, report.delta, ray_spacing, &report,
+                                progress.slice(split, 1.0));
     }
     return report;
 }

@@ -116,7 +116,10 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     WindingSolid solid;
     detail::StageTimer watch(solid.stage_seconds);
 
-    progress.report("orient", 0.0);
+    // Parts of the whole, by their share of the time on CGAL's meshes.
+    const Progress orient = progress.slice(0.0, 0.15), band_part = progress.slice(0.15, 0.45),
+                   winding = progress.slice(0.45, 0.95), shell_part = progress.slice(0.95, 1.0);
+    orient.report("orient", 0.0);
     OrientedMesh oriented;
     if (options.orient) {
         oriented = orient_outward(mesh);
@@ -137,7 +140,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     TriangleMesh& local = oriented.mesh;
     for (auto& v : local.vertices) v -= origin;
     solid.triangles = local.triangles.size();
-    progress.report("orient", 1.0);
+    orient.report("orient", 1.0);
     watch.lap("orient");
 
     // The unsigned distance band (index space = local coordinates / voxel).
@@ -150,7 +153,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
         std::vector<openvdb::Vec3I> triangles;
         triangles.reserve(local.triangles.size());
         for (const auto& t : local.triangles) triangles.emplace_back(t[0], t[1], t[2]);
-        detail::VdbInterrupter interrupter(progress, "distance band");
+        detail::VdbInterrupter interrupter(band_part, "distance band");
         band = openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(interrupter, *xform, points, triangles,
                                                                                {}, float(band_voxels));
         interrupter.rethrow();
@@ -172,7 +175,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     std::vector<const Leaf*> band_leaves;
     for (auto it = band->tree().cbeginLeaf(); it; ++it) band_leaves.push_back(it.getLeaf());
     std::vector<SignedBlock> blocks(band_leaves.size());
-    batched(band_leaves.size(), progress, "winding number", 0.0, 0.8, [&](std::size_t i) {
+    batched(band_leaves.size(), winding, "winding number", 0.0, 0.8, [&](std::size_t i) {
         blocks[i] = sign_block(band_leaves[i]->origin(), band_leaves[i], sample, background);
         if (blocks[i].has_inside) any_inside = true;
         evaluations += blocks[i].evaluations;
@@ -189,7 +192,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     const int nx = (b1.x() - b0.x()) / D + 1, ny = (b1.y() - b0.y()) / D + 1, nz = (b1.z() - b0.z()) / D + 1;
     const auto corner_index = [&](int i, int j, int k) { return (std::size_t(i) * (ny + 1) + j) * (nz + 1) + k; };
     std::vector<double> corner(std::size_t(nx + 1) * (ny + 1) * (nz + 1));
-    batched(std::size_t(nx + 1), progress, "winding number", 0.8, 0.85, [&](std::size_t i) {
+    batched(std::size_t(nx + 1), winding, "winding number", 0.8, 0.85, [&](std::size_t i) {
         for (int j = 0; j <= ny; ++j)
             for (int k = 0; k <= nz; ++k)
                 corner[corner_index(int(i), j, k)] = sample(b0 + openvdb::Coord(D * int(i), D * j, D * k));
@@ -199,7 +202,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     // 3 a band block (done above).
     const auto& band_tree = band->tree();
     std::vector<std::uint8_t> state(std::size_t(nx) * ny * nz, 0);
-    batched(std::size_t(nx), progress, "winding number", 0.85, 0.9, [&](std::size_t i) {
+    batched(std::size_t(nx), winding, "winding number", 0.85, 0.9, [&](std::size_t i) {
         for (int j = 0; j < ny; ++j)
             for (int k = 0; k < nz; ++k) {
                 const openvdb::Coord o = b0 + openvdb::Coord(D * int(i), D * j, D * k);
@@ -237,13 +240,13 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
                 }
             }
     std::vector<SignedBlock> spanning_blocks(spanning.size());
-    batched(spanning.size(), progress, "winding number", 0.9, 1.0, [&](std::size_t i) {
+    batched(spanning.size(), winding, "winding number", 0.9, 1.0, [&](std::size_t i) {
         spanning_blocks[i] = sign_block(spanning[i], nullptr, sample, background);
         if (spanning_blocks[i].has_inside) any_inside = true;
         evaluations += spanning_blocks[i].evaluations;
     });
     solid.evaluations = evaluations;
-    progress.report("winding number", 1.0);
+    winding.report("winding number", 1.0);
     watch.lap("winding number");
 
     // Shells: an outside band voxel with no clearly-inside voxel within half the thickness
@@ -251,7 +254,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
     // than a voxel); its value becomes d - thickness / 2, which unites a shell of that
     // thickness with the solid.
     if (shells) {
-        progress.report("shells", 0.0);
+        shell_part.report("shells", 0.0);
         for (auto& b : blocks) clearly.addLeaf(b.clearly_inside.release());
         for (auto& b : spanning_blocks) clearly.addLeaf(b.clearly_inside.release());
         clearly.prune();
@@ -280,7 +283,7 @@ WindingSolid winding_number_solid(const TriangleMesh& mesh, const WindingSolidOp
             solid.shell_thickness = thickness;
             any_inside = true;
         }
-        progress.report("shells", 1.0);
+        shell_part.report("shells", 1.0);
         watch.lap("shells");
     }
     for (auto& b : blocks) tree.addLeaf(b.values.release());

@@ -557,8 +557,11 @@ SphereMatch match_models(const MatchModel& a, const MatchModel& b, const MatchOp
         t.row(3) << 0, 0, 0, 1;
         return t;
     };
-    SphereMatch m = match_normalised(an, bn, a, b, options, rotation_part(alignment()), progress);
+    // The first matching takes the first half; each refinement round an equal part of the rest.
+    SphereMatch m = match_normalised(an, bn, a, b, options, rotation_part(alignment()),
+                                     progress.slice(0.0, options.iterations > 0 ? 0.5 : 1.0));
     m.alignment = alignment();
+    const Progress rounds = progress.slice(0.5, 1.0);
     for (int it = 0; it < options.iterations; ++it) {
         PointArray src(Eigen::Index(m.optimal_pairs), 3), dst(Eigen::Index(m.optimal_pairs), 3);
         const SphereSet cur = transform_spheres(an, fit);
@@ -570,7 +573,8 @@ SphereMatch match_models(const MatchModel& a, const MatchModel& b, const MatchOp
         const Eigen::Matrix4d next = step * fit;
         const Eigen::Matrix4d keep = fit;
         fit = next;
-        SphereMatch m2 = match_normalised(transform_spheres(an, fit), bn, a, b, options, rotation_part(alignment()), progress);
+        SphereMatch m2 = match_normalised(transform_spheres(an, fit), bn, a, b, options, rotation_part(alignment()),
+                                          rounds.part(std::size_t(it), std::size_t(options.iterations)));
         m2.alignment = alignment();
         m2.iterations = it + 1;
         if (!(m2.shape_distance < m.shape_distance)) {

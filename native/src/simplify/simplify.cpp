@@ -26,6 +26,7 @@ SimplifyResult finish(ClusterResult clusters, bool remove_redundant,
         r.redundant_removed = clusters.spheres.size() - r.spheres.size();
     } else {
         r.spheres = std::move(clusters.spheres);
+        progress.report("cluster", 1.0);  // the removal's part of the whole, skipped
     }
     return r;
 }
@@ -163,13 +164,17 @@ SimplifyResult count_mode(const SphereSet& spheres, double target, bool remove_r
 }  // namespace
 
 SimplifyResult simplify_spheres(const SphereSet& spheres, const SimplifyOptions& options, const Progress& progress) {
+    // The clustering, then the removal of redundant spheres (about as long again).
+    const double split = options.remove_redundant ? 0.6 : 1.0;
+    const Progress cluster = progress.slice(0.0, split), redundant = progress.slice(split, 1.0);
+    progress.report("cluster", 0.0);
     switch (options.mode) {
         case SimplifyMode::Sphericity:
-            return finish(cluster_by_sphericity(spheres, options.value, progress), options.remove_redundant,
-                          progress);
+            return finish(cluster_by_sphericity(spheres, options.value, cluster), options.remove_redundant,
+                          redundant);
         case SimplifyMode::Tolerance:
-            return finish(cluster_by_tolerance(spheres, options.value, progress), options.remove_redundant,
-                          progress);
+            return finish(cluster_by_tolerance(spheres, options.value, cluster), options.remove_redundant,
+                          redundant);
         case SimplifyMode::Count:
             return count_mode(spheres, options.value, options.remove_redundant, progress);
     }

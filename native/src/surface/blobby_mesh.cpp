@@ -127,14 +127,15 @@ TriangleMesh blobby_mesh(const SphereSet& spheres, double blend, const SurfaceMe
     };
     const std::size_t n = merged.size();
     const std::size_t batches = std::min<std::size_t>(16, std::max<std::size_t>(1, n / 64));
-    progress.report("field", 0.0);
+    const Progress field = progress.slice(0.0, 0.9), meshing = progress.slice(0.9, 1.0);
+    field.report("field", 0.0);
     for (std::size_t b = 0; b < batches; ++b) {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(n * b / batches, n * (b + 1) / batches, 8),
                           [&](const auto& range) {
                               openvdb::FloatGrid& grid = *partial.local();
                               for (std::size_t i = range.begin(); i != range.end(); ++i) splat(grid, i);
                           });
-        progress.report("field", double(b + 1) / double(batches));
+        field.report("field", double(b + 1) / double(batches));
     }
     openvdb::FloatGrid::Ptr grid;
     for (auto& g : partial) {
@@ -142,11 +143,11 @@ TriangleMesh blobby_mesh(const SphereSet& spheres, double blend, const SurfaceMe
         else openvdb::tools::compSum(*grid, *g);  // empties g
     }
     grid->setTransform(transform);
-    progress.report("field", 1.0);
-    progress.report("mesh", 0.0);
+    field.report("field", 1.0);
+    meshing.report("mesh", 0.0);
     TriangleMesh mesh = grid_surface(*grid, -kIso, options.adaptivity);
     for (Vec3& v : mesh.vertices) v = origin + voxel * v;
-    progress.report("mesh", 1.0);
+    meshing.report("mesh", 1.0);
     if (mesh.triangles.empty()) throw Error("blobby mesh: no surface at voxel size " + detail::number_text(voxel));
     return mesh;
 }

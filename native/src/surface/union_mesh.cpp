@@ -128,10 +128,11 @@ TriangleMesh union_mesh(const SphereSet& spheres, const SurfaceMeshOptions& opti
         "union mesh");
     const Vec3 origin = surface_grid_origin(merged);
     openvdb::initialize();
-    progress.report("rasterize", 0.0);
+    const Progress rasterize = progress.slice(0.0, 0.8), meshing = progress.slice(0.8, 1.0);
+    rasterize.report("rasterize", 0.0);
     // The grid is in voxel units (voxel size 1), centred on the spheres.
     auto grid = openvdb::createLevelSet<openvdb::FloatGrid>(1.0, kHalfWidth);
-    detail::VdbInterrupter interrupter(progress, "rasterize");
+    detail::VdbInterrupter interrupter(rasterize, "rasterize");
     {
         openvdb::tools::ParticlesToLevelSet<openvdb::FloatGrid, void, detail::VdbInterrupter> raster(*grid,
                                                                                                     &interrupter);
@@ -143,11 +144,11 @@ TriangleMesh union_mesh(const SphereSet& spheres, const SurfaceMeshOptions& opti
         interrupter.rethrow();
         raster.finalize(true);
     }
-    progress.report("rasterize", 1.0);
-    progress.report("mesh", 0.0);
+    rasterize.report("rasterize", 1.0);
+    meshing.report("mesh", 0.0);
     TriangleMesh mesh = grid_surface(*grid, 0.0, options.adaptivity);
     for (Vec3& v : mesh.vertices) v = origin + voxel * v;
-    progress.report("mesh", 1.0);
+    meshing.report("mesh", 1.0);
     if (mesh.triangles.empty()) throw Error("union mesh: no surface at voxel size " + number(voxel));
     return mesh;
 }
