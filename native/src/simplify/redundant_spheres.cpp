@@ -133,17 +133,157 @@ Flags make_flags(std::size_t n) {
 }
 
 /// Runs body(k) for k in [0, n) in parallel, in a few batches with a progress report
-/// (from this thread) between them, mapping the batches onto [from, to].
+/// (from this thread) after each.
 template <class Body>
-void parallel_with_progress(std::size_t n, const Progress& progress, double from, double to, const Body& body) {
+void parallel_with_progress(std::size_t n, const Progress& progress, const Body& body) {
     const std::size_t batches = std::min<std::size_t>(16, std::max<std::size_t>(1, n / 4096));
     for (std::size_t b = 0; b < batches; ++b) {
         const std::size_t lo = n * b / batches, hi = n * (b + 1) / batches;
         tbb::parallel_for(tbb::blocked_range<std::size_t>(lo, hi, 1024), [&](const auto& range) {
             for (std::size_t k = range.begin(); k != range.end(); ++k) body(k);
         });
-        progress.report("redundant", from + (to - from) * double(b + 1) / double(batches));
+        progress.report("redundant", double(b + 1) / double(batches));
     }
+}
+
+Vec3 center_of(const SphereSet& s, std::size_t i) { return s.centers.row(Eigen::Index(i)).transpose(); }
+double radius_of(const SphereSet& s, std::size_t i) { return s.radii[Eigen::Index(i)]; }
+
+/// The spheres that enter the triangulation: of identical spheres the lowest index.
+std::vector<std::size_t> distinct_spheres(const SphereSet& spheres) {
+    const std::size_t n = spheres.size();
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    auto key = [&](std::size_t i) {
+        const auto c = spheres.centers.row(Eigen::Index(i));
+        return std::make_tuple(c(0), c(1), c(2), radius_of(spheres, i), i);
+    };
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+    std::vector<std::size_t> distinct;
+    distinct.reserve(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t i = order[k];
+        if (k > 0) {
+            const std::size_t p = order[k - 1];
+            if (spheres.centers.row(Eigen::Index(i)) == spheres.centers.row(Eigen::Index(p)) &&
+                radius_of(spheres, i) == radius_of(spheres, p))
+                continue;
+        }
+        distinct.push_back(i);
+    }
+    return distinct;
+}
+
+/// The regular triangulation of the @p distinct spheres (vertex info: the sphere's index),
+/// inserted in spatial order (what CGAL's range insert does), point by point so that
+/// progress can be reported and cancellation honoured. (CGAL's parallel insertion was
+/// slower and erratic on two busy cores.)
+void triangulate(const SphereSet& spheres, std::vector<std::size_t> distinct, Regular& rt, const Progress& progress) {
+    std::vector<Point> points(spheres.size());
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+        const auto c = spheres.centers.row(Eigen::Index(i));
+        points[i] = Point(c(0), c(1), c(2));
+    }
+    using PointMap = CGAL::Pointer_property_map<Point>::type;
+    CGAL::spatial_sort(distinct.begin(), distinct.end(),
+                       CGAL::Spatial_sort_traits_adapter_3<K, PointMap>(PointMap(points.data())));
+    Regular::Cell_handle hint;
+    const std::size_t step = distinct.size() / 32 + 1;
+    for (std::size_t k = 0; k < distinct.size(); ++k) {
+        const std::size_t i = distinct[k];
+        const double r = radius_of(spheres, i);
+        const VertexHandle v = rt.insert(WPoint(points[i], r * r), hint);
+        if (v != VertexHandle()) {
+            v->info() = static_cast<std::uint32_t>(i);
+            hint = v->cell();
+        }
+        if ((k + 1) % step == 0) progress.report("redundant", double(k + 1) / double(distinct.size()));
+    }
+}
+
+/// What the tests find out about each input sphere (written from several threads).
+struct CellFlags {
+    explicit CellFlags(std::size_t n) : present(make_flags(n)), outside(make_flags(n)), meets(make_flags(n)) {}
+    Flags present;  ///< in the triangulation
+    Flags outside;  ///< the centre lies outside its own cell
+    Flags meets;    ///< the ball meets the cell (the sphere is kept)
+    static void set(const Flags& f, std::uint32_t i) { f[i].store(1, std::memory_order_relaxed); }
+    static bool get(const Flags& f, std::uint32_t i) { return f[i].load(std::memory_order_relaxed) != 0; }
+    /// Outside its cell and not yet known to meet it: still undecided.
+    bool undecided(std::uint32_t i) const { return get(outside, i) && !get(meets, i); }
+};
+
+/// Fast path 1: c_i is in its cell iff h >= 0 for every RT edge (i, j); every finite edge
+/// is an edge of a finite cell, so the finite cells visit them all.
+void mark_centres_outside_their_cells(const SphereSet& spheres, const std::vector<Regular::Cell_handle>& cells,
+                                      CellFlags& flags, const Progress& progress) {
+    parallel_with_progress(cells.size(), progress, [&](std::size_t k) {
+        const auto c = cells[k];
+        for (int a = 0; a < 4; ++a)
+            for (int b = a + 1; b < 4; ++b) {
+                const std::uint32_t i = c->vertex(a)->info(), j = c->vertex(b)->info();
+                const Plane pij = make_plane(center_of(spheres, i), radius_of(spheres, i), center_of(spheres, j),
+                                             radius_of(spheres, j));
+                const Plane pji = make_plane(center_of(spheres, j), radius_of(spheres, j), center_of(spheres, i),
+                                             radius_of(spheres, i));
+                if (pij.h < -pij.tol) CellFlags::set(flags.outside, i);
+                if (pji.h < -pji.tol) CellFlags::set(flags.outside, j);
+            }
+    });
+}
+
+/// Fast path 2: a vertex of the cell (the weighted circumcentre of an incident RT cell) in
+/// the ball.
+void mark_cell_vertices_in_balls(const SphereSet& spheres, const Regular& rt,
+                                 const std::vector<Regular::Cell_handle>& cells, CellFlags& flags,
+                                 const Progress& progress) {
+    const auto circumcentre = rt.geom_traits().construct_weighted_circumcenter_3_object();
+    parallel_with_progress(cells.size(), progress, [&](std::size_t k) {
+        const auto c = cells[k];
+        bool any = false;
+        for (int a = 0; a < 4; ++a) any = any || flags.undecided(c->vertex(a)->info());
+        if (!any) return;
+        const Point w = circumcentre(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
+                                     c->vertex(3)->point());
+        const Vec3 p(w.x(), w.y(), w.z());
+        for (int a = 0; a < 4; ++a) {
+            const std::uint32_t i = c->vertex(a)->info();
+            const double r = radius_of(spheres, i);
+            if (flags.undecided(i) && (p - center_of(spheres, i)).squaredNorm() <= r * r * (1 + kSlack))
+                CellFlags::set(flags.meets, i);
+        }
+    });
+}
+
+/// The general test for the undecided vertices: the ball against the cell's planes
+/// (ball_meets_cell_slow).
+void test_undecided_against_planes(const SphereSet& spheres, const Regular& rt,
+                                   const std::vector<VertexHandle>& vertices, CellFlags& flags,
+                                   const Progress& progress) {
+    std::vector<VertexHandle> pending;
+    for (const VertexHandle v : vertices)
+        if (flags.undecided(v->info())) pending.push_back(v);
+    struct Scratch {
+        std::vector<VertexHandle> adjacent;
+        std::vector<Plane> planes;
+        std::vector<std::size_t> near;
+    };
+    tbb::enumerable_thread_specific<Scratch> scratch;
+    parallel_with_progress(pending.size(), progress, [&](std::size_t k) {
+        Scratch& s = scratch.local();
+        const VertexHandle v = pending[k];
+        const std::uint32_t i = v->info();
+        s.adjacent.clear();
+        rt.adjacent_vertices_threadsafe(v, std::back_inserter(s.adjacent));
+        s.planes.clear();
+        for (const VertexHandle w : s.adjacent)
+            if (!rt.is_infinite(w))
+                s.planes.push_back(make_plane(center_of(spheres, i), radius_of(spheres, i), center_of(spheres, w->info()),
+                                              radius_of(spheres, w->info())));
+        bool in = true;  // the origin (the centre) in the cell
+        for (const Plane& p : s.planes) in = in && p.h >= -p.tol;
+        if (in || ball_meets_cell_slow(s.planes, radius_of(spheres, i), s.near)) CellFlags::set(flags.meets, i);
+    });
 }
 
 }  // namespace
@@ -156,145 +296,33 @@ std::vector<std::size_t> find_redundant_spheres(const SphereSet& spheres, const 
         progress.report("redundant", 1.0);
         return {};
     }
-    auto center = [&](std::size_t i) { return Vec3(spheres.centers.row(Eigen::Index(i)).transpose()); };
-    auto radius = [&](std::size_t i) { return spheres.radii[Eigen::Index(i)]; };
-
-    // Identical spheres: the lowest index enters the triangulation, the others are redundant.
-    std::vector<std::size_t> order(n);
-    std::iota(order.begin(), order.end(), std::size_t(0));
-    auto key = [&](std::size_t i) {
-        const auto c = spheres.centers.row(Eigen::Index(i));
-        return std::make_tuple(c(0), c(1), c(2), radius(i), i);
-    };
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
-    std::vector<std::size_t> distinct;
-    distinct.reserve(n);
-    for (std::size_t k = 0; k < n; ++k) {
-        const std::size_t i = order[k];
-        if (k > 0) {
-            const std::size_t p = order[k - 1];
-            if (spheres.centers.row(Eigen::Index(i)) == spheres.centers.row(Eigen::Index(p)) && radius(i) == radius(p))
-                continue;
-        }
-        distinct.push_back(i);
-    }
-    order.clear();
-    order.shrink_to_fit();
-
-    // The regular triangulation, inserted in spatial order (what CGAL's range insert does),
-    // point by point so that progress can be reported and cancellation honoured. (CGAL's
-    // parallel insertion was slower and erratic on two busy cores.)
-    std::vector<Point> points(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto c = spheres.centers.row(Eigen::Index(i));
-        points[i] = Point(c(0), c(1), c(2));
-    }
-    using PointMap = CGAL::Pointer_property_map<Point>::type;
-    CGAL::spatial_sort(distinct.begin(), distinct.end(),
-                       CGAL::Spatial_sort_traits_adapter_3<K, PointMap>(PointMap(points.data())));
     Regular rt;
-    {
-        Regular::Cell_handle hint;
-        const std::size_t step = distinct.size() / 32 + 1;
-        for (std::size_t k = 0; k < distinct.size(); ++k) {
-            const std::size_t i = distinct[k];
-            const VertexHandle v = rt.insert(WPoint(points[i], radius(i) * radius(i)), hint);
-            if (v != VertexHandle()) {
-                v->info() = static_cast<std::uint32_t>(i);
-                hint = v->cell();
-            }
-            if ((k + 1) % step == 0) progress.report("redundant", 0.6 * double(k + 1) / double(distinct.size()));
-        }
-    }
-    distinct.clear();
-    distinct.shrink_to_fit();
-    points.clear();
-    points.shrink_to_fit();
-
+    triangulate(spheres, distinct_spheres(spheres), rt, progress.slice(0.0, 0.6));
     std::vector<VertexHandle> vertices;
     vertices.reserve(rt.number_of_vertices());
     for (const VertexHandle v : rt.finite_vertex_handles()) vertices.push_back(v);
-    Flags present = make_flags(n);  // in the triangulation
-    Flags outside = make_flags(n);  // the centre lies outside its own cell
-    Flags meets = make_flags(n);    // the ball meets the cell (the sphere is kept)
-    for (const VertexHandle v : vertices) present[v->info()].store(1, std::memory_order_relaxed);
-    auto set = [](const Flags& f, std::uint32_t i) { f[i].store(1, std::memory_order_relaxed); };
-    auto get = [](const Flags& f, std::uint32_t i) { return f[i].load(std::memory_order_relaxed) != 0; };
-
+    CellFlags flags(n);
+    for (const VertexHandle v : vertices) CellFlags::set(flags.present, v->info());
     if (rt.dimension() == 3) {
-        // Fast path 1: c_i is in its cell iff h >= 0 for every RT edge (i, j); every finite
-        // edge is an edge of a finite cell, so the finite cells visit them all.
         std::vector<Regular::Cell_handle> cells;
         cells.reserve(rt.number_of_finite_cells());
         for (const auto c : rt.finite_cell_handles()) cells.push_back(c);
-        parallel_with_progress(cells.size(), progress, 0.6, 0.7, [&](std::size_t k) {
-            const auto c = cells[k];
-            for (int a = 0; a < 4; ++a)
-                for (int b = a + 1; b < 4; ++b) {
-                    const std::uint32_t i = c->vertex(a)->info(), j = c->vertex(b)->info();
-                    const Plane pij = make_plane(center(i), radius(i), center(j), radius(j));
-                    const Plane pji = make_plane(center(j), radius(j), center(i), radius(i));
-                    if (pij.h < -pij.tol) set(outside, i);
-                    if (pji.h < -pji.tol) set(outside, j);
-                }
-        });
-        // Fast path 2: a vertex of the cell (the weighted circumcentre of an incident cell)
-        // in the ball.
-        const auto circumcentre = rt.geom_traits().construct_weighted_circumcenter_3_object();
-        parallel_with_progress(cells.size(), progress, 0.7, 0.85, [&](std::size_t k) {
-            const auto c = cells[k];
-            bool any = false;
-            for (int a = 0; a < 4; ++a) {
-                const std::uint32_t i = c->vertex(a)->info();
-                any = any || (get(outside, i) && !get(meets, i));
-            }
-            if (!any) return;
-            const Point w = circumcentre(c->vertex(0)->point(), c->vertex(1)->point(), c->vertex(2)->point(),
-                                         c->vertex(3)->point());
-            const Vec3 p(w.x(), w.y(), w.z());
-            for (int a = 0; a < 4; ++a) {
-                const std::uint32_t i = c->vertex(a)->info();
-                if (get(outside, i) && !get(meets, i) &&
-                    (p - center(i)).squaredNorm() <= radius(i) * radius(i) * (1 + kSlack))
-                    set(meets, i);
-            }
-        });
+        mark_centres_outside_their_cells(spheres, cells, flags, progress.slice(0.6, 0.7));
+        mark_cell_vertices_in_balls(spheres, rt, cells, flags, progress.slice(0.7, 0.85));
     } else {
         // Centres coplanar or collinear (or a single distinct sphere): the cells are prisms
-        // or slabs without vertices; every vertex goes through the general test below.
-        for (const VertexHandle v : vertices) set(outside, v->info());
+        // or slabs without vertices; every vertex goes through the general test.
+        for (const VertexHandle v : vertices) CellFlags::set(flags.outside, v->info());
     }
-
-    // General test for the rest: the centre outside its cell and no cell vertex in the ball.
-    std::vector<VertexHandle> pending;
-    for (const VertexHandle v : vertices)
-        if (get(outside, v->info()) && !get(meets, v->info())) pending.push_back(v);
-    struct Scratch {
-        std::vector<VertexHandle> adjacent;
-        std::vector<Plane> planes;
-        std::vector<std::size_t> near;
-    };
-    tbb::enumerable_thread_specific<Scratch> scratch;
-    parallel_with_progress(pending.size(), progress, 0.85, 0.99, [&](std::size_t k) {
-        Scratch& s = scratch.local();
-        const VertexHandle v = pending[k];
-        const std::uint32_t i = v->info();
-        s.adjacent.clear();
-        rt.adjacent_vertices_threadsafe(v, std::back_inserter(s.adjacent));
-        s.planes.clear();
-        for (const VertexHandle w : s.adjacent)
-            if (!rt.is_infinite(w)) s.planes.push_back(make_plane(center(i), radius(i), center(w->info()), radius(w->info())));
-        bool in = true;  // the origin (the centre) in the cell
-        for (const Plane& p : s.planes) in = in && p.h >= -p.tol;
-        if (in || ball_meets_cell_slow(s.planes, radius(i), s.near)) set(meets, i);
-    });
+    test_undecided_against_planes(spheres, rt, vertices, flags, progress.slice(0.85, 0.99));
 
     std::vector<std::size_t> redundant;
     for (std::size_t i = 0; i < n; ++i) {
         const auto id = static_cast<std::uint32_t>(i);
         // Present vertices whose centre lies in their cell are kept (the ball meets the
         // cell at the centre).
-        const bool kept = get(present, id) && (!get(outside, id) || get(meets, id));
+        const bool kept = CellFlags::get(flags.present, id) && (!CellFlags::get(flags.outside, id) ||
+                                                                CellFlags::get(flags.meets, id));
         if (!kept) redundant.push_back(i);
     }
     progress.report("redundant", 1.0);
