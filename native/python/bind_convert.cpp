@@ -1,9 +1,5 @@
 // Bindings of the convert stage (uos/convert/): the conversion routes of meshes, scans,
 // grids and points, ray casting, and the budget fit.
-#include <pybind11/eigen.h>
-#include <pybind11/functional.h>
-#include <pybind11/stl.h>
-
 #include <cmath>
 #include <limits>
 

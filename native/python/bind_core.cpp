@@ -1,16 +1,14 @@
 // Bindings of the core stage (uos/core/): range scans (RangeScan), threads, .vdb grids and
 // mesh topology.
-#include <pybind11/stl.h>
-
 #include <openvdb/openvdb.h>
 
 #include <optional>
 
 #include "binding_support.h"
-#include "uos/core/range_scan.h"
 #include "uos/core/mesh_to_level_set.h"
 #include "uos/core/mesh_topology.h"
 #include "uos/core/output_path.h"
+#include "uos/core/range_scan.h"
 #include "uos/core/thread_limit.h"
 #include "uos/core/volume_grid.h"
 

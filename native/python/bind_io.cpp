@@ -1,8 +1,6 @@
 // Bindings of the io stage (uos/io/): mesh, sphere and point-cloud files, and the sphere sets
 // of kinematic trees (robots, parented Blender objects) for planners and simulators (URDF,
 // cuRobo YAML, MJCF, JSON).
-#include <pybind11/stl.h>
-
 #include <cmath>
 #include <set>
 #include <string>

@@ -1,8 +1,5 @@
 // Bindings of the matching functions (thesis ch. 6): features, parts, matching,
 // registration, shape distances and morphs.
-#include <pybind11/eigen.h>
-#include <pybind11/stl.h>
-
 #include <cmath>
 #include <string>
 #include <tuple>

@@ -1,9 +1,5 @@
 // Bindings of the measure stage (uos/measure/): union measures, surface distance, volume
 // overlap and radius histograms.
-#include <pybind11/eigen.h>
-#include <pybind11/functional.h>
-#include <pybind11/stl.h>
-
 #include <cmath>
 #include <limits>
 

@@ -1,9 +1,5 @@
 // Bindings of the simplify stage (uos/simplify/): the simplification modes, sphericity
 // clustering and redundant spheres.
-#include <pybind11/eigen.h>
-#include <pybind11/functional.h>
-#include <pybind11/stl.h>
-
 #include <cmath>
 #include <limits>
 

@@ -1,8 +1,13 @@
 // Helpers shared by the binding files of the `uos` module: numpy arrays to library types,
 // Python progress callbacks, and running library code without the GIL.
 #pragma once
+// Every binding file includes the same type casters (pybind11: a type converted with
+// different casters in different translation units is an ODR violation).
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include <cmath>
 #include <cstdint>

@@ -86,8 +86,11 @@ def test_simplify_reports_progress_and_cancels(uos, hand):
     _, _, c, r = hand
     stages = []
     uos.simplify(c, r, sphericity=0.95, progress=lambda s, f: stages.append((s, f)))
-    assert {s for s, _ in stages} == {"cluster", "redundant"}
-    assert ("cluster", 1.0) in stages and ("redundant", 1.0) in stages
+    assert [s for s in dict.fromkeys(s for s, _ in stages)] == ["cluster", "redundant"]
+    # One fraction of the whole: the clustering's part ends where the removal's begins.
+    cluster_end = max(f for s, f in stages if s == "cluster")
+    assert 0 < cluster_end < 1 and min(f for s, f in stages if s == "redundant") == cluster_end
+    assert stages[-1] == ("redundant", 1.0)
     with pytest.raises(uos.Cancelled):
         uos.simplify(c, r, sphericity=0.95, progress=lambda s, f: False)
 
