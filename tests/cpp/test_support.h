@@ -221,6 +221,10 @@ inline std::size_t hausdorff_violations(const SphereSet& spheres, const std::fun
                         for (int k = bk; k < std::min(bk + B, n.z()); ++k) {
                 Vec3 p = lo + w * Vec3(i, j, k);
                 const double f = sdf(p);
+                if (std::abs(f) >= eps + 4 * w) {  // checks nothing; nor can the next few (1-Lipschitz)
+                    k += int(std::floor((std::abs(f) - eps - 4 * w) / w));
+                    continue;
+                }
                 if (f > eps && f < eps + 4 * w) {
                     ++shell;
                     if (index.inside(p) && ++bad <= 5 && report)

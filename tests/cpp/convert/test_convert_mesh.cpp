@@ -9,7 +9,9 @@
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "test_support.h"
 #include "uos/convert/convert.h"
@@ -25,7 +27,10 @@ using Point = K::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_face_graph_triangle_primitive<Mesh>>>;
 
-/// Signed distance to a closed mesh: CGAL AABB-tree distance, sign by CGAL's Side_of_triangle_mesh.
+/// Signed distance to a closed mesh: CGAL AABB-tree distance, signed by the angle-weighted
+/// pseudonormal of the closest feature (Baerentzen and Aanaes 2005: exact for a closed
+/// manifold mesh, and a dot product instead of a ray cast), with CGAL's Side_of_triangle_mesh
+/// where that dot product is too close to zero to trust.
 class MeshSdf {
 public:
     explicit MeshSdf(const TriangleMesh& m) {
@@ -35,31 +40,119 @@ public:
         tree_ = std::make_unique<Tree>(faces(mesh_).first, faces(mesh_).second, mesh_);
         tree_->accelerate_distance_queries();
         side_ = std::make_unique<CGAL::Side_of_triangle_mesh<Mesh, K>>(mesh_);
+        face_normal_.assign(mesh_.number_of_faces(), Vec3::Zero());
+        vertex_normal_.assign(mesh_.number_of_vertices(), Vec3::Zero());
+        for (const auto f : faces(mesh_)) {
+            const auto h = mesh_.halfedge(f);
+            const Mesh::Vertex_index c[3] = {mesh_.target(h), mesh_.target(mesh_.next(h)),
+                                             mesh_.target(mesh_.next(mesh_.next(h)))};
+            const Vec3 n = (at(c[1]) - at(c[0])).cross(at(c[2]) - at(c[0])).normalized();
+            face_normal_[f.idx()] = n;
+            for (int i = 0; i < 3; ++i) {  // each corner's angle weights the face at that vertex
+                const Vec3 e1 = (at(c[(i + 1) % 3]) - at(c[i])).normalized();
+                const Vec3 e2 = (at(c[(i + 2) % 3]) - at(c[i])).normalized();
+                vertex_normal_[c[i].idx()] += std::acos(std::clamp(e1.dot(e2), -1.0, 1.0)) * n;
+            }
+        }
     }
-    /// Points farther than @p far from the surface get +distance without the (costly) sign.
+    /// Points farther than @p far from the surface get +distance without the sign.
     double operator()(const Vec3& v, double far = std::numeric_limits<double>::infinity()) const {
-        const Point p(v.x(), v.y(), v.z());
-        const double d = std::sqrt(tree_->squared_distance(p));
+        Vec3 q;
+        Mesh::Face_index f;
+        const double d = closest(v, q, f);
         if (d > far) return d;
-        return (*side_)(p) == CGAL::ON_BOUNDED_SIDE ? -d : d;
+        return inside(v, q, f) ? -d : d;
     }
     /// The closest mesh point to @p v and the outward normal there, (v - q) / |v - q| signed
     /// by the side v is on (false when v lies on the mesh: no direction).
     bool project(const Vec3& v, Vec3& q, Vec3& normal) const {
-        const Point p(v.x(), v.y(), v.z());
-        const Point c = tree_->closest_point(p);
-        q = Vec3(c.x(), c.y(), c.z());
-        const double d = (v - q).norm();
+        Mesh::Face_index f;
+        const double d = closest(v, q, f);
         if (!(d > 1e-9)) return false;
-        normal = (v - q) / d * ((*side_)(p) == CGAL::ON_BOUNDED_SIDE ? -1.0 : 1.0);
+        normal = (v - q) / d * (inside(v, q, f) ? -1.0 : 1.0);
         return true;
+    }
+
+private:
+    Vec3 at(Mesh::Vertex_index v) const {
+        const Point& p = mesh_.point(v);
+        return Vec3(p.x(), p.y(), p.z());
+    }
+    double closest(const Vec3& v, Vec3& q, Mesh::Face_index& f) const {
+        const auto [c, face] = tree_->closest_point_and_primitive(Point(v.x(), v.y(), v.z()));
+        q = Vec3(c.x(), c.y(), c.z());
+        f = face;
+        return (v - q).norm();
+    }
+    /// The pseudonormal of the feature of face @p f that holds @p q: the face's normal inside
+    /// it, the sum of the two faces' normals on an edge, the angle-weighted sum at a vertex.
+    /// Points near an edge or corner count as on it, which keeps the sign right for them.
+    bool inside(const Vec3& v, const Vec3& q, Mesh::Face_index f) const {
+        const auto h0 = mesh_.halfedge(f);
+        const Mesh::Halfedge_index h[3] = {h0, mesh_.next(h0), mesh_.next(mesh_.next(h0))};
+        // Corner i is the target of h[i]; the edge opposite corner i is h[(i + 2) % 3].
+        const Vec3 a = at(mesh_.target(h[0])), b = at(mesh_.target(h[1])), c = at(mesh_.target(h[2]));
+        const Vec3 n = (b - a).cross(c - a);
+        const double area2 = n.squaredNorm();
+        const double l[3] = {(b - q).cross(c - q).dot(n) / area2, (c - q).cross(a - q).dot(n) / area2,
+                             (a - q).cross(b - q).dot(n) / area2};
+        const double tol = 1e-7;
+        int zeros = 0, last_zero = -1, one = 0;
+        for (int i = 0; i < 3; ++i) {
+            if (l[i] < tol) ++zeros, last_zero = i;
+            else one = i;
+        }
+        Vec3 pseudo = face_normal_[f.idx()];
+        if (zeros == 1) {
+            const auto e = h[(last_zero + 2) % 3];
+            const auto other = mesh_.face(mesh_.opposite(e));
+            if (other != Mesh::null_face()) pseudo += face_normal_[other.idx()];
+        } else if (zeros >= 2) {
+            pseudo = vertex_normal_[mesh_.target(h[one]).idx()];
+        }
+        const double dot = (v - q).dot(pseudo);
+        if (std::abs(dot) > 1e-6 * (v - q).norm() * pseudo.norm()) return dot < 0;
+        return (*side_)(Point(v.x(), v.y(), v.z())) == CGAL::ON_BOUNDED_SIDE;
+    }
+
+public:
+    /// CGAL's ray-cast sign alone, for checking the pseudonormal sign.
+    bool inside_by_ray(const Vec3& v) const {
+        return (*side_)(Point(v.x(), v.y(), v.z())) == CGAL::ON_BOUNDED_SIDE;
     }
 
 private:
     Mesh mesh_;
     std::unique_ptr<Tree> tree_;
     std::unique_ptr<CGAL::Side_of_triangle_mesh<Mesh, K>> side_;
+    std::vector<Vec3> face_normal_, vertex_normal_;
 };
+
+// The oracle below signs distances by pseudonormals; near the surface, where that matters,
+// it must agree with CGAL's ray casting.
+TEST(MeshRoute, PseudonormalSignAgreesWithRayCasting) {
+    for (const char* name : {"bunny00.off", "knot1.off", "hand.off"}) {
+        const auto mesh = read_mesh(test::cgal_mesh(name));
+        const MeshSdf sdf(mesh);
+        Vec3 lo, hi;
+        mesh_bounds(mesh, lo, hi);
+        const double scale = (hi - lo).norm();
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> u(0, 1), offset(-0.01, 0.01);
+        std::size_t disagree = 0, inside = 0;
+        const int n = 3000;
+        for (int i = 0; i < n; ++i) {  // points within 1% of the diagonal of a vertex
+            const Vec3 p = mesh.vertices[std::size_t(u(rng) * mesh.vertices.size()) % mesh.vertices.size()] +
+                           scale * Vec3(offset(rng), offset(rng), offset(rng));
+            const bool by_ray = sdf.inside_by_ray(p);
+            inside += by_ray;
+            disagree += (sdf(p) < 0) != by_ray;
+        }
+        EXPECT_EQ(disagree, 0u) << name;
+        EXPECT_GT(inside, n / 5u) << name;
+        EXPECT_LT(inside, 4u * n / 5u) << name;
+    }
+}
 
 TEST(MeshRoute, BunnyTheorem3AndCounts) {
     const auto mesh = read_mesh(test::cgal_mesh("bunny00.off"));
