@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Every test: install, build, then C++ (GoogleTest via CTest), the Python module and CLI
-# (pytest on /usr/bin/python3, the wheel in a fresh venv too), the Blender add-on (pytest inside
-# headless Blender 3.4, and the bpy wheels 4.5 LTS and 5.0: scripts/test-blender.sh), the
-# packaged add-on installed in each (scripts/test-extension.sh) and a windowed Blender under Xvfb.
+# (pytest on /usr/bin/python3 in two workers, the wheel in a fresh venv too), the Blender add-on
+# (pytest inside headless Blender 3.4 and the bpy wheels 4.5 LTS and 5.0, all three at once:
+# scripts/test-blender.sh), the packaged add-on installed in each (scripts/test-extension.sh)
+# and a windowed Blender under Xvfb.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh || exit 1
@@ -23,8 +24,8 @@ echo "== C++ tests (ctest)"
 run c++ bash -c 'cd "$UOS_BUILD_DIR" && ctest --output-on-failure -j2 --timeout 900'
 run sanitize bash scripts/test-sanitize.sh
 
-echo "== Python module and CLI tests (pytest)"
-run python /usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider
+echo "== Python module and CLI tests (pytest, two workers: pytest-xdist)"
+run python /usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider -n 2
 
 echo "== Blender add-on tests (headless: Blender 3.4, bpy 4.5 LTS and 5.0)"
 run blender bash scripts/test-blender.sh

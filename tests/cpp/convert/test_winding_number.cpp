@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include <algorithm>
 #include <atomic>
 #include <random>
 #include <map>
@@ -108,7 +109,9 @@ TEST(FastWindingNumber, AgreesWithBruteForceOnRealMeshes) {
         const Vec3 pad = 0.15 * (hi - lo);
         std::mt19937 rng(7);
         std::uniform_real_distribution<double> u(0, 1);
-        std::vector<Vec3> points(10000);
+        // 10000 points, fewer on the bunny (75k faces): the brute force costs points x faces.
+        const std::size_t n = std::min<std::size_t>(10000, 64000000 / mesh.triangles.size());
+        std::vector<Vec3> points(n);
         for (auto& p : points)
             p = (lo - pad).array() + (hi - lo + 2 * pad).array() * Vec3(u(rng), u(rng), u(rng)).array();
         const FastWindingNumber fast(mesh);
@@ -129,8 +132,8 @@ TEST(FastWindingNumber, AgreesWithBruteForceOnRealMeshes) {
                     inside);
         EXPECT_LT(worst, 1e-2) << name;
         EXPECT_EQ(sign_errors, 0u) << name;
-        EXPECT_GT(inside, 100u) << name << ": the test points must reach inside";
-        EXPECT_GT(decided, 9000u) << name;
+        EXPECT_GT(inside, n / 100) << name << ": the test points must reach inside";
+        EXPECT_GT(decided, 9 * n / 10) << name;
     }
 }
 

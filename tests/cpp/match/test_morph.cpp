@@ -1,6 +1,7 @@
 // Morphs through two or more models (thesis 6.4.4): tracks reproduce every key exactly.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 #include <tuple>
 
@@ -62,10 +63,24 @@ TEST(Morph, EveryKeyIsItsModelAndTheEndsAreExact) {
     }
 }
 
+/// @p n spheres along a helix: a small model for the argument checks (fits cost seconds).
+static SphereSet helix(std::size_t n, double turn) {
+    SphereSet s;
+    s.centers.resize(Eigen::Index(n), 3);
+    s.radii.resize(Eigen::Index(n));
+    for (std::size_t i = 0; i < n; ++i) {
+        const double t = turn * double(i);
+        s.centers.row(Eigen::Index(i)) << std::cos(t), std::sin(t), 0.1 * t;
+        s.radii[Eigen::Index(i)] = 0.2 + 0.01 * double(i % 5);
+    }
+    return s;
+}
+
 TEST(Morph, RejectsTooFewModels) {
-    EXPECT_THROW(build_morph({models()[0]}), Error);
-    EXPECT_THROW(build_morph({models()[0], SphereSet{}}), Error);
-    const Morph m = build_morph({models()[0], models()[2]});
+    const SphereSet a = helix(12, 0.5), b = helix(9, 0.8);
+    EXPECT_THROW(build_morph({a}), Error);
+    EXPECT_THROW(build_morph({a, SphereSet{}}), Error);
+    const Morph m = build_morph({a, b});
     EXPECT_THROW(interpolate_morph(m, std::nan("")), Error);
     EXPECT_EQ(interpolate_morph(m, 7.0).centers, m.keys[1].centers);  // clamped
 }
