@@ -16,21 +16,30 @@ def test_enabled_through_addon_utils(addon):
     assert ADDON in bpy.context.preferences.addons
     assert addon.bl_info["blender"] == (3, 4, 0)
     assert addon.bl_info["category"] == "Object"
-    assert hasattr(bpy.types, "OBJECT_OT_uos_convert")
-    assert hasattr(bpy.types, "OBJECT_OT_uos_simplify")
-    assert hasattr(bpy.types, "OBJECT_OT_uos_measure")
-    assert hasattr(bpy.types, "VIEW3D_PT_uos")
     for name in ("OBJECT_OT_uos_mesh_from_spheres", "OBJECT_OT_uos_sphere_set_to_metaballs", "OBJECT_OT_uos_morph", "OBJECT_OT_uos_shape_distance",
                  "OBJECT_OT_uos_register_to_active", "VIEW3D_PT_uos_matching"):
         assert hasattr(bpy.types, name), name
     assert hasattr(bpy.types.Object, "uos_display")
 
 
+def test_every_class_is_registered_and_every_scene_changing_operator_undoable(addon):
+    """Blender pushes an undo step after an operator with UNDO in bl_options finishes (the
+    windowed suite undoes Convert, Simplify and Morph for real); the exporter writes files
+    only, so it has nothing to undo and must not push a step."""
+    operators = [c for c in addon._CLASSES if issubclass(c, bpy.types.Operator)]
+    assert len(operators) >= 9
+    for cls in addon._CLASSES:
+        assert cls.is_registered, cls.__name__
+    for cls in operators:
+        assert "REGISTER" in cls.bl_options, cls.bl_idname
+        writes_files_only = cls.bl_idname.startswith("export_scene.")
+        assert ("UNDO" in cls.bl_options) != writes_files_only, cls.bl_idname
+
+
 def test_operator_metadata(addon):
     op = bpy.types.OBJECT_OT_uos_convert
     assert op.bl_idname == "object.uos_convert"
     assert op.bl_label == "Convert to Union of Spheres"
-    assert set(op.bl_options) >= {'REGISTER', 'UNDO'}
     props = bpy.ops.object.uos_convert.get_rna_type().properties
     assert props["source"].default == 'AUTO'
     assert {item.identifier for item in props["source"].enum_items} == {

@@ -207,16 +207,6 @@ def test_mesh_without_faces_fails_cleanly(factory_scene, uos):
     assert len(bpy.data.meshes) == meshes_before
 
 
-def test_operator_is_undoable(factory_scene, uos):
-    """Headless Blender has no window, so bpy.ops.ed.undo cannot run here; what makes the
-    operator undoable is its UNDO flag (Blender pushes an undo step after it finishes),
-    and test_mesh_without_faces_fails_cleanly covers 'nothing added on failure'."""
-    rna = bpy.ops.object.uos_convert.get_rna_type()
-    operator = bpy.types.Operator.bl_rna_get_subclass_py("OBJECT_OT_uos_convert")
-    assert operator is not None and rna.identifier == "OBJECT_OT_uos_convert"
-    assert {"REGISTER", "UNDO"} <= set(operator.bl_options)
-
-
 def test_cancel_from_progress_callback(factory_scene, uos, addon, monkeypatch):
     monkeypatch.setattr(sys.modules[ADDON + ".jobs"]._Progress, "__call__", lambda self, stage, fraction: False)
     select_only(bpy.data.objects["Cube"])

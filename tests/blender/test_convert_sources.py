@@ -102,11 +102,6 @@ def test_operator_properties(addon):
     assert set(conversion.VERIFICATIONS.values()) == {"auto", "view-rays", "sight-lines", "both", "none"}
 
 
-def test_redo_and_undo_flags_unchanged(addon):
-    operator = bpy.types.Operator.bl_rna_get_subclass_py("OBJECT_OT_uos_convert")
-    assert set(operator.bl_options) == {'REGISTER', 'UNDO'}
-
-
 def test_auto_closed_cube_uses_the_level_set(factory_scene, uos, capfd):
     select_only(bpy.data.objects["Cube"])
     obj = convert(resolution=RESOLUTION)

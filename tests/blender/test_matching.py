@@ -1,8 +1,8 @@
 """Shape Distance and Register to Active.
 
 Needs uos.distance_matrix and uos.register_spheres (native/python/uos.pyi). Undo cannot be
-exercised headless (``ed.undo`` polls False without a window), so the tests check that
-Register to Active is an UNDO operator (Blender then stores the transforms it changes).
+exercised headless (``ed.undo`` polls False without a window); test_addon checks that both
+are UNDO operators (Blender then stores the transforms Register to Active changes).
 """
 
 import math
@@ -60,7 +60,6 @@ def bunny(factory_scene, uos, bunny_path):
 def test_shape_distance_metadata(addon):
     operator = bpy.types.Operator.bl_rna_get_subclass_py("OBJECT_OT_uos_shape_distance")
     assert operator.bl_idname == "object.uos_shape_distance"
-    assert {"REGISTER", "UNDO"} <= set(operator.bl_options)
     props = bpy.ops.object.uos_shape_distance.get_rna_type().properties
     assert props["sphere_budget"].default == 500 and props["alignment"].default == 'MOMENTS'
 
@@ -117,7 +116,6 @@ def rotation_error_degrees(matrix):
 def test_register_metadata(addon):
     operator = bpy.types.Operator.bl_rna_get_subclass_py("OBJECT_OT_uos_register_to_active")
     assert operator.bl_idname == "object.uos_register_to_active"
-    assert {"REGISTER", "UNDO"} <= set(operator.bl_options)  # Ctrl+Z restores the transforms
     props = bpy.ops.object.uos_register_to_active.get_rna_type().properties
     assert {i.identifier for i in props["kind"].enum_items} == {'RIGID', 'SIMILARITY', 'AFFINE'}
 

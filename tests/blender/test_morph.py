@@ -91,7 +91,6 @@ def test_morph_operator_metadata(addon):
     operator = bpy.types.Operator.bl_rna_get_subclass_py("OBJECT_OT_uos_morph")
     assert operator.bl_idname == "object.uos_morph"
     assert operator.bl_label == "Morph Between Objects"
-    assert {"REGISTER", "UNDO"} <= set(operator.bl_options)
     props = bpy.ops.object.uos_morph.get_rna_type().properties
     for name in ("weight_position", "weight_size", "weight_feature"):
         assert props[name].default == 1.0 and (props[name].hard_min, props[name].hard_max) == (0.0, 1.0)

@@ -58,7 +58,6 @@ def test_simplify_operator_metadata(addon):
     operator = bpy.types.Operator.bl_rna_get_subclass_py("OBJECT_OT_uos_simplify")
     assert operator.bl_idname == "object.uos_simplify"
     assert operator.bl_label == "Simplify Union of Spheres"
-    assert {"REGISTER", "UNDO"} <= set(operator.bl_options)
     props = bpy.ops.object.uos_simplify.get_rna_type().properties
     assert {item.identifier for item in props["mode"].enum_items} == {
         'SPHERICITY', 'TOLERANCE', 'COUNT', 'FIT', 'FIT_CONSERVATIVE'}
@@ -68,8 +67,6 @@ def test_simplify_operator_metadata(addon):
     assert props["remove_redundant"].default is True
     assert props["in_place"].default is False
     assert props["source_mesh"].default == ""
-    measure = bpy.types.Operator.bl_rna_get_subclass_py("OBJECT_OT_uos_measure")
-    assert {"REGISTER", "UNDO"} <= set(measure.bl_options)
     convert = bpy.ops.object.uos_convert.get_rna_type().properties
     assert convert["simplify"].default == 'NONE'
     assert {item.identifier for item in convert["simplify"].enum_items} == {
