@@ -12,6 +12,7 @@ target_link_libraries(uos_bench_match PRIVATE uos_core)
 set_target_properties(uos_bench_match PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_executable(uos_bench_scan bench_scan.cpp)
 target_link_libraries(uos_bench_scan PRIVATE uos_core)
+target_include_directories(uos_bench_scan PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)  # test_scans.h
 set_target_properties(uos_bench_scan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 add_executable(uos_bench_winding bench_winding.cpp)
 target_link_libraries(uos_bench_winding PRIVATE uos_core)

@@ -11,10 +11,6 @@
 //               (4e6; 0 = never); --no-quality: skip the measurement
 // One conversion per process: peak RSS (VmHWM) is monotone over a process.
 // The quality measurement runs after the timing and is not part of any timing column.
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
 #include <chrono>
@@ -25,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "test_scans.h"  // the tests' simulated scanner and scanner ring
 #include "uos/convert/convert.h"
 #include "uos/io/mesh_io.h"
 #include "uos/convert/ray_cast_sampling.h"
@@ -33,69 +30,8 @@
 namespace {
 
 using namespace uos;
-using K = CGAL::Simple_cartesian<double>;
+using namespace uos::test;
 
-/// A simulated range scanner (copied from tests/cpp/convert/test_scan_route.cpp): @p scanners
-/// positions, each casting rays (first hits) through a square grid of @p spacing on the plane
-/// through the model's centre facing it. @p rays gets the number of rays cast.
-RangeScan simulated_scan(const TriangleMesh& mesh, const std::vector<Vec3>& scanners, double spacing,
-                         std::size_t& rays) {
-    using Tri = K::Triangle_3;
-    using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, std::vector<Tri>::const_iterator>>>;
-    std::vector<Tri> tris;
-    for (const auto& t : mesh.triangles) {
-        const auto p = [&](int k) {
-            const Vec3& v = mesh.vertices[t[std::size_t(k)]];
-            return K::Point_3(v.x(), v.y(), v.z());
-        };
-        tris.emplace_back(p(0), p(1), p(2));
-    }
-    Tree tree(tris.begin(), tris.end());
-    tree.build();
-    Vec3 lo, hi;
-    mesh_bounds(mesh, lo, hi);
-    const Vec3 c = 0.5 * (lo + hi);
-    const double R = 0.5 * (hi - lo).norm();
-    RangeScan scan;
-    rays = 0;
-    for (std::size_t k = 0; k < scanners.size(); ++k) {
-        ScanView view;
-        view.has_position = true;
-        view.position = scanners[k];
-        scan.views.push_back(view);
-        const Vec3 w = (c - scanners[k]).normalized();
-        const Vec3 u = w.cross(std::abs(w.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).normalized();
-        const Vec3 v = w.cross(u);
-        const int n = int(std::ceil(R / spacing));
-        for (int i = -n; i <= n; ++i)
-            for (int j = -n; j <= n; ++j) {
-                ++rays;
-                const Vec3 target = c + (i + 0.37 * double(k % 3)) * spacing * u + (j + 0.61 * double(k % 5) / 5) * spacing * v;
-                const Vec3 d = (target - scanners[k]).normalized();
-                const K::Ray_3 ray(K::Point_3(scanners[k].x(), scanners[k].y(), scanners[k].z()),
-                                   K::Vector_3(d.x(), d.y(), d.z()));
-                const auto hit = tree.first_intersection(ray);
-                if (!hit) continue;
-                const auto* p = boost::get<K::Point_3>(&hit->first);
-                if (!p) continue;
-                scan.points.emplace_back(p->x(), p->y(), p->z());
-                scan.directions.push_back((scanners[k] - scan.points.back()).normalized());
-                scan.view.push_back(std::int32_t(k));
-            }
-    }
-    return scan;
-}
-
-/// Scanners at 3 x the model's radius along view_directions(count) (copied from the tests).
-std::vector<Vec3> scanner_ring(const TriangleMesh& mesh, int count) {
-    Vec3 lo, hi;
-    mesh_bounds(mesh, lo, hi);
-    const Vec3 c = 0.5 * (lo + hi);
-    const double R = 0.5 * (hi - lo).norm();
-    std::vector<Vec3> out;
-    for (const auto& d : view_directions(count)) out.push_back(c + 3.0 * R * d);
-    return out;
-}
 
 /// The rays ray_cast_mesh casts: per view, the lattice points (with that view's shift) inside
 /// the disc of radius (bounding radius + h); the same loop, without the casting.
@@ -193,7 +129,7 @@ int main(int argc, char** argv) {
             mesh_bounds(mesh, lo, hi);
             h = (hi - lo).maxCoeff() / n;
             const auto t0 = std::chrono::steady_clock::now();
-            const RangeScan scan = simulated_scan(mesh, scanner_ring(mesh, views), h, rays);
+            const RangeScan scan = simulated_scan(mesh, scanner_ring(mesh, views), h, &rays);
             t_rays = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             r = convert_scan(scan, ConvertOptions{});  // spacing unknown: sight lines
             wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

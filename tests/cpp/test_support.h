@@ -92,6 +92,21 @@ inline SphereSet fitted_spheres(const TriangleMesh& mesh, int resolution, std::s
     return fit_spheres(mesh, dense, fo).spheres;
 }
 
+/// Signed volume enclosed by a closed triangle mesh (positive when oriented outward).
+inline double signed_volume(const TriangleMesh& m) {
+    double v = 0.0;
+    for (const auto& t : m.triangles)
+        v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]])) / 6.0;
+    return v;
+}
+
+/// Largest | |v - c| - r | over the mesh's vertices: how far a mesh of a sphere is off it.
+inline double worst_off_sphere(const TriangleMesh& m, const Vec3& c, double r) {
+    double worst = 0.0;
+    for (const Vec3& v : m.vertices) worst = std::max(worst, std::abs((v - c).norm() - r));
+    return worst;
+}
+
 /// @p mesh with every vertex mapped by x -> linear x + offset.
 inline TriangleMesh transformed_mesh(const TriangleMesh& mesh, const Eigen::Matrix3d& linear, const Vec3& offset) {
     TriangleMesh m = mesh;

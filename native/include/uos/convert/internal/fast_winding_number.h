@@ -34,7 +34,7 @@ double winding_number_exact(const TriangleMesh& mesh, const Vec3& q);
 /// radius, and sums the exact solid angles of the triangles of the nearer leaves.
 ///
 /// Error: the truncation error of a node falls as about (1/beta)^4. Measured against brute
-/// force on 10,000 points around CGAL's bunny, knot and hand (tests/cpp/convert/test_winding_number.cpp):
+/// force on up to 10,000 points around CGAL's bunny, knot and hand (tests/cpp/convert/test_fast_winding_number.cpp):
 /// at beta = 2 the mean |w - exact| is about 1e-3 and the largest 6e-3 (stated tolerance
 /// 1e-2); at beta = 1.5, 3e-3 and 2e-2; at beta = 3, 2e-4 and 1.2e-3.
 class FastWindingNumber {

@@ -1,6 +1,6 @@
-// The winding-number route: the fast winding number against brute force, holes punched
-// into CGAL's meshes, soups, overlapping and flipped parts, sheets made shells, the
-// automatic route choice and bad input.
+// The winding-number route (winding_number_solid): holes punched into CGAL's meshes, soups,
+// overlapping and flipped parts, sheets made shells and bad input; and the lattice IoU the
+// tests use, against the point-by-point lattice.
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
@@ -84,57 +84,6 @@ TEST(UnionIou, AgreesWithThePointByPointLattice) {
                 either += x || y;
             }
     EXPECT_DOUBLE_EQ(union_iou(a, b, cell), double(both) / double(either));
-}
-
-TEST(FastWindingNumber, SolidAngleOfATriangleAndOfAClosedMesh) {
-    // A face of the unit cube seen from the centre subtends 4 pi / 6; its two triangles each half.
-    const Vec3 q(0.5, 0.5, 0.5);
-    EXPECT_NEAR(triangle_solid_angle(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0), q) +
-                    triangle_solid_angle(Vec3(0, 0, 0), Vec3(1, 1, 0), Vec3(1, 0, 0), q),
-                4 * M_PI / 6, 1e-12);
-    const auto box = test::box_mesh(Vec3(0, 0, 0), Vec3(1, 1, 1), 3);
-    EXPECT_NEAR(winding_number_exact(box, q), 1.0, 1e-12);
-    EXPECT_NEAR(winding_number_exact(box, Vec3(1.5, 0.2, 0.3)), 0.0, 1e-12);
-    const FastWindingNumber fast(box);
-    EXPECT_NEAR(fast(q), 1.0, 1e-9);
-    EXPECT_NEAR(fast(Vec3(3, 2, 1)), 0.0, 1e-9);
-}
-
-TEST(FastWindingNumber, AgreesWithBruteForceOnRealMeshes) {
-    // The stated tolerance of fast_winding_number.h: |w - exact| < 1e-2 at beta = 2 (mean about 1e-3).
-    for (const auto& name : real_meshes()) {
-        const auto mesh = read_mesh(test::cgal_mesh(name));
-        Vec3 lo, hi;
-        mesh_bounds(mesh, lo, hi);
-        const Vec3 pad = 0.15 * (hi - lo);
-        std::mt19937 rng(7);
-        std::uniform_real_distribution<double> u(0, 1);
-        // 10000 points, fewer on the bunny (75k faces): the brute force costs points x faces.
-        const std::size_t n = std::min<std::size_t>(10000, 64000000 / mesh.triangles.size());
-        std::vector<Vec3> points(n);
-        for (auto& p : points)
-            p = (lo - pad).array() + (hi - lo + 2 * pad).array() * Vec3(u(rng), u(rng), u(rng)).array();
-        const FastWindingNumber fast(mesh);
-        const auto w = fast.evaluate(points);
-        std::vector<double> exact(points.size());
-        tbb::parallel_for(std::size_t(0), points.size(), [&](std::size_t i) { exact[i] = winding_number_exact(mesh, points[i]); });
-        double worst = 0;
-        std::size_t sign_errors = 0, decided = 0, inside = 0;
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            worst = std::max(worst, std::abs(w[i] - exact[i]));
-            if (std::abs(exact[i] - 0.5) > 0.1) {
-                ++decided;
-                sign_errors += (w[i] > 0.5) != (exact[i] > 0.5);
-                inside += exact[i] > 0.5;
-            }
-        }
-        std::printf("%s: max |w - exact| = %.2e over %zu points (%zu inside)\n", name.c_str(), worst, points.size(),
-                    inside);
-        EXPECT_LT(worst, 1e-2) << name;
-        EXPECT_EQ(sign_errors, 0u) << name;
-        EXPECT_GT(inside, n / 100) << name << ": the test points must reach inside";
-        EXPECT_GT(decided, 9 * n / 10) << name;
-    }
 }
 
 TEST(WindingRoute, ClosedMeshGivesTheLevelSetSolid) {
@@ -345,43 +294,6 @@ TEST(WindingRoute, BadMeshesAreClearErrors) {
     ConvertOptions huge = at_resolution(64);
     huge.voxel_size = 1e-6;
     EXPECT_THROW(convert_mesh_winding(test::box_mesh(Vec3::Zero(), Vec3::Ones()), huge), Error);
-}
-
-TEST(ConversionRoute, NamesRoundTripAndUnknownOnesAreErrors) {
-    for (Route r : all_routes()) {
-        EXPECT_EQ(parse_route(route_name(r)), r);
-        EXPECT_FALSE(std::string(route_description(r)).empty());
-    }
-    EXPECT_EQ(parse_route("Ray-Cast"), Route::RayCast);
-    try {
-        parse_route("flood");
-        ADD_FAILURE();
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("winding"), std::string::npos) << e.what();
-    }
-    EXPECT_EQ(parse_verification("view rays"), Verification::ViewRays);
-    EXPECT_EQ(parse_verification("sight-lines"), Verification::SightLines);
-    EXPECT_THROW(parse_verification("maybe"), Error);
-}
-
-TEST(ConversionRoute, AutoPicksVolumeForClosedAndWindingForOpenMeshes) {
-    const auto mesh = read_mesh(test::cgal_mesh("knot1.off"));
-    EXPECT_EQ(choose_mesh_route(mesh, Route::Auto).route, Route::Volume);
-    const auto holed = test::punch_holes(mesh, 0.05, 3);
-    const auto choice = choose_mesh_route(holed, Route::Auto);
-    EXPECT_EQ(choice.route, Route::Winding);
-    EXPECT_NE(choice.reason.find("border edges"), std::string::npos) << choice.reason;
-    EXPECT_EQ(choose_mesh_route(holed, Route::RayCast).route, Route::RayCast);
-    EXPECT_THROW(choose_mesh_route(holed, Route::Scan), Error);
-
-    MeshConversionOptions o;
-    o.convert.resolution = 40;
-    const auto r = convert_mesh_route(holed, o);
-    EXPECT_EQ(r.route, "winding");
-    EXPECT_EQ(r.route_reason, choice.reason);
-    const auto direct = convert_mesh_winding(holed, o.convert);
-    ASSERT_EQ(r.spheres.size(), direct.spheres.size());
-    EXPECT_TRUE((r.spheres.radii.array() == direct.spheres.radii.array()).all());
 }
 
 }  // namespace
