@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <functional>
 #include <array>
 #include <cmath>
 #include <numeric>
@@ -138,6 +139,11 @@ public:
             }
     }
     std::size_t size() const { return start_.size() - 1; }
+    /// The number of samples within delta of candidate j's ball (a binary search).
+    std::size_t count(std::size_t j, double delta) const {
+        const auto b = excess_.begin() + std::ptrdiff_t(start_[j]);
+        return std::size_t(std::upper_bound(b, excess_.begin() + std::ptrdiff_t(start_[j + 1]), float(delta)) - b);
+    }
     /// Call f(sample) for the samples within delta of candidate j's ball.
     template <class F>
     void for_each(std::size_t j, double delta, F&& f) const {
@@ -156,9 +162,11 @@ private:
 /// visit(j, f) calls f(sample) for every sample within delta of candidate j (a grid query or
 /// a prefix of the cover lists). Adds to @p selected until every sample is covered or it
 /// holds @p limit balls; returns whether everything was covered. @p covered is updated.
+/// @p held, when given, counts the samples visit(j) reaches: the first gains when nothing is
+/// covered yet, without visiting them.
 template <class Visit>
 bool greedy_cover(std::size_t n, Visit&& visit, std::size_t limit, std::vector<std::size_t>& selected,
-                  std::vector<char>& covered) {
+                  std::vector<char>& covered, const std::function<std::size_t(std::size_t)>& held = {}) {
     std::size_t uncovered = std::size_t(std::count(covered.begin(), covered.end(), 0));
     if (uncovered == 0) return true;
     auto gain = [&](std::size_t j) {
@@ -167,8 +175,9 @@ bool greedy_cover(std::size_t n, Visit&& visit, std::size_t limit, std::vector<s
         return g;
     };
     std::vector<std::size_t> g0(n);
+    const bool none_covered = held && uncovered == covered.size();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const auto& range) {
-        for (std::size_t j = range.begin(); j != range.end(); ++j) g0[j] = gain(j);
+        for (std::size_t j = range.begin(); j != range.end(); ++j) g0[j] = none_covered ? held(j) : gain(j);
     });
     std::priority_queue<std::pair<std::size_t, std::size_t>> heap;  // (gain, n - index): ties to the lower index
     for (std::size_t j = 0; j < n; ++j)
@@ -439,7 +448,8 @@ std::vector<detail::Ball> select_by_cover(std::vector<detail::Ball> cand, const 
         selected.clear();
         std::fill(covered.begin(), covered.end(), 0);
         const auto in_lists = [&](std::size_t j, auto&& f) { lists.for_each(j, mid, f); };
-        if (greedy_cover(cand.size(), in_lists, count, selected, covered)) {
+        const auto held = [&](std::size_t j) { return lists.count(j, mid); };
+        if (greedy_cover(cand.size(), in_lists, count, selected, covered, held)) {
             d_hi = mid;
             best = selected;
         } else {
