@@ -156,10 +156,6 @@ struct SphereGrid {
     }
 };
 
-}  // namespace
-
-namespace {
-
 /// A sphere (c, r) lifted to the 4D point (c, sqrt(R^2 - r^2)), R the largest radius: the
 /// squared 4D distance from (p, 0) is the power |p - c|^2 - r^2 plus R^2, so p is inside the
 /// sphere iff the lifted point is within R of (p, 0). A Kd-tree answers that for all spheres
@@ -167,8 +163,8 @@ namespace {
 /// reaches p's cells: thousands just outside a dense union of large overlapping spheres,
 /// such as the thesis's (every one of them touches the surface). About 5x faster there.
 struct Lifted {
-    double x[4];
-    std::uint32_t id;
+    double x[4];  // c, then sqrt(R^2 - r^2)
+    double r;
 };
 struct LiftedCoordinates {
     using result_type = const double*;
@@ -182,7 +178,7 @@ using LiftedBall = CGAL::Fuzzy_sphere<LiftedTraits>;
 }  // namespace
 
 struct UnionIndex::Impl : SphereGrid {
-    explicit Impl(const SphereSet& s) : SphereGrid(s), centers(s.centers), radii(s.radii) {
+    explicit Impl(const SphereSet& s) : SphereGrid(s) {
         if (s.size() < 64) return;  // the grid's few candidates are cheaper than a search
         R = s.radii.maxCoeff();
         std::vector<Lifted> lifted(s.size());
@@ -190,7 +186,7 @@ struct UnionIndex::Impl : SphereGrid {
             const auto e = Eigen::Index(i);
             lifted[i] = Lifted{{s.centers(e, 0), s.centers(e, 1), s.centers(e, 2),
                                 std::sqrt(std::max(R * R - s.radii[e] * s.radii[e], 0.0))},
-                               std::uint32_t(i)};
+                               s.radii[e]};
         }
         tree = std::make_unique<LiftedTree>(lifted.begin(), lifted.end());
         tree->build();  // now, so that concurrent queries only read it
@@ -198,15 +194,13 @@ struct UnionIndex::Impl : SphereGrid {
 
     bool inside(const Vec3& p, double eps, std::size_t skip) const {
         if (!tree || eps != 0.0 || skip != std::size_t(-1)) return holder(p, eps, skip) >= 0;
-        const auto found = tree->search_any_point(LiftedBall(Lifted{{p.x(), p.y(), p.z(), 0.0}, 0}, R));
+        const auto found = tree->search_any_point(LiftedBall(Lifted{{p.x(), p.y(), p.z(), 0.0}, 0.0}, R));
         if (!found) return false;
-        const auto e = Eigen::Index(found->id);
-        if ((p - centers.row(e).transpose()).squaredNorm() < radii[e] * radii[e]) return true;
+        const Vec3 c(found->x[0], found->x[1], found->x[2]);
+        if ((p - c).squaredNorm() < found->r * found->r) return true;
         return holder(p, eps, skip) >= 0;  // a rounded tie at the boundary: the grid is exact
     }
 
-    PointArray centers;  // copies: the caller's set may go before the index
-    Eigen::VectorXd radii;
     double R = 0;
     std::unique_ptr<LiftedTree> tree;
 };

@@ -72,6 +72,10 @@ public:
         normal = (v - q) / d * (inside(v, q, f) ? -1.0 : 1.0);
         return true;
     }
+    /// CGAL's ray-cast sign alone, for checking the pseudonormal sign.
+    bool inside_by_ray(const Vec3& v) const {
+        return (*side_)(Point(v.x(), v.y(), v.z())) == CGAL::ON_BOUNDED_SIDE;
+    }
 
 private:
     Vec3 at(Mesh::Vertex_index v) const {
@@ -112,16 +116,9 @@ private:
         }
         const double dot = (v - q).dot(pseudo);
         if (std::abs(dot) > 1e-6 * (v - q).norm() * pseudo.norm()) return dot < 0;
-        return (*side_)(Point(v.x(), v.y(), v.z())) == CGAL::ON_BOUNDED_SIDE;
+        return inside_by_ray(v);
     }
 
-public:
-    /// CGAL's ray-cast sign alone, for checking the pseudonormal sign.
-    bool inside_by_ray(const Vec3& v) const {
-        return (*side_)(Point(v.x(), v.y(), v.z())) == CGAL::ON_BOUNDED_SIDE;
-    }
-
-private:
     Mesh mesh_;
     std::unique_ptr<Tree> tree_;
     std::unique_ptr<CGAL::Side_of_triangle_mesh<Mesh, K>> side_;
