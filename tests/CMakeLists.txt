@@ -18,4 +18,6 @@ include(GoogleTest)
 # (about 30 s), which separate processes would each repeat, so they run as one.
 gtest_discover_tests(uos_tests TEST_FILTER "-RobotSpheres.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_test(NAME RobotSpheres.All COMMAND uos_tests --gtest_filter=RobotSpheres.*)
-set_tests_properties(RobotSpheres.All PROPERTIES TIMEOUT 600)
+# The longest test, and the last one declared: its cost makes a parallel ctest start it first
+# rather than run it alone at the end (without a cost, as on a fresh build, tests start in order).
+set_tests_properties(RobotSpheres.All PROPERTIES TIMEOUT 600 COST 1000)

@@ -85,7 +85,12 @@ std::vector<PowerHole> uncovered_power_vertices_inside(const std::vector<Ball>& 
 
 double protrusion(const std::vector<Ball>& balls, const MeshDistance& dist, double spacing, std::vector<Vec3>& us,
                   std::vector<std::uint32_t>& uo, std::vector<double>& ur, double* worst_out) {
-    us = sample_union_surface(to_sphere_set(balls), spacing, &uo);
+    const SphereSet set = to_sphere_set(balls);
+    us = sample_union_surface(set, spacing, &uo);
+    // Each sample costs an exact distance query, far from the mesh the dearest: a union much
+    // larger than the mesh (a few spheres round a whole link) is sampled coarser instead.
+    if (us.size() > kMaxProtrusionSamples)
+        us = sample_union_surface(set, spacing * std::sqrt(double(us.size()) / double(kMaxProtrusionSamples)), &uo);
     ur.assign(us.size(), 0.0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, us.size(), 256), [&](const auto& range) {
         for (std::size_t q = range.begin(); q != range.end(); ++q) ur[q] = -dist.signed_distance(us[q]);

@@ -31,7 +31,11 @@ struct PowerHole {
 };
 std::vector<PowerHole> uncovered_power_vertices_inside(const std::vector<Ball>& balls, const MeshDistance& dist);
 
-/// The union's surface samples @p us (with the ball @p uo each lies on) and their residuals
+/// The most union surface samples protrusion() measures at.
+constexpr std::size_t kMaxProtrusionSamples = 150000;
+
+/// The union's surface samples @p us (with the ball @p uo each lies on; at @p spacing, or
+/// coarser where that would give more than kMaxProtrusionSamples) and their residuals
 /// @p ur, the negated signed distance to the mesh (> 0 inside); returns the protrusion
 /// objective: the largest distance outside (also in @p worst_out) plus twice the mean, over
 /// all samples, of the distances outside.

@@ -9,6 +9,7 @@
 #include <functional>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <queue>
 #include <random>
@@ -18,7 +19,9 @@
 #include "uos/core/mesh_topology.h"
 #include "uos/surface/union_surface.h"
 #include "convert/conservative_fit.h"
+#include "convert/cover_lists.h"
 #include "convert/fit_support.h"
+#include "convert/point_grid.h"
 
 namespace uos {
 namespace detail {
@@ -53,114 +56,9 @@ std::vector<Vec3> sample_surface(const TriangleMesh& mesh, std::size_t count) {
     return out;
 }
 
-/// A uniform grid over points for ball range queries.
-class PointGrid {
-public:
-    PointGrid(const std::vector<Vec3>& points, double cell) : points_(points), cell_(cell) {
-        lo_ = hi_ = points.front();
-        for (const auto& p : points) {
-            lo_ = lo_.cwiseMin(p);
-            hi_ = hi_.cwiseMax(p);
-        }
-        for (int d = 0; d < 3; ++d) dims_[d] = std::max(1, int(std::floor((hi_[d] - lo_[d]) / cell_)) + 1);
-        const std::size_t cells = std::size_t(dims_[0]) * std::size_t(dims_[1]) * std::size_t(dims_[2]);
-        start_.assign(cells + 1, 0);
-        std::vector<std::size_t> key(points.size());
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            key[i] = index_of(points[i]);
-            ++start_[key[i] + 1];
-        }
-        std::partial_sum(start_.begin(), start_.end(), start_.begin());
-        items_.resize(points.size());
-        std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
-        for (std::size_t i = 0; i < points.size(); ++i) items_[fill[key[i]]++] = std::uint32_t(i);
-    }
-
-    /// Call f(i) for every point within @p radius of @p c.
-    template <class F>
-    void for_each_in_ball(const Vec3& c, double radius, F&& f) const {
-        int lo[3], hi[3];
-        for (int d = 0; d < 3; ++d) {
-            lo[d] = std::max(0, int(std::floor((c[d] - radius - lo_[d]) / cell_)));
-            hi[d] = std::min(dims_[d] - 1, int(std::floor((c[d] + radius - lo_[d]) / cell_)));
-            if (lo[d] > hi[d]) return;
-        }
-        const double r2 = radius * radius;
-        for (int z = lo[2]; z <= hi[2]; ++z)
-            for (int y = lo[1]; y <= hi[1]; ++y) {
-                const std::size_t row = (std::size_t(z) * std::size_t(dims_[1]) + std::size_t(y)) * std::size_t(dims_[0]);
-                for (std::size_t k = start_[row + std::size_t(lo[0])]; k < start_[row + std::size_t(hi[0]) + 1]; ++k) {
-                    const std::uint32_t i = items_[k];
-                    if ((points_[i] - c).squaredNorm() <= r2) f(i);
-                }
-            }
-    }
-
-    const Vec3& point(std::uint32_t i) const { return points_[i]; }
-
-private:
-    std::size_t index_of(const Vec3& p) const {
-        std::size_t idx[3];
-        for (int d = 0; d < 3; ++d)
-            idx[d] = std::size_t(std::clamp(int(std::floor((p[d] - lo_[d]) / cell_)), 0, dims_[d] - 1));
-        return (idx[2] * std::size_t(dims_[1]) + idx[1]) * std::size_t(dims_[0]) + idx[0];
-    }
-    const std::vector<Vec3>& points_;
-    double cell_;
-    Vec3 lo_, hi_;
-    int dims_[3];
-    std::vector<std::size_t> start_;
-    std::vector<std::uint32_t> items_;
-};
-
-/// For each candidate, the samples within delta_max of its ball, by distance (CSR): a
-/// cover at any delta <= delta_max reads a prefix of each list.
-class CoverLists {
-public:
-    CoverLists(const std::vector<Ball>& cand, const PointGrid& grid, double delta_max) {
-        std::vector<std::vector<std::pair<float, std::uint32_t>>> per(cand.size());
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cand.size(), 32), [&](const auto& range) {
-            for (std::size_t j = range.begin(); j != range.end(); ++j) {
-                auto& l = per[j];
-                grid.for_each_in_ball(cand[j].c, cand[j].r + delta_max, [&](std::uint32_t i) {
-                    l.push_back({float(std::max(0.0, (grid.point(i) - cand[j].c).norm() - cand[j].r)), i});
-                });
-                std::sort(l.begin(), l.end());
-            }
-        });
-        start_.assign(cand.size() + 1, 0);
-        for (std::size_t j = 0; j < cand.size(); ++j) start_[j + 1] = start_[j] + per[j].size();
-        excess_.resize(start_.back());
-        sample_.resize(start_.back());
-        for (std::size_t j = 0; j < cand.size(); ++j)
-            for (std::size_t k = 0; k < per[j].size(); ++k) {
-                excess_[start_[j] + k] = per[j][k].first;
-                sample_[start_[j] + k] = per[j][k].second;
-            }
-    }
-    std::size_t size() const { return start_.size() - 1; }
-    /// The number of samples within delta of candidate j's ball (a binary search).
-    std::size_t count(std::size_t j, double delta) const {
-        const auto b = excess_.begin() + std::ptrdiff_t(start_[j]);
-        return std::size_t(std::upper_bound(b, excess_.begin() + std::ptrdiff_t(start_[j + 1]), float(delta)) - b);
-    }
-    /// Call f(sample) for the samples within delta of candidate j's ball.
-    template <class F>
-    void for_each(std::size_t j, double delta, F&& f) const {
-        const auto b = excess_.begin() + std::ptrdiff_t(start_[j]);
-        const auto e = std::upper_bound(b, excess_.begin() + std::ptrdiff_t(start_[j + 1]), float(delta));
-        for (std::size_t k = start_[j], end = start_[j] + std::size_t(e - b); k < end; ++k) f(sample_[k]);
-    }
-
-private:
-    std::vector<std::size_t> start_;
-    std::vector<float> excess_;
-    std::vector<std::uint32_t> sample_;
-};
-
 /// Greedy set cover of the samples by @p n candidate balls grown by delta, with lazy gains.
 /// visit(j, f) calls f(sample) for every sample within delta of candidate j (a grid query or
-/// a prefix of the cover lists). Adds to @p selected until every sample is covered or it
+/// the cover lists). Adds to @p selected until every sample is covered or it
 /// holds @p limit balls; returns whether everything was covered. @p covered is updated.
 /// @p held, when given, counts the samples visit(j) reaches: the first gains when nothing is
 /// covered yet, without visiting them.
@@ -415,7 +313,8 @@ std::vector<detail::Ball> select_by_cover(std::vector<detail::Ball> cand, const 
             selected.clear();
             std::fill(covered.begin(), covered.end(), 0);
             const auto in_grid = [&](std::size_t j, auto&& f) { grid.for_each_in_ball(cand[j].c, cand[j].r + d_hi, f); };
-            if (greedy_cover(cand.size(), in_grid, count, selected, covered)) return;
+            const auto held = [&](std::size_t j) { return grid.count_in_ball(cand[j].c, cand[j].r + d_hi); };
+            if (greedy_cover(cand.size(), in_grid, count, selected, covered, held)) return;
             d_lo = d_hi;
             d_hi *= 2.0;
             if (d_hi > 4 * diag) throw Error("fit: the candidates cannot cover the mesh surface");
@@ -429,7 +328,7 @@ std::vector<detail::Ball> select_by_cover(std::vector<detail::Ball> cand, const 
         double held = 0;
         for (std::size_t k = 0; k < probe; ++k) {
             const detail::Ball& b = cand[k * cand.size() / probe];
-            grid.for_each_in_ball(b.c, b.r + d_hi, [&](std::uint32_t) { held += 1; });
+            held += double(grid.count_in_ball(b.c, b.r + d_hi));
         }
         const double estimate = held / double(probe) * double(cand.size());
         const auto keep = std::max<std::size_t>(4 * count, std::size_t(double(cand.size()) * 3e7 / estimate));

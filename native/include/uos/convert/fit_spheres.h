@@ -34,7 +34,9 @@ struct FitResult {
     /// distance of a surface sample outside the union.
     double worst_gap = 0.0;
     /// How far the union reaches outside the solid: the largest distance from a sample of the
-    /// union's surface to the mesh, where it lies outside (model units).
+    /// union's surface to the mesh, where it lies outside (model units). The samples lie 1.5 x
+    /// sample_spacing apart (conservative: at most 1/500 of the diagonal), but number at most
+    /// 150,000: a union far larger than the mesh is sampled coarser.
     double worst_protrusion = 0.0;
     bool cover_certified = false;  ///< the conservative fit's cover of the solid is proven
 };
