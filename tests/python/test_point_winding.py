@@ -15,6 +15,21 @@ def run(cli, *args, timeout=120):
     return subprocess.run([cli, *map(str, args)], capture_output=True, text=True, timeout=timeout)
 
 
+def lattice_fraction_inside(centers, radii, n=40):
+    """The fraction of the n^3 lattice over [-1, 1]^3 that lies inside some sphere (strictly):
+    each sphere tests the lattice points of its bounding box."""
+    axis = np.linspace(-1.0, 1.0, n)
+    step = 2.0 / (n - 1)
+    inside = np.zeros((n, n, n), bool)
+    for c, r in zip(centers, radii):
+        a = np.clip(np.floor((c - r + 1.0) / step).astype(int), 0, n - 1)
+        b = np.clip(np.ceil((c + r + 1.0) / step).astype(int), 0, n - 1)
+        x, y, z = (axis[a[k]:b[k] + 1] - c[k] for k in range(3))
+        box = (slice(a[0], b[0] + 1), slice(a[1], b[1] + 1), slice(a[2], b[2] + 1))
+        inside[box] |= x[:, None, None] ** 2 + y[None, :, None] ** 2 + z[None, None, :] ** 2 < r * r
+    return inside.mean()
+
+
 def sphere_points(n=6000, seed=3):
     """Uniform random points on the unit sphere with their outward normals."""
     rng = np.random.default_rng(seed)
@@ -37,12 +52,7 @@ def test_sampled_sphere_becomes_a_ball(uos):
     # Every sphere inside the ball up to a voxel; the centre deep inside; the union's
     # volume (by a lattice) within 10% of 4/3 pi.
     assert (np.linalg.norm(c, axis=1) + rad).max() <= 1 + 1.5 * v
-    g = np.mgrid[-1:1:40j, -1:1:40j, -1:1:40j].reshape(3, -1).T
-    inside = np.zeros(len(g), bool)
-    for start in range(0, len(c), 2000):
-        d = np.linalg.norm(g[:, None, :] - c[None, start:start + 2000], axis=2) < rad[None, start:start + 2000]
-        inside |= d.any(axis=1)
-    volume = inside.mean() * 8.0
+    volume = lattice_fraction_inside(c, rad) * 8.0
     assert abs(volume / (4 / 3 * np.pi) - 1) < 0.1, volume
     # Inward normals: the same spheres and a warning.
     f = uos.convert_scan(uos.RangeScan(p, -n), source="winding", resolution=RES)
