@@ -61,10 +61,13 @@ std::vector<Vec3> sample_surface(const TriangleMesh& mesh, std::size_t count) {
 /// the cover lists). Adds to @p selected until every sample is covered or it
 /// holds @p limit balls; returns whether everything was covered. @p covered is updated.
 /// @p held, when given, counts the samples visit(j) reaches: the first gains when nothing is
-/// covered yet, without visiting them.
+/// covered yet, without visiting them. With @p give_up_early it returns false as soon as the
+/// picks left cannot cover what is left (for callers that only ask whether it covers: the
+/// partial selection is then not the greedy's).
 template <class Visit>
 bool greedy_cover(std::size_t n, Visit&& visit, std::size_t limit, std::vector<std::size_t>& selected,
-                  std::vector<char>& covered, const std::function<std::size_t(std::size_t)>& held = {}) {
+                  std::vector<char>& covered, const std::function<std::size_t(std::size_t)>& held = {},
+                  bool give_up_early = false) {
     std::size_t uncovered = std::size_t(std::count(covered.begin(), covered.end(), 0));
     if (uncovered == 0) return true;
     auto gain = [&](std::size_t j) {
@@ -82,6 +85,9 @@ bool greedy_cover(std::size_t n, Visit&& visit, std::size_t limit, std::vector<s
         if (g0[j] > 0) heap.push({g0[j], n - j});
     while (uncovered > 0) {
         if (selected.size() >= limit || heap.empty()) return false;
+        // Every gain in the heap is at least the candidate's gain now: when the picks left
+        // cannot cover what is left even at the largest, the cover fails as it would have.
+        if (give_up_early && heap.top().first * (limit - selected.size()) < uncovered) return false;
         const auto key = heap.top().second;
         heap.pop();
         const std::size_t j = n - key;
@@ -314,7 +320,7 @@ std::vector<detail::Ball> select_by_cover(std::vector<detail::Ball> cand, const 
             std::fill(covered.begin(), covered.end(), 0);
             const auto in_grid = [&](std::size_t j, auto&& f) { grid.for_each_in_ball(cand[j].c, cand[j].r + d_hi, f); };
             const auto held = [&](std::size_t j) { return grid.count_in_ball(cand[j].c, cand[j].r + d_hi); };
-            if (greedy_cover(cand.size(), in_grid, count, selected, covered, held)) return;
+            if (greedy_cover(cand.size(), in_grid, count, selected, covered, held, true)) return;
             d_lo = d_hi;
             d_hi *= 2.0;
             if (d_hi > 4 * diag) throw Error("fit: the candidates cannot cover the mesh surface");
@@ -348,7 +354,7 @@ std::vector<detail::Ball> select_by_cover(std::vector<detail::Ball> cand, const 
         std::fill(covered.begin(), covered.end(), 0);
         const auto in_lists = [&](std::size_t j, auto&& f) { lists.for_each(j, mid, f); };
         const auto held = [&](std::size_t j) { return lists.count(j, mid); };
-        if (greedy_cover(cand.size(), in_lists, count, selected, covered, held)) {
+        if (greedy_cover(cand.size(), in_lists, count, selected, covered, held, true)) {
             d_hi = mid;
             best = selected;
         } else {
