@@ -14,10 +14,25 @@ target_compile_definitions(uos_tests PRIVATE UOS_CGAL_DATA_TARBALL="/usr/share/d
 set_target_properties(uos_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 uos_sanitize(uos_tests)
 include(GoogleTest)
-# One CTest test per GoogleTest test, except the robot's: they share one fit of the test robot
-# (about 30 s), which separate processes would each repeat, so they run as one.
-gtest_discover_tests(uos_tests TEST_FILTER "-RobotSpheres.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-add_test(NAME RobotSpheres.All COMMAND uos_tests --gtest_filter=RobotSpheres.*)
-# The longest test, and the last one declared: its cost makes a parallel ctest start it first
-# rather than run it alone at the end (without a cost, as on a fresh build, tests start in order).
-set_tests_properties(RobotSpheres.All PROPERTIES TIMEOUT 600 COST 1000)
+# One CTest test per GoogleTest test, except the suites whose tests share fits made once per
+# process (the test robot's links, about 20 s; the hand's fits; the hand and knot at 100
+# spheres), which separate processes would each repeat: each runs as one, with a cost so that a
+# parallel ctest starts them first instead of running one alone at the end (without a cost, as
+# on a fresh build, tests start in the order they are declared).
+set(UOS_SHARED_FIT_SUITES RobotSpheres FitSpheres ShapeDistance)
+# Their tests that share no fit run on their own (the sanitizer subset picks them by name).
+set(UOS_SHARED_FIT_ALONE FitSpheres.BadInputIsAnError)
+list(TRANSFORM UOS_SHARED_FIT_SUITES APPEND ".*" OUTPUT_VARIABLE UOS_SHARED_FIT_FILTERS)
+list(JOIN UOS_SHARED_FIT_FILTERS ":" UOS_SHARED_FIT_FILTER)
+list(JOIN UOS_SHARED_FIT_ALONE ":" UOS_SHARED_FIT_ALONE_FILTER)
+gtest_discover_tests(uos_tests TEST_FILTER "-${UOS_SHARED_FIT_FILTER}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+set(cost 1000)
+foreach(suite IN LISTS UOS_SHARED_FIT_SUITES)
+  add_test(NAME ${suite}.All COMMAND uos_tests --gtest_filter=${suite}.*-${UOS_SHARED_FIT_ALONE_FILTER})
+  set_tests_properties(${suite}.All PROPERTIES TIMEOUT 600 COST ${cost})
+  math(EXPR cost "${cost} - 100")
+endforeach()
+foreach(test IN LISTS UOS_SHARED_FIT_ALONE)
+  add_test(NAME ${test} COMMAND uos_tests --gtest_filter=${test})
+  set_tests_properties(${test} PROPERTIES TIMEOUT 600)
+endforeach()
