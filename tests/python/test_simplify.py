@@ -7,12 +7,19 @@ import pytest
 
 
 def inside_any(points, centers, radii, slack=1e-9):
-    """For each point, whether some sphere holds it (numpy, in chunks)."""
+    """For each point, whether some sphere holds it: each sphere tests the points of its slab
+    along the points' longest axis (sorted along it; the slab a little wider than the sphere,
+    for rounding)."""
     out = np.zeros(len(points), dtype=bool)
-    for start in range(0, len(points), 2048):
-        p = points[start:start + 2048]
-        d2 = ((p[:, None, :] - centers[None, :, :]) ** 2).sum(axis=2)
-        out[start:start + 2048] = (d2 <= (radii[None, :] * (1 + slack)) ** 2).any(axis=1)
+    axis = int(np.argmax(np.ptp(points, axis=0)))
+    order = np.argsort(points[:, axis], kind="stable")
+    xs = points[order, axis]
+    pad = 1e-9 * (np.abs(points).max() + 1.0)
+    for c, r in zip(centers, radii * (1 + slack)):
+        lo, hi = np.searchsorted(xs, [c[axis] - r - pad, c[axis] + r + pad])
+        idx = order[lo:hi]
+        d2 = ((points[idx] - c) ** 2).sum(axis=1)
+        out[idx[d2 <= r ** 2]] = True
     return out
 
 
