@@ -25,7 +25,7 @@ run c++ bash -c 'cd "$UOS_BUILD_DIR" && ctest --output-on-failure -j2 --timeout 
 run sanitize bash scripts/test-sanitize.sh
 
 echo "== Python module and CLI tests (pytest, two workers: pytest-xdist)"
-run python /usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider -n 2
+run python /usr/bin/python3 -m pytest tests/python -q -p no:cacheprovider -n 2 --durations=15
 
 echo "== Blender add-on tests (headless: Blender 3.4, bpy 4.5 LTS and 5.0)"
 run blender bash scripts/test-blender.sh
