@@ -19,7 +19,8 @@ namespace uos::detail {
 /// (CSR): a cover at any delta <= delta_max reads the buckets below delta's whole and
 /// delta's own bucket entry by entry. A bucket is a monotone function of the (float)
 /// distance, so this reads exactly the samples a list sorted by distance would hold in its
-/// prefix, at the cost of a counting sort instead of a comparison sort.
+/// prefix, at the cost of a counting sort instead of a comparison sort. delta_max must be > 0
+/// (the fit's cover distances are).
 class CoverLists {
 public:
     static constexpr std::size_t kBuckets = 128;
