@@ -15,10 +15,10 @@ set_target_properties(uos_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 uos_sanitize(uos_tests)
 include(GoogleTest)
 # One CTest test per GoogleTest test, except the suites whose tests share fits made once per
-# process (the test robot's links, about 20 s; the hand's fits; the hand and knot at 100,
-# and at 200 and 170, spheres), which separate processes would each repeat: each runs as one, with a cost so that a
-# parallel ctest starts them first instead of running one alone at the end (without a cost, as
-# on a fresh build, tests start in the order they are declared).
+# process (the test robot's links; the hand's fits; the hand and knot at 100, 200 and 170
+# spheres), which separate processes would each repeat. Each of those runs as one test, with a
+# cost so that a parallel ctest starts them first instead of running one alone at the end
+# (without a cost, as on a fresh build, tests start in the order they are declared).
 set(UOS_SHARED_FIT_SUITES RobotSpheres FitSpheres ShapeDistance SphereMatching)
 # Their tests that share no fit run on their own (the sanitizer subset picks them by name).
 set(UOS_SHARED_FIT_ALONE FitSpheres.BadInputIsAnError SphereMatching.RejectsBadInput)

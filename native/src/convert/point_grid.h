@@ -38,11 +38,7 @@ public:
     template <class F>
     void for_each_in_ball(const Vec3& c, double radius, F&& f) const {
         int lo[3], hi[3];
-        for (int d = 0; d < 3; ++d) {
-            lo[d] = std::max(0, int(std::floor((c[d] - radius - lo_[d]) / cell_)));
-            hi[d] = std::min(dims_[d] - 1, int(std::floor((c[d] + radius - lo_[d]) / cell_)));
-            if (lo[d] > hi[d]) return;
-        }
+        if (!cells_of_ball(c, radius, lo, hi)) return;
         const double r2 = radius * radius;
         for (int z = lo[2]; z <= hi[2]; ++z)
             for (int y = lo[1]; y <= hi[1]; ++y) {
@@ -60,11 +56,7 @@ public:
     /// the cell offsets, and only the cells at its ends are visited point by point.
     std::size_t count_in_ball(const Vec3& c, double radius) const {
         int lo[3], hi[3];
-        for (int d = 0; d < 3; ++d) {
-            lo[d] = std::max(0, int(std::floor((c[d] - radius - lo_[d]) / cell_)));
-            hi[d] = std::min(dims_[d] - 1, int(std::floor((c[d] + radius - lo_[d]) / cell_)));
-            if (lo[d] > hi[d]) return 0;
-        }
+        if (!cells_of_ball(c, radius, lo, hi)) return 0;
         const double r2 = radius * radius, inner = r2 * (1 - 1e-9);
         // The largest squared offset from c over cell i's extent along axis d.
         auto far = [&](int d, int i) {
@@ -103,6 +95,15 @@ public:
     const Vec3& point(std::uint32_t i) const { return points_[i]; }
 
 private:
+    /// The cells (inclusive index ranges) that the ball's bounding box meets; false when none.
+    bool cells_of_ball(const Vec3& c, double radius, int lo[3], int hi[3]) const {
+        for (int d = 0; d < 3; ++d) {
+            lo[d] = std::max(0, int(std::floor((c[d] - radius - lo_[d]) / cell_)));
+            hi[d] = std::min(dims_[d] - 1, int(std::floor((c[d] + radius - lo_[d]) / cell_)));
+            if (lo[d] > hi[d]) return false;
+        }
+        return true;
+    }
     std::size_t index_of(const Vec3& p) const {
         std::size_t idx[3];
         for (int d = 0; d < 3; ++d)
