@@ -318,6 +318,7 @@ ConvertResult convert_oriented_points(const std::vector<Vec3>& points,
 ConvertResult convert_scan(const RangeScan& input, const ConvertOptions& options,
                            const VerificationOptions& verification, const Progress& progress) {
     check_options(options);
+    check_verification_options(verification);  // before the Delaunay step, not after it
     RangeScan scan = input;
     validate_scan(scan, "scan");
     ConvertResult result;
@@ -374,6 +375,7 @@ ConvertResult convert_mesh_raycast(const TriangleMesh& mesh, const ConvertOption
                                    const RayCastOptions& rays, const VerificationOptions& verification,
                                    const Progress& progress) {
     check_options(options);
+    check_verification_options(verification);
     const auto t0 = std::chrono::steady_clock::now();
     RayCastOptions ray_options = rays;
     ray_options.memory_limit_gb = options.memory_limit_gb;

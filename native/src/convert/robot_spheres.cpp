@@ -231,8 +231,7 @@ std::vector<LinkSpheres> robot_spheres(const RobotModel& robot, const RobotSpher
         const std::string what = "link '" + link.name + "'";
         // An equal part of the whole per link; the steps' stages carry the link's name.
         const Progress link_part = progress.part(k, fitted.size());
-        const Progress step(
-            [&](const std::string& stage, double f) { return link_part.report(link.name + ": " + stage, f), true; });
+        const Progress step = link_part.named(link.name);
         const auto t0 = std::chrono::steady_clock::now();
         try {
             // fit_spheres needs one closed surface whose closest face says inside or outside:

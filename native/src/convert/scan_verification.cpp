@@ -252,13 +252,21 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
     return total;
 }
 
-VerificationReport verify_scan_spheres(const std::vector<DelaunaySphere>& spheres, std::vector<std::uint8_t>& inside,
-                                       const RangeScan& scan, const VerificationOptions& options,
-                                       const Progress& progress) {
-    VerificationReport report;
+void check_verification_options(const VerificationOptions& options) {
     for (double x : {options.delta, options.ray_spacing, options.tolerance})
         if (!(x >= 0) || !std::isfinite(x))
             throw Error("delta, ray spacing and tolerance must be finite numbers >= 0 (0 = automatic)");
+    if (!std::isfinite(options.skin_radius))
+        throw Error("the skin radius must be a finite number (0 = the spacing, negative = no skin)");
+    if (options.views < 2 || options.views > 1000)
+        throw Error("verification views must be between 2 and 1000, got " + std::to_string(options.views));
+}
+
+VerificationReport verify_scan_spheres(const std::vector<DelaunaySphere>& spheres, std::vector<std::uint8_t>& inside,
+                                       const RangeScan& scan, const VerificationOptions& options,
+                                       const Progress& progress) {
+    check_verification_options(options);
+    VerificationReport report;
     report.method = options.method;
     if (report.method == Verification::Auto)
         report.method = scan.spacing > 0 ? Verification::Both : Verification::SightLines;

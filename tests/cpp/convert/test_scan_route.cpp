@@ -110,10 +110,30 @@ TEST(ScanRoute, BadScansAreClearErrors) {
     o = RayCastOptions{};
     o.views = 1;
     EXPECT_THROW(ray_cast_mesh(sphere, o), Error);
-    VerificationOptions v;
-    v.delta = -1;
+    // Bad verification options are refused before any ray or Delaunay work: the progress
+    // callback never hears of any.
     const RangeScan scan = ray_cast_mesh(sphere, RayCastOptions{});
-    EXPECT_THROW(convert_scan(scan, ConvertOptions{}, v), Error);
+    for (int field = 0; field < 5; ++field) {
+        VerificationOptions v;
+        const char* expected = "delta";
+        if (field == 0) v.delta = -1;
+        if (field == 1) v.ray_spacing = std::nan("");
+        if (field == 2) v.tolerance = std::numeric_limits<double>::infinity();
+        if (field == 3) v.skin_radius = std::nan(""), expected = "skin radius";
+        if (field == 4) v.views = 1, expected = "views";
+        int reports = 0;
+        const Progress counted([&](const std::string&, double) { return ++reports, true; });
+        for (int route = 0; route < 2; ++route) {
+            try {
+                if (route == 0) convert_scan(scan, ConvertOptions{}, v, counted);
+                else convert_mesh_raycast(sphere, ConvertOptions{}, RayCastOptions{}, v, counted);
+                ADD_FAILURE() << "field " << field << " route " << route << " was accepted";
+            } catch (const Error& e) {
+                EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+            }
+        }
+        EXPECT_EQ(reports, 0) << "field " << field;
+    }
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ public:
     void report(const std::string& stage, double fraction) const {
         if (!cb_) return;
         const double f = fraction < 0 ? 0.0 : fraction > 1 ? 1.0 : fraction;
-        if (!cb_(stage, lo_ + f * (hi_ - lo_))) throw Cancelled();
+        if (!cb_(prefix_.empty() ? stage : prefix_ + stage, lo_ + f * (hi_ - lo_))) throw Cancelled();
     }
     /// @brief The part from @p lo to @p hi (fractions of this one's part, 0 <= lo <= hi <= 1):
     /// its reports of 0 to 1 arrive at the callback as this part's lo to hi.
@@ -41,12 +41,20 @@ public:
     Progress part(std::size_t index, std::size_t count) const {
         return count == 0 ? *this : slice(double(index) / double(count), double(index + 1) / double(count));
     }
+    /// @brief The same part, its stage names prefixed by @p prefix and ": " (one item of a
+    /// loop whose reports should say which item they are about, e.g. a robot's link).
+    Progress named(const std::string& prefix) const {
+        Progress p = *this;
+        p.prefix_ = prefix_ + prefix + ": ";
+        return p;
+    }
     /// @brief True when a callback is attached.
     bool active() const { return static_cast<bool>(cb_); }
 
 private:
     ProgressCallback cb_;
     double lo_ = 0.0, hi_ = 1.0;
+    std::string prefix_;  ///< put before every stage name (named())
 };
 
 }  // namespace uos

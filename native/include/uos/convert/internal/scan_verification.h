@@ -45,6 +45,11 @@ struct VerificationReport {
     double spacing = 0.0;          ///< the scan spacing used (given, or estimated from the points)
 };
 
+/// @brief Throw uos::Error naming the first bad field of @p options (a negative or
+/// non-finite delta, ray spacing or tolerance, a non-finite skin radius, fewer than 2 or
+/// more than 1000 views), so that a caller can refuse them before any long work.
+void check_verification_options(const VerificationOptions& options);
+
 /// @brief The median distance from a point to its nearest other point (CGAL kd-tree): the
 /// spacing of a scan whose spacing is not given.
 double estimate_point_spacing(const std::vector<Vec3>& points);
