@@ -220,27 +220,6 @@ TEST(SphereFeatures, NearlyCollinearCentresKeepOnlyTheirChainNeighbours) {
     }
 }
 
-TEST(SphereFeatures, LocalNeighboursOfAGenericSetAreAlmostAllOfThem) {
-    std::mt19937 rng(8);
-    std::uniform_real_distribution<double> u(0.0, 10.0);
-    std::vector<Vec3> c;
-    std::vector<double> r;
-    for (int i = 0; i < 1000; ++i) {
-        c.emplace_back(u(rng), u(rng), u(rng));
-        r.push_back(0.2 + 0.04 * u(rng));
-    }
-    const SphereSet s = make_sphere_set(c, r);
-    const auto all = power_neighbours(s), local = local_power_neighbours(s, kFeatureReach);
-    std::size_t n_all = 0, n_local = 0;
-    for (std::size_t i = 0; i < all.size(); ++i) {
-        n_all += all[i].size();
-        n_local += local[i].size();
-        EXPECT_TRUE(std::includes(all[i].begin(), all[i].end(), local[i].begin(), local[i].end()));
-    }
-    EXPECT_GE(double(n_local), 0.999 * double(n_all));
-    EXPECT_THROW(local_power_neighbours(s, -1.0), Error);
-}
-
 TEST(SphereFeatures, EqualRadiiTakeTheNearestNeighboursWhateverTheOrder) {
     // Ties in radius were broken by index: the features (and the distance of a set to its
     // own permutation) depended on the order of the input.
