@@ -1,6 +1,6 @@
 """Fit sphere sets to a small robot and write them for planners: URDF, cuRobo YAML, MJCF, JSON.
 
-    /usr/bin/python3 examples/robot_spheres.py [--budget 300] [--out DIR]
+    /usr/bin/python3 examples/robot_spheres.py [--budget 300] [--out DIR] [-- UOS_ROBOT_OPTIONS...]
 
 Writes the robot the tests use (``tests/python/test_cli_robot.py``): a world root without
 geometry, a box base, two links whose collision meshes are CGAL's hand and knot1 (the knot scaled
@@ -8,7 +8,8 @@ unevenly), a visual-only link (CGAL's elephant) and a capsule tip, joined by fix
 prismatic joints with offsets and rotations, as ``DIR/clibot_description/urdf/clibot.urdf``
 (meshes by ``package://`` and relative paths). Then runs ``uos robot`` (``$UOS_BUILD_DIR/bin/uos``,
 default ``<repo>/build/bin/uos``) with ``--budget`` spheres, writing ``DIR/clibot_spheres.urdf``,
-``.yml``, ``.xml`` and ``.json``, and prints its per-link table. DIR defaults to a new temporary
+``.yml``, ``.xml`` and ``.json``, and prints its per-link table; options after ``--`` go to
+``uos robot`` as they are (e.g. ``-- --link-budget tip=2 --resolution 24``). DIR defaults to a new temporary
 folder. The meshes come from libcgal-dev's data tarball; without it the example stops with a message.
 """
 import argparse
@@ -94,7 +95,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=int, default=300, help="spheres over all links (default 300)")
     ap.add_argument("--out", help="folder for the robot and its sphere files (default: a new temporary one)")
+    ap.add_argument("uos_options", nargs=argparse.REMAINDER,
+                    help="after --: further options for uos robot (see uos robot --help)")
     args = ap.parse_args()
+    extra = args.uos_options[1:] if args.uos_options[:1] == ["--"] else args.uos_options
     tool = Path(os.environ.get("UOS_BUILD_DIR") or REPO / "build").resolve() / "bin" / "uos"
     if not tool.is_file():
         sys.exit(f"robot_spheres: {tool} not found: build the project first (scripts/build.sh)")
@@ -104,7 +108,7 @@ def main():
     except FileNotFoundError as e:
         sys.exit(f"robot_spheres: {e}")
     urdf = write_robot(out, meshes)
-    command = [str(tool), "robot", str(urdf), "--budget", str(args.budget)]
+    command = [str(tool), "robot", str(urdf), "--budget", str(args.budget), *extra]
     for ext in ("urdf", "yml", "xml", "json"):
         command += ["-o", str(out / f"clibot_spheres.{ext}")]
     print("$", " ".join(command), flush=True)

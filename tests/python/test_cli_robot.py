@@ -6,9 +6,11 @@ rotated. The outputs are read back with independent parsers (ElementTree, PyYAML
 checked against the geometry placed by forward kinematics computed here from the URDF.
 """
 import json
+import os
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -147,26 +149,26 @@ def transformed(points, m):
 
 
 @pytest.fixture(scope="module")
-def robot_run(cli, robot_meshes, tmp_path_factory):
-    root = tmp_path_factory.mktemp("robot")
-    urdf = write_robot(root, robot_meshes)
-    out = root / "out"
-    out.mkdir()
-    files = {ext: out / f"spheres.{ext}" for ext in ("urdf", "yaml", "json")}
-    args = ["robot", urdf, "--budget", BUDGET, "--link-budget", "tip=2", "--resolution", 24]
-    for f in files.values():
-        args += ["-o", f]
-    proc = run(cli, *args, timeout=600)
-    return proc, urdf, files
+def robot_run(cli, tmp_path_factory):
+    """examples/robot_spheres.py (README's "For robots" table) writes the robot and runs `uos robot`
+    on it, with options passed through to the CLI (a missing CGAL mesh makes it fail, never skip)."""
+    out = tmp_path_factory.mktemp("robot")
+    env = dict(os.environ, UOS_BUILD_DIR=str(Path(cli).parent.parent))
+    proc = subprocess.run([sys.executable, str(REPO / "examples" / "robot_spheres.py"), "--budget", str(BUDGET),
+                           "--out", str(out), "--", "--link-budget", "tip=2", "--resolution", "24"],
+                          capture_output=True, text=True, timeout=600, env=env)
+    files = {ext: out / f"clibot_spheres.{ext}" for ext in ("urdf", "yml", "xml", "json")}
+    return proc, out / "clibot_description" / "urdf" / "clibot.urdf", files
 
 
 def test_robot_runs_and_prints_a_table(robot_run):
-    proc, _, files = robot_run
+    proc, urdf, files = robot_run
     assert proc.returncode == 0, proc.stderr
     for f in files.values():
         assert f.is_file(), f
         assert f"wrote {f}" in proc.stdout
-    lines = proc.stdout.splitlines()
+    assert urdf.read_text() == URDF  # the example wrote the robot the tests read
+    lines = [line for line in proc.stdout.splitlines() if not line.startswith("$ ")]
     assert lines[0].split()[:2] == ["link", "spheres"]
     rows = {line.split()[0]: line for line in lines[1:] if line.split()}
     for name in GEOMETRY_LINKS:
@@ -180,7 +182,7 @@ def test_robot_runs_and_prints_a_table(robot_run):
 def test_budget_met_exactly(robot_run):
     proc, _, files = robot_run
     assert proc.returncode == 0, proc.stderr
-    spheres = yaml.safe_load(files["yaml"].read_text())["collision_spheres"]
+    spheres = yaml.safe_load(files["yml"].read_text())["collision_spheres"]
     counts = {name: len(spheres.get(name) or []) for name in GEOMETRY_LINKS}
     assert sum(counts.values()) == BUDGET
     assert min(counts.values()) >= 1
@@ -301,16 +303,3 @@ def test_bad_output_extension_before_work(cli, tmp_path, robot_meshes):
                timeout=10)
     assert proc.returncode != 0 and "s.ply" in proc.stderr
     assert not (tmp_path / "ok.json").exists()
-
-
-def test_example_writes_the_robot_and_its_spheres(tmp_path):
-    """examples/robot_spheres.py (README's "For robots" table) runs and writes its four files."""
-    import os
-    proc = subprocess.run([sys.executable, str(REPO / "examples" / "robot_spheres.py"), "--budget", "12",
-                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=300, env=dict(os.environ))
-    assert proc.returncode == 0, proc.stderr
-    total = next(line for line in proc.stdout.splitlines() if line.startswith("total"))
-    assert total.split()[1] == "12", proc.stdout
-    for ext in ("urdf", "yml", "xml", "json"):
-        assert (tmp_path / f"clibot_spheres.{ext}").is_file(), ext
-    assert (tmp_path / "clibot_description" / "urdf" / "clibot.urdf").read_text() == URDF
