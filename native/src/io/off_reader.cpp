@@ -1,4 +1,5 @@
 #include <cctype>
+#include <cmath>
 
 #include "io/mesh_file_readers.h"
 #include "io/text_words.h"
@@ -67,6 +68,8 @@ TriangleMesh read_off_mesh(const std::string& path) {
         if (homogeneous) {
             if (x[3] == 0) throw Error(at() + "vertex " + std::to_string(i) + " has w = 0 (a point at infinity)");
             for (int c = 0; c < 3; ++c) x[c] /= x[3];
+            if (!(std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2])))
+                throw Error(at() + "vertex " + std::to_string(i) + " divided by its w is beyond the range of numbers");
         }
         mesh.vertices.emplace_back(x[0], x[1], x[2]);
     }

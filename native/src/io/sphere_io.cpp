@@ -5,10 +5,12 @@
 #include <CGAL/Point_set_3/IO.h>
 #include <CGAL/Simple_cartesian.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -30,6 +32,11 @@ void write_spheres(const std::string& path, const SphereSet& spheres, bool ascii
             throw Error(path + ": sphere " + std::to_string(i) + " has a NaN or infinite value; nothing written");
         if (spheres.radii[i] < 0)
             throw Error(path + ": sphere " + std::to_string(i) + " has a negative radius; nothing written");
+        // The file holds floats: a larger value would be written as inf, which no reader takes.
+        const double largest = std::max(spheres.centers.row(i).cwiseAbs().maxCoeff(), spheres.radii[i]);
+        if (largest > double(std::numeric_limits<float>::max()))
+            throw Error(path + ": sphere " + std::to_string(i) + " has a value beyond the range of a float (" +
+                        std::to_string(largest) + "); nothing written");
     }
     CGAL::Point_set_3<FloatPoint> ps;
     ps.reserve(spheres.size());

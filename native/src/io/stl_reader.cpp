@@ -80,7 +80,10 @@ TriangleMesh read_ascii(const std::string& path) {
                 throw Error(at() + "'facet' or 'endsolid' expected, not '" + std::string(w.substr(0, 40)) + "'");
             const std::string facet_at = at();
             expect("normal");
-            for (int k = 0; k < 3; ++k) number();
+            // The normal is not used (the corners' order says the facet's side), so any three
+            // words do: exporters write NaN normals for degenerate facets, as binary STL may.
+            for (int k = 0; k < 3; ++k)
+                if (!word(w)) throw Error(path + ": the file ends inside a facet");
             expect("outer");
             expect("loop");
             corners.clear();

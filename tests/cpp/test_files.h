@@ -1,0 +1,46 @@
+// A folder of its own for a test that writes files: named after the test and the process (so
+// parallel ctest runs do not meet), made empty on entry and removed on exit.
+#pragma once
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <system_error>
+
+namespace uos::test {
+
+struct TempDir {
+    std::filesystem::path path;
+    /// @p prefix names the test file (e.g. "off-reader").
+    explicit TempDir(const std::string& prefix) {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        path = std::filesystem::temp_directory_path() /
+               ("uos-" + prefix + "-" + std::to_string(::getpid()) + "-" + (info ? info->name() : "setup"));
+        std::filesystem::remove_all(path);
+        std::filesystem::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;  // a test may have made the folder read-only
+        std::filesystem::permissions(path, std::filesystem::perms::owner_all, std::filesystem::perm_options::add, ec);
+        std::filesystem::remove_all(path, ec);
+    }
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    /// The path of @p name in the folder.
+    std::string file(const std::string& name) const { return (path / name).string(); }
+    /// Writes @p bytes to the file @p name in the folder; its path.
+    std::string write(const std::string& name, const std::string& bytes) const {
+        std::ofstream(path / name, std::ios::binary) << bytes;
+        return file(name);
+    }
+    /// How many entries the folder has (temporary files left behind show up here).
+    std::size_t entries() const {
+        std::size_t n = 0;
+        for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(path)) ++n;
+        return n;
+    }
+};
+
+}  // namespace uos::test
