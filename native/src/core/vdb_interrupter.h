@@ -2,6 +2,7 @@
 #pragma once
 #include <openvdb/util/NullInterrupter.h>
 
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <chrono>
@@ -25,7 +26,10 @@ public:
         // OpenVDB asks very often: talk to the callback at most every 0.1 s.
         if (std::this_thread::get_id() == owner_ && !cancelled_ && due()) {
             try {
-                progress_.report(stage_, percent < 0 ? 0.5 : percent / 100.0);
+                // OpenVDB's steps each count their own percent, and many checks carry none:
+                // report the most so far, so the fraction never goes back.
+                if (percent >= 0) fraction_ = std::max(fraction_, percent / 100.0);
+                progress_.report(stage_, fraction_);
             } catch (...) {  // Cancelled or the callback's own error: stop OpenVDB, rethrow later
                 error_ = std::current_exception();
                 cancelled_ = true;
@@ -49,6 +53,7 @@ private:
 
     const Progress& progress_;
     std::chrono::steady_clock::time_point last_{};
+    double fraction_ = 0.0;  ///< the most reported so far (owner thread only)
     std::string stage_;
     std::thread::id owner_;
     std::atomic<bool> cancelled_{false};

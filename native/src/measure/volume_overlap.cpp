@@ -247,11 +247,8 @@ VolumeOverlap union_mesh_overlap(const SphereSet& input, const TriangleMesh& mes
     const CellUnits u = to_cell_units(input, mesh, cell_size);
     // The mesh's solid, as the sign of its level set at the cell size (1 in cell units).
     const Progress level_set = progress.slice(0.0, 0.3);
-    double reported = 0;  // OpenVDB's fractions may go back: report the most so far
     const auto grid = mesh_to_level_set(u.mesh, 1.0, Progress([&](const std::string&, double f) {
-                                            reported = std::max(reported, f);
-                                            level_set.report("overlap", reported);
-                                            return true;
+                                            return level_set.report("overlap", f), true;  // one stage name
                                         }));
     const Counts total = count_samples(u, *grid, 0.5 * std::sqrt(3.0), progress.slice(0.3, 1.0));
     if (!(total.lowest < -0.5))  // no sample half a cell deep: flat, or leaked through

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/vdb_layout.h"
+#include "vdb_test_files.h"
 #include "uos/core/error.h"
 #include "uos/io/mesh_io.h"
 #include "uos/core/mesh_to_level_set.h"
@@ -29,45 +30,10 @@ namespace {
 namespace fs = std::filesystem;
 using namespace openvdb;
 
-/// A folder for the test files, removed at exit.
-fs::path temp_dir() {
-    struct Dir {
-        fs::path path = fs::temp_directory_path() / ("uos_test_volume_grid_" + std::to_string(::getpid()));
-        Dir() { fs::create_directories(path); }
-        ~Dir() {
-            std::error_code ec;
-            fs::remove_all(path, ec);
-        }
-    };
-    static const Dir dir;
-    return dir.path;
-}
-
-std::string write_vdb(const std::string& name, const GridPtrVec& grids, const MetaMap& meta = MetaMap(),
-                      std::uint32_t compression = io::COMPRESS_ACTIVE_MASK) {
-    const std::string path = (temp_dir() / name).string();
-    io::File file(path);
-    file.setCompression(compression);
-    file.write(grids, meta);
-    file.close();
-    return path;
-}
-
-std::string read_bytes(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-std::string write_bytes(const std::string& name, const std::string& bytes) {
-    const std::string path = (temp_dir() / name).string();
-    std::ofstream(path, std::ios::binary) << bytes;
-    return path;
-}
-
-template <typename T>
-void patch(std::string& bytes, std::uint64_t at, T value) {
-    std::memcpy(bytes.data() + at, &value, sizeof(T));
-}
+using uos::test::patch;
+using uos::test::read_bytes;
+using uos::test::write_bytes;
+using uos::test::write_vdb;
 
 /// list_vdb_grids and read_vdb_grid agree with io::File reading the file directly.
 void expect_same_as_io_file(const std::string& path, const std::vector<std::string>& extra_names = {}) {
@@ -157,7 +123,7 @@ TEST(VdbRead, LevelSetAndDoubleFogMatchIoFile) {
     auto half = small_sphere();
     half->setSaveFloatAsHalf(true);
     expect_same_as_io_file(write_vdb("half.vdb", {half}));
-    EXPECT_EQ(uos::read_vdb_grid((temp_dir() / "double_fog.vdb").string(), "")->getGridClass(),
+    EXPECT_EQ(uos::read_vdb_grid((uos::test::vdb_temp_dir() / "double_fog.vdb").string(), "")->getGridClass(),
               GRID_FOG_VOLUME);
 }
 
@@ -351,7 +317,7 @@ TEST(VdbRead, HugeLengthFieldsNameTheProblem) {
     bytes = full;
     bytes[20] = 0;
     EXPECT_NE(expect_uos_error(write_bytes("patched.vdb", bytes)).find("without grid offsets"), std::string::npos);
-    EXPECT_NE(expect_uos_error((temp_dir() / "missing.vdb").string()).find("no such file"), std::string::npos);
+    EXPECT_NE(expect_uos_error((uos::test::vdb_temp_dir() / "missing.vdb").string()).find("no such file"), std::string::npos);
 }
 
 namespace {
@@ -431,7 +397,7 @@ TEST(VdbRead, TreeWalkEndsAtEachGridEnd) {
     uos::init_openvdb();
     for (const char* name : {"level_set.vdb", "level_set_zip.vdb", "double_fog.vdb", "uncompressed.vdb",
                              "half.vdb", "same_name.vdb", "instance.vdb", "empty.vdb", "meta_only.vdb"}) {
-        const auto path = temp_dir() / name;
+        const auto path = uos::test::vdb_temp_dir() / name;
         if (fs::exists(path)) expect_walk_ends_at_grid_ends(path.string());
     }
     auto half_double = double_fog();
@@ -497,10 +463,10 @@ TEST(VdbRead, LargeGridsRoundTripWithEveryCompression) {
     // CGAL's bunny (37,706 vertices) as a level set, when the CGAL data is installed.
     const fs::path data = "/usr/share/doc/libcgal-dev/data.tar.gz";
     if (!fs::exists(data)) return;
-    const std::string command = "tar xzf " + data.string() + " -C " + temp_dir().string() +
+    const std::string command = "tar xzf " + data.string() + " -C " + uos::test::vdb_temp_dir().string() +
                                 " data/meshes/bunny00.off 2>/dev/null";
     if (std::system(command.c_str()) != 0) return;
-    const uos::TriangleMesh mesh = uos::read_mesh((temp_dir() / "data/meshes/bunny00.off").string());
+    const uos::TriangleMesh mesh = uos::read_mesh((uos::test::vdb_temp_dir() / "data/meshes/bunny00.off").string());
     uos::Vec3 lo, hi;
     uos::mesh_bounds(mesh, lo, hi);
     const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
@@ -510,7 +476,7 @@ TEST(VdbRead, LargeGridsRoundTripWithEveryCompression) {
     expect_all_compressions_round_trip("bunny", bunny);
 
     // read_vdb_grid on the largest (uncompressed) bunny, against the walk alone.
-    const std::string path = (temp_dir() / "bunny_0.vdb").string();
+    const std::string path = (uos::test::vdb_temp_dir() / "bunny_0.vdb").string();
     const std::string full = read_bytes(path);
     const uos::VdbLayout layout = uos::read_vdb_layout(path);
     auto t0 = std::chrono::steady_clock::now();
@@ -620,7 +586,7 @@ TEST(VdbWrite, WrittenGridReadsBackAndAFailedWriteKeepsTheFile) {
     uos::init_openvdb();
     auto sphere = tools::createLevelSetSphere<FloatGrid>(1.0f, Vec3f(0.5f, 0, 0), 0.1f);
     sphere->setName("ball");
-    const std::string path = (temp_dir() / "written.vdb").string();
+    const std::string path = (uos::test::vdb_temp_dir() / "written.vdb").string();
     uos::write_vdb_grid(path, sphere);
     const auto back = uos::read_vdb_grid(path, "ball");
     EXPECT_EQ(back->activeVoxelCount(), sphere->activeVoxelCount());
@@ -636,7 +602,7 @@ TEST(VdbWrite, WrittenGridReadsBackAndAFailedWriteKeepsTheFile) {
     EXPECT_EQ(uos::list_vdb_grids(path)[0].first, "small");
     // A path that cannot be written (its folder is missing) names it, and the other file stays.
     const std::string before = read_bytes(path);
-    const std::string bad = (temp_dir() / "missing" / "x.vdb").string();
+    const std::string bad = (uos::test::vdb_temp_dir() / "missing" / "x.vdb").string();
     try {
         uos::write_vdb_grid(bad, sphere);
         ADD_FAILURE() << "no error for " << bad;
