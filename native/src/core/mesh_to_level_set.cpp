@@ -11,6 +11,7 @@ namespace uos {
 openvdb::FloatGrid::Ptr mesh_to_level_set(const TriangleMesh& mesh, double voxel_size,
                                           const Progress& progress) {
     init_openvdb();
+    validate_mesh(mesh, "mesh to level set");
     if (!(voxel_size > 0) || !std::isfinite(voxel_size))
         throw Error("mesh to level set: voxel size must be positive, got " + std::to_string(voxel_size));
     // Work near the origin: OpenVDB scan-converts in float, which far from the origin

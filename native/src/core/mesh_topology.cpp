@@ -9,6 +9,8 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 
+#include <algorithm>
+
 #include "uos/core/error.h"
 
 namespace uos {
@@ -88,6 +90,14 @@ OrientedPoints outward_vertex_normals(const TriangleMesh& in) {
 
 void require_closed_mesh(const TriangleMesh& mesh, const std::string& what) {
     const MeshTopology topo = mesh_topology(mesh);
+    if (!topo.is_polygon_mesh) {
+        const bool any_face = std::any_of(mesh.triangles.begin(), mesh.triangles.end(), [&](const auto& t) {
+            const Vec3 &a = mesh.vertices[t[0]], &b = mesh.vertices[t[1]], &c = mesh.vertices[t[2]];
+            return a != b && b != c && a != c;
+        });
+        throw Error(what + (any_face ? ": the mesh is not a surface CGAL can orient, so it bounds no definite solid"
+                                     : ": the mesh has no face with three distinct corners, so it bounds no solid"));
+    }
     if (!topo.closed)
         throw Error(what + ": the mesh is not closed (" + std::to_string(topo.border_edges) +
                     " border edges), so it bounds no definite solid");

@@ -208,6 +208,11 @@ TEST(MeshToLevelSet, BadVoxelSizesAreErrors) {
     const std::string m = refusal(box, 1.9e-6);
     EXPECT_NE(m.find("the mesh spans over a million voxels"), std::string::npos) << m;
     EXPECT_NE(m.find("use a larger voxel size"), std::string::npos) << m;
+    // A mesh with nothing in it, or a bad one, is refused (it gave a grid at infinity).
+    EXPECT_NE(refusal(TriangleMesh{}, 0.1).find("mesh to level set: the mesh is empty"), std::string::npos);
+    TriangleMesh nan_box = box;
+    nan_box.vertices[3].x() = std::nan("");
+    EXPECT_NE(refusal(nan_box, 0.1).find("vertex 3 has a NaN"), std::string::npos);
 }
 
 }  // namespace

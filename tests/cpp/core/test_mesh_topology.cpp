@@ -203,6 +203,14 @@ TEST(MeshTopology, RequireClosedMeshNamesTheMeshAndItsBorder) {
         EXPECT_NE(std::string(e.what()).find("sheet: the mesh is not closed (20 border edges)"), std::string::npos)
             << e.what();
     }
+    TriangleMesh flat = cube();  // every face degenerate: not "0 border edges"
+    for (auto& t : flat.triangles) t[2] = t[1];
+    try {
+        require_closed_mesh(flat, "flat.stl");
+        ADD_FAILURE() << "a mesh without faces was taken as closed";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()), "flat.stl: the mesh has no face with three distinct corners, so it bounds no solid");
+    }
 }
 
 }  // namespace
