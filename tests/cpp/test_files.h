@@ -1,13 +1,17 @@
-// A folder of its own for a test that writes files: named after the test and the process (so
-// parallel ctest runs do not meet), made empty on entry and removed on exit.
+// Files the tests write: a folder of its own per test, named after the test and the process
+// (so parallel ctest runs do not meet), made empty on entry and removed on exit; and the bytes
+// of binary values in either byte order.
 #pragma once
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <system_error>
+#include <utility>
 
 namespace uos::test {
 
@@ -42,5 +46,17 @@ struct TempDir {
         return n;
     }
 };
+
+/// @p v's bytes appended to @p out, in big-endian order when @p big.
+template <class T>
+void put(std::string& out, T v, bool big = false) {
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    const std::uint16_t one = 1;
+    const bool host_little = *reinterpret_cast<const unsigned char*>(&one) == 1;
+    if (big == host_little)
+        for (std::size_t k = 0; k < sizeof(T) / 2; ++k) std::swap(b[k], b[sizeof(T) - 1 - k]);
+    out.append(reinterpret_cast<const char*>(b), sizeof(T));
+}
 
 }  // namespace uos::test

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "io/mesh_file_readers.h"
+#include "test_errors.h"
 #include "uos/core/error.h"
 
 namespace uos {
@@ -25,16 +26,7 @@ TriangleMesh vertices_only(int n) {
     return m;
 }
 
-/// The message of the uos::Error @p f throws (a failure, and "", when it throws none).
-std::string error_of(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "no uos::Error";
-    return "";
-}
+using test::error_of;
 
 TEST(MeshPolygon, ATriangleIsAppendedAsItIs) {
     TriangleMesh m = vertices_only(3);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "io/mesh_file_readers.h"
+#include "io/mesh_reader_checks.h"
 #include "test_files.h"
 #include "uos/core/error.h"
 
@@ -21,34 +22,20 @@ namespace uos {
 namespace {
 
 namespace fs = std::filesystem;
-using Triangles = std::vector<std::array<std::uint32_t, 3>>;
+using test::expect_mesh;
+using test::Triangles;
 
 /// A fresh folder per test (test_files.h).
 struct TempDir : test::TempDir {
     TempDir() : test::TempDir("obj-reader") {}
 };
 
-void expect_mesh(const TriangleMesh& m, const std::vector<Vec3>& vertices, const Triangles& triangles) {
-    ASSERT_EQ(m.vertices.size(), vertices.size());
-    for (std::size_t i = 0; i < vertices.size(); ++i) EXPECT_EQ(m.vertices[i], vertices[i]) << "vertex " << i;
-    EXPECT_EQ(m.triangles, triangles);
-}
-
-/// read_obj_mesh(@p path) throws an Error whose message starts with "PATH: " + @p prefix and
-/// holds @p part.
 void expect_error(const std::string& path, const std::string& prefix, const std::string& part) {
-    try {
-        detail::read_obj_mesh(path);
-        ADD_FAILURE() << path << " was read";
-    } catch (const Error& e) {
-        const std::string what = e.what();
-        EXPECT_EQ(what.rfind(path + ": " + prefix, 0), 0u) << what;
-        EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
-    }
+    test::expect_read_error(detail::read_obj_mesh, path, prefix, part);
 }
 
-const std::vector<Vec3> kTetVertices{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-const Triangles kTetTriangles{{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+using test::kTetVertices;
+using test::kTetTriangles;
 const std::string kTetVertexLines = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
 
 TEST(ObjReader, CubeOfQuadsAndPyramidOnAPentagonAreFanned) {
@@ -59,15 +46,13 @@ TEST(ObjReader, CubeOfQuadsAndPyramidOnAPentagonAreFanned) {
                                        "usemtl grey\ns off\n"
                                        "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n");
     expect_mesh(detail::read_obj_mesh(cube),
-                {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
-                {{0, 3, 2}, {0, 2, 1}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
-                 {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}});
+                test::kCubeVertices, test::kCubeTriangles);
     const std::string pyramid = dir.write("pyramid.obj",
                                           "v 0 0 0\nv 2 0 0\nv 3 2 0\nv 1 3 0\nv -1 2 0\nv 1.5 1.25 4\n"
                                           "f 5 4 3 2 1\nf 1 2 6\nf 2 3 6\nf 3 4 6\nf 4 5 6\nf 5 1 6\n");
     expect_mesh(detail::read_obj_mesh(pyramid),
                 {{0, 0, 0}, {2, 0, 0}, {3, 2, 0}, {1, 3, 0}, {-1, 2, 0}, {1.5, 1.25, 4}},
-                {{4, 3, 2}, {4, 2, 1}, {4, 1, 0}, {0, 1, 5}, {1, 2, 5}, {2, 3, 5}, {3, 4, 5}, {4, 0, 5}});
+                test::kPyramidTriangles);
 }
 
 TEST(ObjReader, FaceReferenceFormsAndSkippedStatements) {

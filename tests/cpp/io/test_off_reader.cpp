@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/mesh_file_readers.h"
+#include "io/mesh_reader_checks.h"
 #include "test_files.h"
 #include "uos/core/error.h"
 
@@ -20,36 +21,22 @@ namespace uos {
 namespace {
 
 namespace fs = std::filesystem;
-using Triangles = std::vector<std::array<std::uint32_t, 3>>;
+using test::expect_mesh;
+using test::Triangles;
 
 /// A fresh folder per test (test_files.h).
 struct TempDir : test::TempDir {
     TempDir() : test::TempDir("off-reader") {}
 };
 
-void expect_mesh(const TriangleMesh& m, const std::vector<Vec3>& vertices, const Triangles& triangles) {
-    ASSERT_EQ(m.vertices.size(), vertices.size());
-    for (std::size_t i = 0; i < vertices.size(); ++i) EXPECT_EQ(m.vertices[i], vertices[i]) << "vertex " << i;
-    EXPECT_EQ(m.triangles, triangles);
-}
-
-/// read_off_mesh(@p path) throws an Error whose message starts with "PATH: " + @p prefix and
-/// holds @p part.
 void expect_error(const std::string& path, const std::string& prefix, const std::string& part) {
-    try {
-        detail::read_off_mesh(path);
-        ADD_FAILURE() << path << " was read";
-    } catch (const Error& e) {
-        const std::string what = e.what();
-        EXPECT_EQ(what.rfind(path + ": " + prefix, 0), 0u) << what;
-        EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
-    }
+    test::expect_read_error(detail::read_off_mesh, path, prefix, part);
 }
 
-const std::vector<Vec3> kTetVertices{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-const Triangles kTetTriangles{{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-const std::string kTetVertexLines = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
-const std::string kTetFaceLines = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+using test::kTetVertices;
+using test::kTetTriangles;
+using test::kTetVertexLines;
+using test::kTetFaceLines;
 
 TEST(OffReader, CubeOfQuadsAndPyramidOnAPentagonAreFanned) {
     const TempDir dir;
@@ -58,16 +45,14 @@ TEST(OffReader, CubeOfQuadsAndPyramidOnAPentagonAreFanned) {
                                        "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
                                        "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n");
     expect_mesh(detail::read_off_mesh(cube),
-                {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
-                {{0, 3, 2}, {0, 2, 1}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
-                 {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}});
+                test::kCubeVertices, test::kCubeTriangles);
     // A pentagon gives three triangles, all with the polygon's corners, around its first.
     const std::string pyramid = dir.write("pyramid.off",
                                           "OFF\n6 6 10\n0 0 0\n2 0 0\n3 2 0\n1 3 0\n-1 2 0\n1.5 1.25 4\n"
                                           "5 4 3 2 1 0\n3 0 1 5\n3 1 2 5\n3 2 3 5\n3 3 4 5\n3 4 0 5\n");
     expect_mesh(detail::read_off_mesh(pyramid),
                 {{0, 0, 0}, {2, 0, 0}, {3, 2, 0}, {1, 3, 0}, {-1, 2, 0}, {1.5, 1.25, 4}},
-                {{4, 3, 2}, {4, 2, 1}, {4, 1, 0}, {0, 1, 5}, {1, 2, 5}, {2, 3, 5}, {3, 4, 5}, {4, 0, 5}});
+                test::kPyramidTriangles);
 }
 
 TEST(OffReader, KeywordVariantsReadOnlyThePosition) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "io/mesh_file_readers.h"
+#include "io/mesh_reader_checks.h"
 #include "test_files.h"
 #include "uos/core/error.h"
 
@@ -24,43 +25,19 @@ namespace uos {
 namespace {
 
 namespace fs = std::filesystem;
-using Triangles = std::vector<std::array<std::uint32_t, 3>>;
+using test::expect_mesh;
+using test::Triangles;
 
 /// A fresh folder per test (test_files.h).
 struct TempDir : test::TempDir {
     TempDir() : test::TempDir("ply-mesh-reader") {}
 };
 
-void expect_mesh(const TriangleMesh& m, const std::vector<Vec3>& vertices, const Triangles& triangles) {
-    ASSERT_EQ(m.vertices.size(), vertices.size());
-    for (std::size_t i = 0; i < vertices.size(); ++i) EXPECT_EQ(m.vertices[i], vertices[i]) << "vertex " << i;
-    EXPECT_EQ(m.triangles, triangles);
-}
-
-/// read_ply_mesh(@p path) throws an Error whose message starts with "PATH: " + @p prefix and
-/// holds @p part.
 void expect_error(const std::string& path, const std::string& prefix, const std::string& part) {
-    try {
-        detail::read_ply_mesh(path);
-        ADD_FAILURE() << path << " was read";
-    } catch (const Error& e) {
-        const std::string what = e.what();
-        EXPECT_EQ(what.rfind(path + ": " + prefix, 0), 0u) << what;
-        EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
-    }
+    test::expect_read_error(detail::read_ply_mesh, path, prefix, part);
 }
 
-/// @p v's bytes appended to @p out, in big-endian order when @p big.
-template <class T>
-void put(std::string& out, T v, bool big) {
-    unsigned char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    const std::uint16_t one = 1;
-    const bool host_little = *reinterpret_cast<const unsigned char*>(&one) == 1;
-    if (big == host_little)
-        for (std::size_t k = 0; k < sizeof(T) / 2; ++k) std::swap(b[k], b[sizeof(T) - 1 - k]);
-    out.append(reinterpret_cast<const char*>(b), sizeof(T));
-}
+using test::put;
 
 /// How a test file is laid out.
 struct Layout {
@@ -144,14 +121,14 @@ std::string ply_file(const Layout& l, const std::vector<Vec3>& vertices, const s
 // A pyramid on a pentagon, in whole numbers (so that every numeric type holds them).
 const std::vector<Vec3> kPyramidVertices{{0, 0, 0}, {2, 0, 0}, {3, 2, 0}, {1, 3, 0}, {-1, 2, 0}, {1, 1, 4}};
 const std::vector<std::vector<double>> kPyramidFaces{{4, 3, 2, 1, 0}, {0, 1, 5}, {1, 2, 5}, {2, 3, 5}, {3, 4, 5}, {4, 0, 5}};
-const Triangles kPyramidTriangles{{4, 3, 2}, {4, 2, 1}, {4, 1, 0}, {0, 1, 5}, {1, 2, 5}, {2, 3, 5}, {3, 4, 5}, {4, 0, 5}};
+using test::kPyramidTriangles;
 
 // A tetrahedron in ascii: the header is lines 1-9, the vertices 10-13, the faces 14-17.
 const std::string kTetHeader =
     "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
     "element face 4\nproperty list uchar int vertex_indices\nend_header\n";
-const std::string kTetVertexLines = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
-const std::string kTetFaceLines = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+using test::kTetVertexLines;
+using test::kTetFaceLines;
 
 TEST(PlyMeshReader, AsciiCubeOfQuadsIsFanned) {
     const TempDir dir;
@@ -162,9 +139,7 @@ TEST(PlyMeshReader, AsciiCubeOfQuadsIsFanned) {
                                        "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
                                        "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 1 2 6 5\n4 2 3 7 6\n4 3 0 4 7\n");
     expect_mesh(detail::read_ply_mesh(cube),
-                {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}},
-                {{0, 3, 2}, {0, 2, 1}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
-                 {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}});
+                test::kCubeVertices, test::kCubeTriangles);
     // A float property holds a float: 0.1 is read as the float nearest it, a double as written.
     const std::string values = dir.write("values.ply",
                                          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"

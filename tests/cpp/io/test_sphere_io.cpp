@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "test_files.h"
+#include "test_errors.h"
 #include "uos/core/error.h"
 #include "uos/io/sphere_io.h"
 
@@ -42,28 +43,9 @@ std::string read_bytes(const std::string& path) {
     return std::string(std::istreambuf_iterator<char>(is), std::istreambuf_iterator<char>());
 }
 
-/// @p v's bytes appended to @p out, little-endian unless @p big.
-template <class T>
-void put(std::string& out, T v, bool big = false) {
-    unsigned char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    const std::uint16_t one = 1;
-    const bool host_little = *reinterpret_cast<const unsigned char*>(&one) == 1;
-    if (big == host_little)
-        for (std::size_t k = 0; k < sizeof(T) / 2; ++k) std::swap(b[k], b[sizeof(T) - 1 - k]);
-    out.append(reinterpret_cast<const char*>(b), sizeof(T));
-}
+using test::put;
 
-/// The message of the uos::Error @p f throws (a failure, and "", when it throws none).
-std::string error_of(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    ADD_FAILURE() << "no uos::Error";
-    return "";
-}
+using test::error_of;
 
 /// read_spheres(@p path) throws an Error starting with "PATH: " (or @p prefix after the
 /// path) and holding @p part.

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "io/mesh_file_readers.h"
+#include "io/mesh_reader_checks.h"
 #include "test_files.h"
 #include "uos/core/error.h"
 
@@ -24,30 +25,16 @@ namespace uos {
 namespace {
 
 namespace fs = std::filesystem;
-using Triangles = std::vector<std::array<std::uint32_t, 3>>;
+using test::expect_mesh;
+using test::Triangles;
 
 /// A fresh folder per test (test_files.h).
 struct TempDir : test::TempDir {
     TempDir() : test::TempDir("stl-reader") {}
 };
 
-void expect_mesh(const TriangleMesh& m, const std::vector<Vec3>& vertices, const Triangles& triangles) {
-    ASSERT_EQ(m.vertices.size(), vertices.size());
-    for (std::size_t i = 0; i < vertices.size(); ++i) EXPECT_EQ(m.vertices[i], vertices[i]) << "vertex " << i;
-    EXPECT_EQ(m.triangles, triangles);
-}
-
-/// read_stl_mesh(@p path) throws an Error whose message starts with "PATH: " + @p prefix and
-/// holds @p part.
 void expect_error(const std::string& path, const std::string& prefix, const std::string& part) {
-    try {
-        detail::read_stl_mesh(path);
-        ADD_FAILURE() << path << " was read";
-    } catch (const Error& e) {
-        const std::string what = e.what();
-        EXPECT_EQ(what.rfind(path + ": " + prefix, 0), 0u) << what;
-        EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
-    }
+    test::expect_read_error(detail::read_stl_mesh, path, prefix, part);
 }
 
 using Corner = std::array<float, 3>;
