@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "test_support.h"
 #include "uos/core/error.h"
 #include "uos/core/mesh_topology.h"
 #include "uos/convert/internal/primitive_meshes.h"
@@ -13,12 +14,7 @@
 namespace uos {
 namespace {
 
-/// The enclosed volume by the divergence theorem: positive for outward faces.
-double signed_volume(const TriangleMesh& m) {
-    double v = 0;
-    for (const auto& t : m.triangles) v += m.vertices[t[0]].dot(m.vertices[t[1]].cross(m.vertices[t[2]]));
-    return v / 6.0;
-}
+using test::signed_volume;  // the divergence theorem: positive for outward faces
 
 /// Every face of a convex solid around the origin faces away from it, and none is degenerate.
 void expect_outward_convex(const TriangleMesh& m) {
