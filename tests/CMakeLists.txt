@@ -11,6 +11,8 @@ target_link_libraries(uos_tests PRIVATE uos_core GTest::gtest GTest::gtest_main 
 # headers; the shared helpers (test_support.h, ...) sit in cpp/ above the stage folders.
 target_include_directories(uos_tests PRIVATE ${PROJECT_SOURCE_DIR}/native/src ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_compile_definitions(uos_tests PRIVATE UOS_CGAL_DATA_TARBALL="/usr/share/doc/libcgal-dev/data.tar.gz")
+# Only the version test needs the project's version (other sources keep their compile lines).
+set_source_files_properties(cpp/core/test_version.cpp PROPERTIES COMPILE_DEFINITIONS UOS_PROJECT_VERSION="${PROJECT_VERSION}")
 set_target_properties(uos_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 uos_sanitize(uos_tests)
 include(GoogleTest)
