@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -20,8 +21,9 @@ struct TempDir {
     /// @p prefix names the test file (e.g. "off-reader").
     explicit TempDir(const std::string& prefix) {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        path = std::filesystem::temp_directory_path() /
-               ("uos-" + prefix + "-" + std::to_string(::getpid()) + "-" + (info ? info->name() : "setup"));
+        std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "setup";
+        std::replace(test.begin(), test.end(), '/', '_');  // parameterised tests' names have slashes
+        path = std::filesystem::temp_directory_path() / ("uos-" + prefix + "-" + std::to_string(::getpid()) + "-" + test);
         std::filesystem::remove_all(path);
         std::filesystem::create_directories(path);
     }

@@ -13,6 +13,8 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "convert/sphere_ray_tree.h"
 #include "core/parallel_batches.h"
@@ -253,13 +255,17 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
 }
 
 void check_verification_options(const VerificationOptions& options) {
-    for (double x : {options.delta, options.ray_spacing, options.tolerance})
+    const std::pair<const char*, double> automatic[] = {
+        {"delta", options.delta}, {"ray spacing", options.ray_spacing}, {"tolerance", options.tolerance}};
+    for (const auto& [name, x] : automatic)
         if (!(x >= 0) || !std::isfinite(x))
-            throw Error("delta, ray spacing and tolerance must be finite numbers >= 0 (0 = automatic)");
+            throw Error(std::string("verification: the ") + name + " must be a finite number >= 0 (0 = automatic), got " +
+                        fmt(x));
     if (!std::isfinite(options.skin_radius))
-        throw Error("the skin radius must be a finite number (0 = the spacing, negative = no skin)");
+        throw Error("verification: the skin radius must be a finite number (0 = the spacing, negative = no skin), got " +
+                    fmt(options.skin_radius));
     if (options.views < 2 || options.views > 1000)
-        throw Error("verification views must be between 2 and 1000, got " + std::to_string(options.views));
+        throw Error("verification: views must be between 2 and 1000, got " + std::to_string(options.views));
 }
 
 VerificationReport verify_scan_spheres(const std::vector<DelaunaySphere>& spheres, std::vector<std::uint8_t>& inside,

@@ -69,7 +69,7 @@ TriangleMesh read_off_mesh(const std::string& path) {
             if (x[3] == 0) throw Error(at() + "vertex " + std::to_string(i) + " has w = 0 (a point at infinity)");
             for (int c = 0; c < 3; ++c) x[c] /= x[3];
             if (!(std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2])))
-                throw Error(at() + "vertex " + std::to_string(i) + " divided by its w is beyond the range of numbers");
+                throw Error(at() + "vertex " + std::to_string(i) + " overflows when divided by its w (a coordinate becomes infinite)");
         }
         mesh.vertices.emplace_back(x[0], x[1], x[2]);
     }

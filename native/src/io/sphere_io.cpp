@@ -5,7 +5,6 @@
 #include <CGAL/Point_set_3/IO.h>
 #include <CGAL/Simple_cartesian.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <cstdlib>
@@ -15,6 +14,7 @@
 #include <string>
 
 #include "core/file_replace.h"
+#include "core/number_text.h"
 #include "io/ply_header.h"
 #include "io/ply_values.h"
 #include "uos/core/error.h"
@@ -33,10 +33,11 @@ void write_spheres(const std::string& path, const SphereSet& spheres, bool ascii
         if (spheres.radii[i] < 0)
             throw Error(path + ": sphere " + std::to_string(i) + " has a negative radius; nothing written");
         // The file holds floats: a larger value would be written as inf, which no reader takes.
-        const double largest = std::max(spheres.centers.row(i).cwiseAbs().maxCoeff(), spheres.radii[i]);
-        if (largest > double(std::numeric_limits<float>::max()))
-            throw Error(path + ": sphere " + std::to_string(i) + " has a value beyond the range of a float (" +
-                        std::to_string(largest) + "); nothing written");
+        const double values[4] = {spheres.centers(i, 0), spheres.centers(i, 1), spheres.centers(i, 2), spheres.radii[i]};
+        for (int k = 0; k < 4; ++k)
+            if (std::abs(values[k]) > double(std::numeric_limits<float>::max()))
+                throw Error(path + ": sphere " + std::to_string(i) + " has a value beyond the range of a float (" +
+                            "xyzr"[k] + " = " + detail::number_text(values[k]) + "); nothing written");
     }
     CGAL::Point_set_3<FloatPoint> ps;
     ps.reserve(spheres.size());

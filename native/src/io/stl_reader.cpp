@@ -80,11 +80,20 @@ TriangleMesh read_ascii(const std::string& path) {
                 throw Error(at() + "'facet' or 'endsolid' expected, not '" + std::string(w.substr(0, 40)) + "'");
             const std::string facet_at = at();
             expect("normal");
-            // The normal is not used (the corners' order says the facet's side), so any three
-            // words do: exporters write NaN normals for degenerate facets, as binary STL may.
-            for (int k = 0; k < 3; ++k)
+            // The normal is not used (the corners' order says the facet's side), so its three
+            // words need not be finite numbers: exporters write NaN normals for degenerate
+            // facets, as binary STL may.
+            int normal_words = 0;
+            for (;;) {
                 if (!word(w)) throw Error(path + ": the file ends inside a facet");
-            expect("outer");
+                if (keyword(w, "outer")) break;
+                if (++normal_words > 3)
+                    throw Error(at() + "'outer' expected after the facet's normal, not '" +
+                                std::string(w.substr(0, 40)) + "'");
+            }
+            if (normal_words != 3)
+                throw Error(facet_at + "the facet's normal has " + std::to_string(normal_words) +
+                            " components, not 3");
             expect("loop");
             corners.clear();
             for (;;) {

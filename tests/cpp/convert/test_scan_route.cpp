@@ -115,10 +115,10 @@ TEST(ScanRoute, BadScansAreClearErrors) {
     const RangeScan scan = ray_cast_mesh(sphere, RayCastOptions{});
     for (int field = 0; field < 5; ++field) {
         VerificationOptions v;
-        const char* expected = "delta";
+        const char* expected = "the delta must be";
         if (field == 0) v.delta = -1;
-        if (field == 1) v.ray_spacing = std::nan("");
-        if (field == 2) v.tolerance = std::numeric_limits<double>::infinity();
+        if (field == 1) v.ray_spacing = std::nan(""), expected = "the ray spacing must be";
+        if (field == 2) v.tolerance = std::numeric_limits<double>::infinity(), expected = "the tolerance must be";
         if (field == 3) v.skin_radius = std::nan(""), expected = "skin radius";
         if (field == 4) v.views = 1, expected = "views";
         int reports = 0;

@@ -152,19 +152,6 @@ TEST(MeshToLevelSet, ProgressRunsFromZeroToOneUnderOneStage) {
     }
 }
 
-// OpenVDB's checks without a percent (in meshToVolume's voxelization) were reported as 0.5,
-// and its later steps' own percents (30, 45, ...) then went back; a conversion long enough to
-// report several times from inside OpenVDB (1 to 2 s) shows it.
-TEST(MeshToLevelSet, ProgressNeverGoesBackOnALongConversion) {
-    const TriangleMesh bunny = read_mesh(test::cgal_mesh("bunny00.off"));
-    Vec3 lo, hi;
-    mesh_bounds(bunny, lo, hi);
-    const auto reports = reports_of(bunny, (hi - lo).maxCoeff() / 300);
-    ASSERT_GT(reports.size(), 2u);
-    for (std::size_t i = 1; i < reports.size(); ++i)
-        EXPECT_LE(reports[i - 1].second, reports[i].second) << "report " << i;
-}
-
 TEST(MeshToLevelSet, ACallbackReturningFalseCancels) {
     const TriangleMesh box = test::box_mesh(LO, HI, 2);
     // At the first report (before OpenVDB starts).

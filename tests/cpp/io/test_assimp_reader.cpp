@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 
+#include "test_files.h"
 #include "uos/core/error.h"
 #include "uos/core/mesh_topology.h"
 #include "uos/io/mesh_io.h"
@@ -74,8 +75,8 @@ TEST(AssimpReader, SceneNodesAreMergedWithTheirTransforms) {
 TEST(AssimpReader, ColladaUnitsAndNodeTransformsApplyButNotItsUpAxis) {
     // A tetrahedron in millimetres, Z up, placed twice: translated, and translated + rotated
     // 90 degrees about z. Read in metres, in the file's own axes (z stays up).
-    const fs::path dir = fs::temp_directory_path() / "uos_test_collada";
-    fs::create_directories(dir);
+    const TempDir tmp("assimp-reader");
+    const fs::path dir = tmp.path;
     const fs::path path = dir / "tet.dae";
     write_text(path, R"(<?xml version="1.0" encoding="utf-8"?>
 <COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
@@ -105,12 +106,11 @@ TEST(AssimpReader, ColladaUnitsAndNodeTransformsApplyButNotItsUpAxis) {
         {100000, 0, 0}, {110000, 0, 0}, {100000, 20000, 0}, {100000, 0, 30000},   // a: + (100, 0, 0) mm
         {0, 0, 500000}, {0, 10000, 500000}, {-20000, 0, 500000}, {0, 0, 530000}};  // b: turned, + (0, 0, 500) mm
     EXPECT_EQ(corners, expected);
-    fs::remove_all(dir);
 }
 
 TEST(AssimpReader, BadSceneFilesAreOneErrorNamingTheFile) {
-    const fs::path dir = fs::temp_directory_path() / "uos_test_bad_scenes";
-    fs::create_directories(dir);
+    const TempDir tmp("assimp-reader");
+    const fs::path dir = tmp.path;
     auto expect_error = [](const std::string& path, const std::string& part) {
         try {
             read_mesh(path);
@@ -137,7 +137,6 @@ TEST(AssimpReader, BadSceneFilesAreOneErrorNamingTheFile) {
     // Formats Assimp reads but the product does not list stay refused, with the list.
     write_text(dir / "model.blend", "BLENDER");
     expect_error((dir / "model.blend").string(), ".gltf .glb .fbx .dae .3ds");
-    fs::remove_all(dir);
 }
 
 }  // namespace

@@ -60,8 +60,9 @@ TEST(MeshPolygon, FewerThanThreeCornersIsAnErrorPrefixedByWhere) {
 TEST(MeshPolygon, ACornerOutOfRangeIsAnErrorPrefixedByWhere) {
     const std::string where = "cube.ply: face 3: ";
     // One past the last vertex, far past it, and negative; anywhere in the polygon.
-    for (const auto& [corners, bad] : std::vector<std::pair<std::vector<long long>, long long>>{
+    for (const auto& [polygon, bad] : std::vector<std::pair<std::vector<long long>, long long>>{
              {{0, 1, 5}, 5}, {{5, 0, 1}, 5}, {{0, 1, 2, 3, 100000000000LL}, 100000000000LL}, {{0, -1, 2}, -1}}) {
+        const std::vector<long long>& corners = polygon;  // C++17 lambdas cannot capture a binding
         TriangleMesh m = vertices_only(5);
         const std::string what = error_of([&] { detail::add_polygon(m, corners, where); });
         EXPECT_EQ(what, where + "the face uses vertex " + std::to_string(bad) +

@@ -298,6 +298,8 @@ TEST(SphereIo, AFiniteValueBeyondFloatRangeIsRefused) {
             } catch (const Error& e) {
                 EXPECT_EQ(std::string(e.what()).rfind(p + ": sphere 1 has a value beyond the range of a float", 0), 0u)
                     << e.what();
+                const std::string field = k < 3 ? std::string(1, "xyz"[k]) + " = -1e+39" : "r = 1e+39";
+                EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
             }
             EXPECT_FALSE(fs::exists(p));
         }

@@ -112,8 +112,11 @@ TEST(StlReader, AsciiNormalsAreNotReadSoNanNormalsDo) {
         nan_normals.replace(at, 7 + std::strlen(n), "normal nan NaN -nan");
     }
     expect_mesh(detail::read_stl_mesh(dir.write("nan.stl", nan_normals)), kTetVertices, kTetTriangles);
-    // Three words are still needed before 'outer'.
-    expect_error(dir.write("short.stl", "solid s\nfacet normal 0 0\nouter loop\n"), "line 3: ", "'outer' expected, not 'loop'");
+    // Three components, no more and no fewer, before 'outer'.
+    expect_error(dir.write("short.stl", "solid s\nfacet normal 0 0\nouter loop\n"), "line 2: ",
+                 "the facet's normal has 2 components, not 3");
+    expect_error(dir.write("long.stl", "solid s\nfacet normal 0 0 1 1\nouter loop\n"), "line 2: ",
+                 "'outer' expected after the facet's normal, not '1'");
 }
 
 TEST(StlReader, AsciiPolygonFacetsAreFannedAndSolidsFollowEachOther) {

@@ -31,8 +31,8 @@ struct OrientedPoints {
 /// triangle uses are dropped; CGAL may duplicate non-manifold vertices.
 OrientedPoints outward_vertex_normals(const TriangleMesh& mesh);
 
-/// @brief Throws uos::Error, naming @p what and the border edges, when @p mesh is not closed
-/// (it then bounds no definite solid).
+/// @brief Throws uos::Error naming @p what and why when @p mesh is not closed (it then bounds
+/// no definite solid): its number of border edges, or that no face has three distinct corners.
 void require_closed_mesh(const TriangleMesh& mesh, const std::string& what);
 
 }  // namespace uos
