@@ -96,7 +96,8 @@ def main():
     ap.add_argument("--budget", type=int, default=300, help="spheres over all links (default 300)")
     ap.add_argument("--out", help="folder for the robot and its sphere files (default: a new temporary one)")
     ap.add_argument("uos_options", nargs=argparse.REMAINDER,
-                    help="after --: further options for uos robot (see uos robot --help)")
+                    help="after --: further options for uos robot (see uos robot --help); "
+                         "--budget and --out go before the --")
     args = ap.parse_args()
     extra = args.uos_options[1:] if args.uos_options[:1] == ["--"] else args.uos_options
     tool = Path(os.environ.get("UOS_BUILD_DIR") or REPO / "build").resolve() / "bin" / "uos"
