@@ -71,7 +71,13 @@ PlyHeader read_ply_header(const std::string& path) {
         if (!(words >> keyword)) continue;
         const std::string at = path + ": line " + std::to_string(n) + " of the PLY header: ";
         if (keyword == "end_header") {
-            h.body_offset = static_cast<std::uint64_t>(is.tellg());
+            auto at_body = is.tellg();
+            if (at_body < 0) {  // end_header was the file's last line, without a line end
+                is.clear();
+                is.seekg(0, std::ios::end);
+                at_body = is.tellg();
+            }
+            h.body_offset = static_cast<std::uint64_t>(at_body);
             break;
         }
         if (keyword == "format") {

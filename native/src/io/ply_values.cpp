@@ -160,13 +160,14 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
     const bool ascii = h.format == "ascii";
     // Every element takes at least a byte per property (ascii: a digit and a space, binary: its
     // size; a list at least its count): a count the file cannot hold is refused before any
-    // allocation.
+    // allocation. The last ascii value needs no space after it: one byte more room.
+    const std::uint64_t room = ascii ? body + 1 : body;
     std::uint64_t claimed = 0;
     for (std::size_t e = 0; e < ne; ++e) {
         std::uint64_t least = 0;
         for (const auto& c : columns[e]) least += ascii ? 2 : size_of(c.type);
         const auto& el = h.elements[e];
-        if (least > 0 && el.count > (body - std::min(body, claimed)) / least)
+        if (least > 0 && el.count > (room - std::min(room, claimed)) / least)
             throw Error(path + ": the header declares " + std::to_string(el.count) + " " + el.name +
                         " elements, more than its " + std::to_string(body) + " bytes of data can hold");
         claimed += el.count * least;
