@@ -142,7 +142,10 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
             const auto* p = el.property(want.scalars[k]);
             if (!p) throw Error(path + ": the PLY " + el.name + " elements have no '" + want.scalars[k] + "' property");
             if (p->type == "list") throw Error(path + ": the PLY property '" + want.scalars[k] + "' is a list, not a number");
-            columns[e][std::size_t(p - el.properties.data())].slot = int(k);
+            auto& column = columns[e][std::size_t(p - el.properties.data())];
+            // One slot per property: a name asked for twice would leave its first vector empty.
+            if (column.slot >= 0) throw Error(path + ": the PLY property '" + want.scalars[k] + "' is asked for twice");
+            column.slot = int(k);
         }
         if (!want.list.empty()) {
             const auto* p = el.property(want.list);

@@ -25,10 +25,10 @@ struct PlyElementValues {
 /// columns @p wanted[k] (missing entries or empty columns: skipped). Any numeric type, ascii
 /// or binary of either byte order.
 /// @throws uos::Error naming the file: a missing property (or a list asked as a scalar, or
-/// the reverse), a count the file cannot hold (checked before anything is allocated), a body
-/// that ends early, data after the last element, an ascii word that is not a number or a
-/// line with too few or too many values (with its line), a scalar that is NaN or infinite
-/// (with the element's index).
+/// the reverse, or a name asked for twice), a count the file cannot hold (checked before
+/// anything is allocated), a body that ends early, data after the last element, an ascii
+/// word that is not a number or a line with too few or too many values (with its line), a
+/// scalar that is NaN or infinite (with the element's index).
 std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHeader& h,
                                             const std::vector<PlyColumns>& wanted);
 

@@ -439,6 +439,8 @@ TEST(PlyValues, RequestsMustMatchTheHeader) {
     EXPECT_EQ(error_of([&] { read_ply_values(path, h, h.elements[1], {"flags"}); }),
               path + ": the PLY face elements have no 'flags' property");
     EXPECT_EQ(read_ply_values(path, h, h.elements[0], {"y", "x"}), (std::vector<std::vector<double>>{{2, 4}, {1, 3}}));
+    // A name asked for twice is refused (one slot per property: its first vector stayed empty).
+    EXPECT_EQ(body_error(path, {scalars({"y", "x", "y"})}), path + ": the PLY property 'y' is asked for twice");
 }
 
 }  // namespace
