@@ -18,6 +18,7 @@
 
 #include "io/mesh_file_readers.h"
 #include "io/mesh_reader_checks.h"
+#include "io/ply_test_values.h"
 #include "test_files.h"
 #include "uos/core/error.h"
 
@@ -48,26 +49,7 @@ struct Layout {
     bool extras = false;  ///< other properties around x, y, z and the list, other elements around
 };
 
-/// One value of the PLY type @p type (any of its names) appended to @p out in @p format.
-void value(std::string& out, const std::string& type, double v, const std::string& format) {
-    if (format == "ascii") {
-        std::ostringstream s;
-        s.precision(17);
-        s << v << ' ';
-        out += s.str();
-        return;
-    }
-    const bool big = format == "binary_big_endian";
-    if (type == "char" || type == "int8") put<std::int8_t>(out, std::int8_t(v), big);
-    else if (type == "uchar" || type == "uint8") put<std::uint8_t>(out, std::uint8_t(v), big);
-    else if (type == "short" || type == "int16") put<std::int16_t>(out, std::int16_t(v), big);
-    else if (type == "ushort" || type == "uint16") put<std::uint16_t>(out, std::uint16_t(v), big);
-    else if (type == "int" || type == "int32") put<std::int32_t>(out, std::int32_t(v), big);
-    else if (type == "uint" || type == "uint32") put<std::uint32_t>(out, std::uint32_t(v), big);
-    else if (type == "float" || type == "float32") put<float>(out, float(v), big);
-    else if (type == "double" || type == "float64") put<double>(out, v, big);
-    else ADD_FAILURE() << "no PLY type " << type;
-}
+const auto value = test::ply_value;
 
 /// A PLY file of @p vertices and @p faces laid out as @p l says.
 std::string ply_file(const Layout& l, const std::vector<Vec3>& vertices, const std::vector<std::vector<double>>& faces) {
