@@ -18,12 +18,11 @@ namespace uos::test {
 
 struct TempDir {
     std::filesystem::path path;
-    /// @p prefix names the test file (e.g. "off-reader").
-    explicit TempDir(const std::string& prefix) {
+    TempDir() {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
         std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "setup";
         std::replace(test.begin(), test.end(), '/', '_');  // parameterised tests' names have slashes
-        path = std::filesystem::temp_directory_path() / ("uos-" + prefix + "-" + std::to_string(::getpid()) + "-" + test);
+        path = std::filesystem::temp_directory_path() / ("uos-" + std::to_string(::getpid()) + "-" + test);
         std::filesystem::remove_all(path);
         std::filesystem::create_directories(path);
     }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "test_files.h"
 #include "uos/core/error.h"
 #include "uos/core/output_path.h"
 
@@ -19,21 +20,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        path = fs::temp_directory_path() / ("uos-output-path-" + std::to_string(::getpid()));
-        fs::remove_all(path);
-        fs::create_directories(path);
-    }
-    ~TempDir() { fs::remove_all(path); }
-    /// The folder's entries other than @p except (temporary files left behind show up here).
-    std::size_t others(const std::string& except) const {
-        std::size_t n = 0;
-        for (const auto& e : fs::directory_iterator(path)) n += e.path().filename() != except;
-        return n;
-    }
-};
+using test::TempDir;  // a fresh folder per test
+
+/// The entries of @p dir other than @p except (temporary files left behind show up here).
+std::size_t others(const TempDir& dir, const std::string& except) {
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(dir.path)) n += e.path().filename() != except;
+    return n;
+}
 
 std::string read(const fs::path& p) {
     std::ifstream in(p);
@@ -73,7 +67,7 @@ TEST(OutputPath, ExtensionsByKindWithoutRegardToCase) {
             EXPECT_EQ(refusal((dir.path / ("x" + e)).string(), k), "") << e;
         }
     }
-    EXPECT_EQ(dir.others(""), 0u);  // checking creates nothing
+    EXPECT_EQ(others(dir, ""), 0u);  // checking creates nothing
 }
 
 TEST(OutputPath, FoldersMissingFoldersAndEmptyPathsAreRefused) {
@@ -105,7 +99,7 @@ TEST(OutputPath, ReplacementKeepsTheOldFileOnFailureAndLeavesNoTemporaryFile) {
     EXPECT_NE(temp_seen, out.string());                               // it wrote elsewhere
     EXPECT_EQ(fs::path(temp_seen).parent_path(), out.parent_path());  // beside the file
     EXPECT_EQ(read(out), "old");
-    EXPECT_EQ(dir.others("a.ply"), 0u);
+    EXPECT_EQ(others(dir, "a.ply"), 0u);
     // A writer that throws: the exception comes through unchanged, the old file stays.
     EXPECT_THROW(replace_output_file(out.string(), OutputKind::Spheres,
                                      [&](const std::string& temp) -> bool {
@@ -114,7 +108,7 @@ TEST(OutputPath, ReplacementKeepsTheOldFileOnFailureAndLeavesNoTemporaryFile) {
                                      }),
                  std::runtime_error);
     EXPECT_EQ(read(out), "old");
-    EXPECT_EQ(dir.others("a.ply"), 0u);
+    EXPECT_EQ(others(dir, "a.ply"), 0u);
     // A writer that succeeds: the new content, with the old file's permission bits.
     replace_output_file(out.string(), OutputKind::Spheres, [&](const std::string& temp) {
         write_text(temp, "new");
@@ -122,7 +116,7 @@ TEST(OutputPath, ReplacementKeepsTheOldFileOnFailureAndLeavesNoTemporaryFile) {
     });
     EXPECT_EQ(read(out), "new");
     EXPECT_EQ(fs::status(out).permissions() & fs::perms::all, fs::perms(0640));
-    EXPECT_EQ(dir.others("a.ply"), 0u);
+    EXPECT_EQ(others(dir, "a.ply"), 0u);
 }
 
 TEST(OutputPath, ASymbolicLinkIsFollowedAndStays) {
@@ -136,7 +130,7 @@ TEST(OutputPath, ASymbolicLinkIsFollowedAndStays) {
     });
     EXPECT_TRUE(fs::is_symlink(link));
     EXPECT_EQ(read(target), "new");
-    EXPECT_EQ(dir.others("target.ply"), 1u);  // the link, and no temporary file
+    EXPECT_EQ(others(dir, "target.ply"), 1u);  // the link, and no temporary file
 }
 
 TEST(OutputPath, ACharacterDeviceIsWrittenInPlace) {

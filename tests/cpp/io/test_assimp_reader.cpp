@@ -75,7 +75,7 @@ TEST(AssimpReader, SceneNodesAreMergedWithTheirTransforms) {
 TEST(AssimpReader, ColladaUnitsAndNodeTransformsApplyButNotItsUpAxis) {
     // A tetrahedron in millimetres, Z up, placed twice: translated, and translated + rotated
     // 90 degrees about z. Read in metres, in the file's own axes (z stays up).
-    const TempDir tmp("assimp-reader");
+    const TempDir tmp;
     const fs::path dir = tmp.path;
     const fs::path path = dir / "tet.dae";
     write_text(path, R"(<?xml version="1.0" encoding="utf-8"?>
@@ -109,7 +109,7 @@ TEST(AssimpReader, ColladaUnitsAndNodeTransformsApplyButNotItsUpAxis) {
 }
 
 TEST(AssimpReader, BadSceneFilesAreOneErrorNamingTheFile) {
-    const TempDir tmp("assimp-reader");
+    const TempDir tmp;
     const fs::path dir = tmp.path;
     auto expect_error = [](const std::string& path, const std::string& part) {
         try {

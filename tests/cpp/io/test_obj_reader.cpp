@@ -25,10 +25,7 @@ namespace fs = std::filesystem;
 using test::expect_mesh;
 using test::Triangles;
 
-/// A fresh folder per test (test_files.h).
-struct TempDir : test::TempDir {
-    TempDir() : test::TempDir("obj-reader") {}
-};
+using test::TempDir;  // a fresh folder per test
 
 void expect_error(const std::string& path, const std::string& prefix, const std::string& part) {
     test::expect_read_error(detail::read_obj_mesh, path, prefix, part);

@@ -22,10 +22,7 @@ using detail::PlyHeader;
 using detail::read_ply_header;
 using test::error_of;
 
-/// A fresh folder per test (test_files.h).
-struct TempDir : test::TempDir {
-    TempDir() : test::TempDir("ply-header") {}
-};
+using test::TempDir;  // a fresh folder per test
 
 /// The message read_ply_header(@p path) throws.
 std::string header_error(const std::string& path) {

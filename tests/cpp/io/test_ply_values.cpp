@@ -31,10 +31,7 @@ using detail::read_ply_values;
 using test::error_of;
 using test::put;
 
-/// A fresh folder per test (test_files.h).
-struct TempDir : test::TempDir {
-    TempDir() : test::TempDir("ply-values") {}
-};
+using test::TempDir;  // a fresh folder per test
 
 const char* const kFormats[] = {"ascii", "binary_little_endian", "binary_big_endian"};
 

@@ -29,10 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A fresh folder per test (test_files.h).
-struct TempDir : test::TempDir {
-    TempDir() : test::TempDir("sphere-io") {}
-};
+using test::TempDir;  // a fresh folder per test
 
 void write_bytes(const std::string& path, const std::string& bytes) {
     std::ofstream(path, std::ios::binary) << bytes;

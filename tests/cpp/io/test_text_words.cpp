@@ -20,9 +20,7 @@ using detail::parse_integer;
 using detail::TextLines;
 using detail::Words;
 
-struct TempDir : test::TempDir {
-    TempDir() : test::TempDir("text-words") {}
-};
+using test::TempDir;  // a fresh folder per test
 
 std::vector<std::string> words_of(std::string_view line) {
     Words w(line);
