@@ -11,6 +11,7 @@
 #include "uos/convert/internal/classify_by_grid.h"
 #include "uos/convert/internal/classify_by_normals.h"
 #include "uos/convert/internal/delaunay_spheres.h"
+#include "convert/view_ray_budget.h"
 #include "core/number_text.h"
 #include "uos/core/error.h"
 #include "uos/core/mesh_to_level_set.h"
@@ -327,6 +328,7 @@ ConvertResult convert_scan(const RangeScan& input, const ConvertOptions& options
     result.view_count = scan.views.size();
     if (scan.size() < 4)
         throw Error("a scan needs at least 4 points, got " + std::to_string(scan.size()));
+    detail::check_view_ray_budget(scan, verification);  // the ray limit too, before the Delaunay step
     // The verification, when there is one, takes most of the time.
     const double verifying = verification.method == Verification::None ? 1.0 : 0.15;
     const auto spheres = delaunay_spheres(scan.points, progress.slice(0.0, verifying));

@@ -21,6 +21,7 @@
 #include "core/number_text.h"
 #include "uos/core/error.h"
 #include "uos/convert/ray_cast_sampling.h"
+#include "convert/view_ray_budget.h"
 
 namespace uos {
 namespace {
@@ -39,6 +40,48 @@ constexpr std::size_t kMaxRounds = 100000;
 K::Point_3 to_point(const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); }
 
 std::string fmt(double x) { return detail::number_text(x); }
+
+/// Refuse more than 50 million view rays (@p views views over a disc of @p radius).
+void check_view_ray_count(std::size_t views, double radius, double ray_spacing) {
+    const double side = 2.0 * radius / ray_spacing;
+    if (double(views) * side * side > 5e7)
+        throw Error("view rays " + fmt(ray_spacing) + " apart from " + std::to_string(views) + " views over spheres " +
+                    fmt(2 * radius) + " across would be over 50 million rays: "
+                    "use fewer views, a larger delta or sight lines");
+}
+
+/// What verify_scan_spheres runs, with the defaults resolved.
+struct VerificationPlan {
+    Verification method = Verification::None;
+    bool lines = false, rays = false;
+    double spacing = 0, tolerance = 0, delta = 0, ray_spacing = 0;
+    std::vector<ScanView> views;
+};
+
+VerificationPlan plan_verification(const RangeScan& scan, const VerificationOptions& options) {
+    VerificationPlan plan;
+    plan.method = options.method;
+    if (plan.method == Verification::Auto) plan.method = scan.spacing > 0 ? Verification::Both : Verification::SightLines;
+    if (plan.method == Verification::None) return plan;
+    plan.spacing = scan.spacing > 0 ? scan.spacing : estimate_point_spacing(scan.points);
+    plan.lines = plan.method == Verification::SightLines || plan.method == Verification::Both;
+    plan.rays = plan.method == Verification::ViewRays || plan.method == Verification::Both;
+    plan.tolerance = options.tolerance > 0 ? options.tolerance : plan.spacing / 20.0;
+    plan.delta = options.delta > 0 ? options.delta : 2.0 * plan.spacing;
+    plan.ray_spacing = options.ray_spacing > 0 ? options.ray_spacing : scan.spacing > 0 ? scan.spacing : 0.5 * plan.delta;
+    if (plan.rays) {
+        plan.views = scan.views;
+        if (plan.views.empty() || plan.views.size() > kMaxRayViews) {
+            plan.views.clear();
+            for (const auto& d : view_directions(options.views)) {
+                ScanView v;
+                v.direction = d;
+                plan.views.push_back(v);
+            }
+        }
+    }
+    return plan;
+}
 
 /// The kept spheres, for the ray tree, and their indices into the Delaunay spheres.
 struct KeptSpheres {
@@ -192,11 +235,7 @@ std::size_t verify_by_view_rays(const std::vector<DelaunaySphere>& spheres, std:
     Vec3 center;
     double radius;
     bounds(kept, scan.points, center, radius);
-    const double side = 2.0 * radius / ray_spacing;
-    if (double(views.size()) * side * side > 5e7)
-        throw Error("view rays " + fmt(ray_spacing) + " apart from " + std::to_string(views.size()) +
-                    " views over spheres " + fmt(2 * radius) + " across would be over 50 million rays: "
-                    "use fewer views, a larger delta or sight lines");
+    check_view_ray_count(views.size(), radius, ray_spacing);
 
     std::vector<K::Point_3> pts;
     pts.reserve(scan.points.size());
@@ -272,39 +311,39 @@ VerificationReport verify_scan_spheres(const std::vector<DelaunaySphere>& sphere
                                        const RangeScan& scan, const VerificationOptions& options,
                                        const Progress& progress) {
     check_verification_options(options);
+    const VerificationPlan plan = plan_verification(scan, options);
     VerificationReport report;
-    report.method = options.method;
-    if (report.method == Verification::Auto)
-        report.method = scan.spacing > 0 ? Verification::Both : Verification::SightLines;
-    if (report.method == Verification::None) return report;
-    report.spacing = scan.spacing > 0 ? scan.spacing : estimate_point_spacing(scan.points);
-    const bool lines = report.method == Verification::SightLines || report.method == Verification::Both;
-    const bool rays = report.method == Verification::ViewRays || report.method == Verification::Both;
-    const double split = lines && rays ? 0.5 : lines ? 1.0 : 0.0;  // of the whole, both taking about as long
-    if (lines) {
-        const double tolerance = options.tolerance > 0 ? options.tolerance : report.spacing / 20.0;
-        report.removed_by_sight_lines = verify_by_sight_lines(spheres, inside, scan, tolerance, report.spacing,
+    report.method = plan.method;
+    if (plan.method == Verification::None) return report;
+    report.spacing = plan.spacing;
+    const double split = plan.lines && plan.rays ? 0.5 : plan.lines ? 1.0 : 0.0;  // of the whole, both taking about as long
+    if (plan.lines)
+        report.removed_by_sight_lines = verify_by_sight_lines(spheres, inside, scan, plan.tolerance, plan.spacing,
                                                              progress.slice(0.0, split));
-    }
-    if (rays) {
-        report.delta = options.delta > 0 ? options.delta : 2.0 * report.spacing;
-        const double ray_spacing = options.ray_spacing > 0 ? options.ray_spacing
-                                   : scan.spacing > 0  ? scan.spacing
-                                                       : 0.5 * report.delta;
-        std::vector<ScanView> views = scan.views;
-        if (views.empty() || views.size() > kMaxRayViews) {
-            views.clear();
-            for (const auto& d : view_directions(options.views)) {
-                ScanView v;
-                v.direction = d;
-                views.push_back(v);
-            }
-        }
-        report.removed_by_view_rays =
-            verify_by_view_rays(spheres, inside, scan, views, report.delta, ray_spacing, &report,
-                                progress.slice(split, 1.0));
+    if (plan.rays) {
+        report.delta = plan.delta;
+        report.removed_by_view_rays = verify_by_view_rays(spheres, inside, scan, plan.views, plan.delta,
+                                                          plan.ray_spacing, &report, progress.slice(split, 1.0));
     }
     return report;
 }
+
+namespace detail {
+
+void check_view_ray_budget(const RangeScan& scan, const VerificationOptions& options) {
+    check_verification_options(options);
+    const VerificationPlan plan = plan_verification(scan, options);
+    if (!plan.rays || scan.points.empty()) return;
+    // The rays cover the bounds of the points and the kept spheres: the points' alone give
+    // a lower bound on their number.
+    Vec3 lo = scan.points[0], hi = scan.points[0];
+    for (const auto& p : scan.points) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+    }
+    check_view_ray_count(plan.views.size(), 0.5 * (hi - lo).norm(), plan.ray_spacing);
+}
+
+}  // namespace detail
 
 }  // namespace uos

@@ -134,6 +134,32 @@ TEST(ScanRoute, BadScansAreClearErrors) {
         }
         EXPECT_EQ(reports, 0) << "field " << field;
     }
+    // View rays over 50 million (the unit sphere's points, 1e-4 apart: about 1e9 per view)
+    // are refused before the Delaunay step too, and by the verification itself.
+    VerificationOptions fine;
+    fine.method = Verification::ViewRays;
+    fine.ray_spacing = 1e-4;
+    int reports = 0;
+    const Progress counted([&](const std::string&, double) { return ++reports, true; });
+    try {
+        convert_scan(scan, ConvertOptions{}, fine, counted);
+        ADD_FAILURE() << "over 50 million view rays were accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("over 50 million rays"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(reports, 0);
+    std::vector<std::uint8_t> all(4, 1);
+    std::vector<DelaunaySphere> one(4);
+    for (auto& s : one) s = {Vec3::Zero(), 0.5, {0, 1, 2, 3}};
+    try {
+        verify_by_view_rays(one, all, scan, scan.views, 0.1, 1e-4);
+        ADD_FAILURE() << "verify_by_view_rays accepted over 50 million rays";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("over 50 million rays"), std::string::npos) << e.what();
+    }
+    // A coarse spacing passes both checks.
+    fine.ray_spacing = 0.5;
+    EXPECT_NO_THROW(convert_scan(scan, ConvertOptions{}, fine));
 }
 
 }  // namespace
