@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/text_words.h"
 #include "uos/core/error.h"
 
 namespace uos::detail {
@@ -85,6 +86,10 @@ PlyHeader read_ply_header(const std::string& path) {
             if (!(words >> h.format >> version) ||
                 (h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian"))
                 throw Error(at + "unknown format '" + line + "'");
+            // 1.0 is the only PLY version there is; a later one would be a format we do not know.
+            double number = 0;
+            if (!parse_finite(version, number) || number != 1.0)
+                throw Error(at + "PLY version '" + version + "' is not 1.0, the version this reader knows");
         } else if (keyword == "comment") {
             h.comments.push_back(line.size() > 8 ? line.substr(8) : std::string());
         } else if (keyword == "element") {

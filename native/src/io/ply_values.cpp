@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/number_text.h"
 #include "io/text_words.h"
 #include "uos/core/error.h"
 
@@ -50,6 +51,21 @@ double decode(const unsigned char* b, Type t) {
     }
 }
 
+/// Whether the ascii value @p v is one a property of type @p t can hold: any number for the
+/// float types, a whole number in range for the integer ones.
+bool holds(Type t, double v) {
+    if (t == Type::f32 || t == Type::f64) return true;
+    if (v != std::floor(v)) return false;
+    switch (t) {
+        case Type::i8: return v >= -128 && v <= 127;
+        case Type::u8: return v >= 0 && v <= 255;
+        case Type::i16: return v >= -32768 && v <= 32767;
+        case Type::u16: return v >= 0 && v <= 65535;
+        case Type::i32: return v >= -2147483648.0 && v <= 2147483647.0;
+        default: return v >= 0 && v <= 4294967295.0;
+    }
+}
+
 bool little_endian_host() {
     const std::uint16_t one = 1;
     unsigned char first;
@@ -63,6 +79,7 @@ struct Column {
     Type type = Type::f64, item = Type::f64;  ///< scalar type or list count type; list item type
     int slot = -1;                            ///< scalar: index into the requested names; -1 skipped
     bool wanted_list = false;
+    const PlyProperty* property = nullptr;    ///< for the messages
 };
 
 /// Buffered binary reads of the body.
@@ -136,6 +153,7 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
             c.list = p.type == "list";
             c.type = type_of(c.list ? p.count_type : p.type);
             if (c.list) c.item = type_of(p.item_type);
+            c.property = &p;
             columns[e].push_back(c);
         }
         for (std::size_t k = 0; k < want.scalars.size(); ++k) {
@@ -207,12 +225,22 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
                 const std::string where = path + ": line " + std::to_string(text.number()) + ": ";
                 Words words(line);
                 double v;
+                // A value read must be one its type holds (binary values are by construction).
+                const auto check = [&](const Column& c, Type t, double x) {
+                    if (!holds(t, x))
+                        throw Error(where + "'" + number_text(x, 10) + "' is not a whole number that the " +
+                                    (c.list ? c.property->item_type : c.property->type) + " property '" +
+                                    c.property->name + "' can hold");
+                };
                 for (const Column& c : columns[e]) {
                     if (!next_number(words, v, where))
                         throw Error(where + "too few values for a " + el.name + " element");
                     if (!c.list) {
                         // A float property holds a float: the text is rounded as a binary file stores it.
-                        if (c.slot >= 0) store(e, c.slot, i, c.type == Type::f32 ? double(float(v)) : v);
+                        if (c.slot >= 0) {
+                            check(c, c.type, v);
+                            store(e, c.slot, i, c.type == Type::f32 ? double(float(v)) : v);
+                        }
                         continue;
                     }
                     if (!(v >= 0) || v != std::floor(v) || v > double(line.size()))
@@ -221,7 +249,10 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
                         double item;
                         if (!next_number(words, item, where))
                             throw Error(where + "too few values for a " + el.name + " element");
-                        if (c.wanted_list) o.list_items.push_back(item);
+                        if (c.wanted_list) {
+                            check(c, c.item, item);
+                            o.list_items.push_back(item);
+                        }
                     }
                     if (c.wanted_list) o.list_start.push_back(o.list_items.size());
                 }

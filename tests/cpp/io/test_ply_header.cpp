@@ -214,6 +214,20 @@ TEST(PlyHeader, ElementCountsAreWholeNumbers) {
                       "'element' is not 'element NAME COUNT'");
 }
 
+TEST(PlyHeader, OnlyVersionOneIsRead) {
+    const TempDir dir;
+    for (const char* version : {"1.0", "1", "1.00"})
+        EXPECT_EQ(read_ply_header(dir.write("v.ply", std::string("ply\nformat ascii ") + version + "\nend_header\n")).format,
+                  "ascii")
+            << version;
+    int k = 0;
+    for (const char* version : {"2.0", "0.9", "1.0.1", "x", "nan"})
+        expect_line_error(dir, "version" + std::to_string(k++) + ".ply",
+                          std::string("ply\nformat binary_little_endian ") + version + "\nend_header\n", 2,
+                          std::string("PLY version '") + version + "' is not 1.0, the version this reader knows");
+    expect_line_error(dir, "noversion.ply", "ply\nformat ascii\nend_header\n", 2, "unknown format 'format ascii'");
+}
+
 TEST(PlyHeader, FilesThatAreNotPlyAreRefused) {
     const TempDir dir;
     int k = 0;

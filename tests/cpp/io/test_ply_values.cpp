@@ -235,6 +235,39 @@ TEST(PlyValues, AsciiFloatBeyondAFloatIsRefused) {
               (std::vector<std::vector<double>>{{double(std::numeric_limits<float>::max()), -1}, {1e39, -1e300}}));
 }
 
+TEST(PlyValues, AsciiIntegersMustBeWholeAndInRange) {
+    const TempDir dir;
+    const std::string header = "ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar a\nproperty short b\n"
+                               "property uint c\nproperty list uchar int d\nend_header\n";
+    // At the limits of each type: read.
+    const std::string fine = dir.write("fine.ply", header + "255 -32768 4294967295 2 -2147483648 2147483647\n");
+    const auto out = body_of(fine, {scalars({"a", "b", "c"}, "d")});
+    EXPECT_EQ(out[0].scalars, (std::vector<std::vector<double>>{{255}, {-32768}, {4294967295.0}}));
+    EXPECT_EQ(out[0].list_items, (std::vector<double>{-2147483648.0, 2147483647.0}));
+    // A fraction or a value beyond the type, in a property read: refused, naming the line,
+    // the value, the type and the property.
+    const struct {
+        const char* line;
+        const char* what;
+    } bad[] = {
+        {"1.5 0 0 0", "'1.5' is not a whole number that the uchar property 'a' can hold"},
+        {"256 0 0 0", "'256' is not a whole number that the uchar property 'a' can hold"},
+        {"-1 0 0 0", "'-1' is not a whole number that the uchar property 'a' can hold"},
+        {"0 32768 0 0", "'32768' is not a whole number that the short property 'b' can hold"},
+        {"0 0 4294967296 0", "'4294967296' is not a whole number that the uint property 'c' can hold"},
+        {"0 0 0 1 0.25", "'0.25' is not a whole number that the int property 'd' can hold"},
+        {"0 0 0 1 2147483648", "'2147483648' is not a whole number that the int property 'd' can hold"},
+    };
+    int k = 0;
+    for (const auto& b : bad) {
+        const std::string path = dir.write("bad" + std::to_string(k++) + ".ply", header + b.line + "\n");
+        EXPECT_EQ(body_error(path, {scalars({"a", "b", "c"}, "d")}), path + ": line 9: " + b.what) << b.line;
+    }
+    // A property not read is not checked (only what the reader uses must be right).
+    const std::string unread = dir.write("unread.ply", header + "1.5 0.5 0 0\n");
+    EXPECT_EQ(body_of(unread, {scalars({"c"})})[0].scalars, (std::vector<std::vector<double>>{{0}}));
+}
+
 TEST(PlyValues, NonFiniteValuesAreRefused) {
     const TempDir dir;
     const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
