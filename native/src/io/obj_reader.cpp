@@ -32,7 +32,7 @@ TriangleMesh read_obj_mesh(const std::string& path) {
                 for (double& c : x) {
                     if (!words.next(w)) throw Error(at + "a vertex needs x, y and z");
                     if (!parse_finite(w, c))
-                        throw Error(at + "'" + std::string(w.substr(0, 40)) + "' is not a finite number");
+                        throw Error(at + quoted_text(w) + " is not a finite number");
                 }
                 // What follows (w, or a colour) is not read.
                 if (mesh.vertices.size() == 0xFFFFFFFFu) throw Error(at + "more than 2^32 - 1 vertices");
@@ -45,9 +45,14 @@ TriangleMesh read_obj_mesh(const std::string& path) {
                     const std::string_view index = w.substr(0, w.find('/'));
                     long long c;
                     if (!parse_integer(index, c) || c == 0)
-                        throw Error(at + "'" + std::string(w.substr(0, 40)) +
-                                    "' is not a vertex reference (1, 2, ... or -1, -2, ... from the last)");
-                    corners.push_back(c > 0 ? c - 1 : static_cast<long long>(mesh.vertices.size()) + c);
+                        throw Error(at + quoted_text(w) +
+                                    " is not a vertex reference (1, 2, ... or -1, -2, ... from the last)");
+                    // Checked here, in the file's own numbering (add_polygon's counts from 0).
+                    const auto n = static_cast<long long>(mesh.vertices.size());
+                    if (c > n || -c > n)
+                        throw Error(at + quoted_text(w) + " refers to vertex " + std::to_string(c) + " but " +
+                                    std::to_string(n) + " vertices come before this line (OBJ counts from 1)");
+                    corners.push_back(c > 0 ? c - 1 : n + c);
                 }
                 add_polygon(mesh, corners, at);
             }

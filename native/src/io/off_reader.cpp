@@ -21,7 +21,7 @@ TriangleMesh read_off_mesh(const std::string& path) {
     const bool dimension = kind.size() >= 4 && kind.substr(kind.size() - 4) == "nOFF";
     if (kind.size() < 3 || kind.substr(kind.size() - 3) != "OFF" ||
         kind.substr(0, kind.size() - 3).find_first_not_of("STCN4n") != std::string_view::npos)
-        throw Error(path + ": not an OFF file (it should start with OFF, not '" + std::string(w.substr(0, 40)) + "')");
+        throw Error(path + ": not an OFF file (it should start with OFF, not " + quoted_text(w) + ")");
     std::string_view next;
     Words after = words;
     if (after.next(next) && next == "BINARY")
@@ -40,7 +40,7 @@ TriangleMesh read_off_mesh(const std::string& path) {
             words = Words(line);
         }
         if (!parse_integer(w, counts[k]) || counts[k] < 0)
-            throw Error(at() + "'" + std::string(w.substr(0, 40)) + "' is not a vertex or face count");
+            throw Error(at() + quoted_text(w) + " is not a vertex or face count");
     }
     if (words.next(w)) {
         long long edges;
@@ -63,7 +63,7 @@ TriangleMesh read_off_mesh(const std::string& path) {
         for (int c = 0; c < (homogeneous ? 4 : 3); ++c) {
             if (!v.next(w)) throw Error(at() + "vertex " + std::to_string(i) + " needs x, y and z");
             if (!parse_finite(w, x[c]))
-                throw Error(at() + "'" + std::string(w.substr(0, 40)) + "' is not a finite number");
+                throw Error(at() + quoted_text(w) + " is not a finite number");
         }
         if (homogeneous) {
             if (x[3] == 0) throw Error(at() + "vertex " + std::to_string(i) + " has w = 0 (a point at infinity)");
@@ -81,13 +81,13 @@ TriangleMesh read_off_mesh(const std::string& path) {
         Words words_f(line);
         long long n;
         words_f.next(w);
-        if (!parse_integer(w, n) || n < 0) throw Error(at() + "'" + std::string(w.substr(0, 40)) + "' is not a corner count");
+        if (!parse_integer(w, n) || n < 0) throw Error(at() + quoted_text(w) + " is not a corner count");
         corners.clear();
         for (long long k = 0; k < n; ++k) {
             long long c;
             if (!words_f.next(w)) throw Error(at() + "the face declares " + std::to_string(n) + " corners but lists " +
                                               std::to_string(k));
-            if (!parse_integer(w, c)) throw Error(at() + "'" + std::string(w.substr(0, 40)) + "' is not a vertex index");
+            if (!parse_integer(w, c)) throw Error(at() + quoted_text(w) + " is not a vertex index");
             corners.push_back(c);
         }
         // What follows is a colour (an index or 3-4 components), which is not read.

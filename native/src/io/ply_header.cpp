@@ -85,37 +85,37 @@ PlyHeader read_ply_header(const std::string& path) {
             std::string version;
             if (!(words >> h.format >> version) ||
                 (h.format != "ascii" && h.format != "binary_little_endian" && h.format != "binary_big_endian"))
-                throw Error(at + "unknown format '" + line + "'");
+                throw Error(at + "unknown format " + quoted_text(line, 80));
             // 1.0 is the only PLY version there is; a later one would be a format we do not know.
             double number = 0;
             if (!parse_finite(version, number) || number != 1.0)
-                throw Error(at + "PLY version '" + version + "' is not 1.0, the version this reader knows");
+                throw Error(at + "PLY version " + quoted_text(version) + " is not 1.0, the version this reader knows");
         } else if (keyword == "comment") {
             h.comments.push_back(line.size() > 8 ? line.substr(8) : std::string());
         } else if (keyword == "element") {
             PlyElement e;
             std::string count;
             if (!(words >> e.name >> count) || count.find_first_not_of("0123456789") != std::string::npos)
-                throw Error(at + "'" + line + "' is not 'element NAME COUNT'");
+                throw Error(at + quoted_text(line, 80) + " is not 'element NAME COUNT'");
             e.count = std::strtoull(count.c_str(), nullptr, 10);
             h.elements.push_back(e);
         } else if (keyword == "property") {
             if (h.elements.empty()) throw Error(at + "a property before any element");
             PlyProperty p;
             std::string type;
-            if (!(words >> type)) throw Error(at + "'" + line + "' is not 'property TYPE NAME'");
+            if (!(words >> type)) throw Error(at + quoted_text(line, 80) + " is not 'property TYPE NAME'");
             if (type == "list") {
                 std::string count_type, item_type;
                 if (!(words >> count_type >> item_type >> p.name))
-                    throw Error(at + "'" + line + "' is not 'property list TYPE TYPE NAME'");
+                    throw Error(at + quoted_text(line, 80) + " is not 'property list TYPE TYPE NAME'");
                 p.type = "list";
                 p.count_type = canonical_type(count_type);
                 p.item_type = canonical_type(item_type);
                 if (ply_type_size(p.count_type) == 0 || ply_type_size(p.item_type) == 0 || p.count_type == "float" ||
                     p.count_type == "double")
-                    throw Error(at + "'" + line + "': unknown or non-integer list types");
+                    throw Error(at + quoted_text(line, 80) + ": unknown or non-integer list types");
             } else {
-                if (!(words >> p.name)) throw Error(at + "'" + line + "' is not 'property TYPE NAME'");
+                if (!(words >> p.name)) throw Error(at + quoted_text(line, 80) + " is not 'property TYPE NAME'");
                 p.type = canonical_type(type);
                 if (ply_type_size(p.type) == 0) throw Error(at + "unknown property type '" + type + "'");
             }

@@ -133,7 +133,7 @@ private:
 bool next_number(Words& words, double& v, const std::string& where) {
     std::string_view w;
     if (!words.next(w)) return false;
-    if (!parse_finite(w, v)) throw Error(where + "'" + std::string(w) + "' is not a finite number");
+    if (!parse_finite(w, v)) throw Error(where + quoted_text(w) + " is not a finite number");
     return true;
 }
 
@@ -229,8 +229,8 @@ std::vector<PlyElementValues> read_ply_body(const std::string& path, const PlyHe
                 const auto check = [&](const Column& c, Type t, double x) {
                     if (!holds(t, x))
                         throw Error(where + "'" + number_text(x, 10) + "' is not a whole number that the " +
-                                    (c.list ? c.property->item_type : c.property->type) + " property '" +
-                                    c.property->name + "' can hold");
+                                    (c.list ? c.property->item_type : c.property->type) + " property " +
+                                    quoted_text(c.property->name) + " can hold");
                 };
                 for (const Column& c : columns[e]) {
                     if (!next_number(words, v, where))

@@ -99,7 +99,9 @@ urdf::ModelInterfaceSharedPtr parse_with_urdfdom(const std::string& text, const 
         thrown = e.what();
     }
     console_bridge::restorePreviousOutputHandler();
-    if (model) return model;
+    // urdfdom logs an element it cannot read (a box size "abc", an unknown shape) and may
+    // return the model without it: a link would lose its geometry without a word.
+    if (model && collector.errors.empty()) return model;
     std::string why = thrown;
     for (const auto& e : collector.errors) why += (why.empty() ? "" : "; ") + e;
     throw Error(what + ": not a valid URDF" + (why.empty() ? "" : ": " + why));

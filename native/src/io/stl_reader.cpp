@@ -55,19 +55,19 @@ TriangleMesh read_ascii(const std::string& path) {
     const auto expect = [&](const char* k) {
         if (!word(w)) throw Error(path + ": the file ends where '" + k + "' should be");
         if (!keyword(w, k))
-            throw Error(at() + "'" + k + "' expected, not '" + std::string(w.substr(0, 40)) + "'");
+            throw Error(at() + "'" + k + "' expected, not " + quoted_text(w));
     };
     const auto number = [&] {
         double v;
         if (!word(w)) throw Error(path + ": the file ends inside a facet");
-        if (!parse_finite(w, v)) throw Error(at() + "'" + std::string(w.substr(0, 40)) + "' is not a finite number");
+        if (!parse_finite(w, v)) throw Error(at() + quoted_text(w) + " is not a finite number");
         return v;
     };
     std::vector<long long> corners;
     bool any_solid = false;
     while (word(w)) {
         if (!keyword(w, "solid"))
-            throw Error(at() + "'solid' expected, not '" + std::string(w.substr(0, 40)) + "'");
+            throw Error(at() + "'solid' expected, not " + quoted_text(w));
         any_solid = true;
         words = Words(std::string_view());  // the rest of the line is the solid's name
         for (;;) {
@@ -77,7 +77,7 @@ TriangleMesh read_ascii(const std::string& path) {
                 break;
             }
             if (!keyword(w, "facet"))
-                throw Error(at() + "'facet' or 'endsolid' expected, not '" + std::string(w.substr(0, 40)) + "'");
+                throw Error(at() + "'facet' or 'endsolid' expected, not " + quoted_text(w));
             const std::string facet_at = at();
             expect("normal");
             // The normal is not used (the corners' order says the facet's side), so its three
@@ -88,8 +88,7 @@ TriangleMesh read_ascii(const std::string& path) {
                 if (!word(w)) throw Error(path + ": the file ends inside a facet");
                 if (keyword(w, "outer")) break;
                 if (++normal_words > 3)
-                    throw Error(at() + "'outer' expected after the facet's normal, not '" +
-                                std::string(w.substr(0, 40)) + "'");
+                    throw Error(at() + "'outer' expected after the facet's normal, not " + quoted_text(w));
             }
             if (normal_words != 3)
                 throw Error(facet_at + "the facet's normal has " + std::to_string(normal_words) +
@@ -100,7 +99,7 @@ TriangleMesh read_ascii(const std::string& path) {
                 if (!word(w)) throw Error(path + ": the file ends inside a facet");
                 if (keyword(w, "endloop")) break;
                 if (!keyword(w, "vertex"))
-                    throw Error(at() + "'vertex' or 'endloop' expected, not '" + std::string(w.substr(0, 40)) + "'");
+                    throw Error(at() + "'vertex' or 'endloop' expected, not " + quoted_text(w));
                 const double x = number(), y = number(), z = number();
                 corners.push_back(corner(x, y, z));
             }

@@ -46,4 +46,9 @@ bool parse_finite(std::string_view word, double& value);
 /// @brief @p word as a whole number (an optional sign and decimal digits), or false.
 bool parse_integer(std::string_view word, long long& value);
 
+/// @brief @p text from a file in single quotes, for a message: at most @p limit bytes (then
+/// "..."), and every byte that is not printable ASCII as \xNN, so that a binary file's bytes
+/// neither garble the terminal (escape sequences) nor make the message invalid UTF-8.
+std::string quoted_text(std::string_view text, std::size_t limit = 40);
+
 }  // namespace uos::detail

@@ -96,8 +96,12 @@ TEST(ObjReader, NegativeReferencesCountFromTheLastVertexSoFar) {
 TEST(ObjReader, BadFacesNameTheFileAndTheLine) {
     const TempDir dir;  // the faces start at line 5
     expect_error(dir.write("range.obj", kTetVertexLines + "f 1 3 2\nf 1 2 5\n"), "line 6: ",
-                 "the face uses vertex 4 but there are 4 vertices");
-    expect_error(dir.write("before.obj", kTetVertexLines + "f -5 1 2\n"), "line 5: ", "the face uses vertex -1");
+                 "'5' refers to vertex 5 but 4 vertices come before this line (OBJ counts from 1)");
+    expect_error(dir.write("before.obj", kTetVertexLines + "f -5 1 2\n"), "line 5: ",
+                 "'-5' refers to vertex -5 but 4 vertices come before this line");
+    // The last vertex and the first from the end are fine; the reference names the whole word.
+    expect_error(dir.write("slash.obj", kTetVertexLines + "f 4 -4 5/1/1\n"), "line 5: ",
+                 "'5/1/1' refers to vertex 5 but 4 vertices");
     expect_error(dir.write("zero.obj", kTetVertexLines + "f 0 1 2\n"), "line 5: ",
                  "'0' is not a vertex reference (1, 2, ... or -1, -2, ... from the last)");
     expect_error(dir.write("zero_slash.obj", kTetVertexLines + "f 1/1 0/1 2/1\n"), "line 5: ",
@@ -113,7 +117,7 @@ TEST(ObjReader, BadFacesNameTheFileAndTheLine) {
                  "a face needs at least 3 corners, this one has 0");
     // A continued statement's errors name its first line.
     expect_error(dir.write("continued.obj", kTetVertexLines + "f 1 \\\n2 \\\n9\n"), "line 5: ",
-                 "the face uses vertex 8 but there are 4 vertices");
+                 "'9' refers to vertex 9 but 4 vertices come before this line");
     expect_error(dir.write("dangling.obj", kTetVertexLines + "f 1 2 3 \\\n"), "",
                  "the last line ends in '\\' (a continuation with nothing after it)");
 }

@@ -156,6 +156,9 @@ TEST(OffReader, OtherFilesAreRefusedByName) {
     expect_error(dir.write("xoff.off", "XOFF\n4 4 6\n"), "", "not an OFF file");
     expect_error(dir.write("offx.off", "OFFX\n4 4 6\n"), "", "not an OFF file");
     expect_error(dir.write("binary.off", "OFF BINARY\n"), "", "binary OFF is not read");
+    // A file's bytes are quoted escaped: the message is printable ASCII (and valid UTF-8).
+    expect_error(dir.write("bytes.off", std::string("\x1b[2J\xff\x01 4 6\n")), "",
+                 "not an OFF file (it should start with OFF, not '\\x1b[2J\\xff\\x01')");
     expect_error(dir.write("empty.off", ""), "", "the file is empty");
     expect_error(dir.write("comments.off", "# nothing\n\n   \n"), "", "the file is empty");
     expect_error(dir.write("dim4.off", "nOFF\n4\n4 4 6\n"), "line 2: ", "only 3-dimensional nOFF files are read");

@@ -206,6 +206,23 @@ TEST_F(RobotModelTest, NotAUrdfGivesUrdfdomsReason) {
     EXPECT_NE(e.find("ghost"), std::string::npos) << e;  // urdfdom's own message
 }
 
+TEST_F(RobotModelTest, GeometryUrdfdomCannotReadIsAnErrorNotADroppedLink) {
+    // urdfdom 3 logs these and returns the model without the element: the link "bad" would
+    // have had no geometry, and the robot's spheres none for it, without a word.
+    int k = 0;
+    for (const char* geometry : {R"(<box size="abc"/>)", R"(<box size="nan 1 1"/>)", "<torus/>"}) {
+        write_file(urdf, std::string(R"(<robot name="r"><link name="good"><collision><geometry><box size="1 1 1"/>)"
+                                     R"(</geometry></collision></link><link name="bad"><collision><geometry>)") +
+                             geometry +
+                             R"(</geometry></collision></link><joint name="j" type="fixed"><parent link="good"/>)"
+                             R"(<child link="bad"/></joint></robot>)");
+        const std::string e = error_of([&] { read_robot(urdf.string()); });
+        EXPECT_NE(e.find(urdf.string() + ": not a valid URDF"), std::string::npos) << k << ": " << e;
+        EXPECT_NE(e.find("Link [bad]"), std::string::npos) << k << ": " << e;  // urdfdom's words
+        ++k;
+    }
+}
+
 TEST_F(RobotModelTest, MissingMeshNamesLinkAndFile) {
     std::string text = arm_urdf();
     const std::string from = "../meshes/elephant.off";

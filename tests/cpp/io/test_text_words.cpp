@@ -17,6 +17,7 @@ namespace {
 
 using detail::parse_finite;
 using detail::parse_integer;
+using detail::quoted_text;
 using detail::TextLines;
 using detail::Words;
 
@@ -92,6 +93,19 @@ TEST(TextWords, FiniteNumbersOnlyDecimalAndWhole) {
     }
     for (const char* bad : {"", "-", "+", "1.0", "1e3", "0x1", "12a", "9999999999999999999", "99999999999999999999"})
         EXPECT_FALSE(parse_integer(bad, n)) << "'" << bad << "'";
+}
+
+TEST(TextWords, QuotedTextEscapesWhatIsNotPrintableAscii) {
+    EXPECT_EQ(quoted_text("1.5x"), "'1.5x'");
+    EXPECT_EQ(quoted_text(""), "''");
+    // An escape sequence (it would clear the terminal), a NUL, a tab, DEL and bytes of 0x80
+    // and over (invalid UTF-8 alone; valid UTF-8 is escaped too, byte by byte).
+    EXPECT_EQ(quoted_text(std::string_view("\x1b[2J\0\t\x7f\xff\xc3\xa9", 10)),
+              "'\\x1b[2J\\x00\\x09\\x7f\\xff\\xc3\\xa9'");
+    // At most the limit of bytes, then "...".
+    EXPECT_EQ(quoted_text(std::string(50, 'a')), "'" + std::string(40, 'a') + "...'");
+    EXPECT_EQ(quoted_text("abcdef", 3), "'abc...'");
+    EXPECT_EQ(quoted_text("abc", 3), "'abc'");
 }
 
 }  // namespace
