@@ -175,6 +175,7 @@ uos::ConvertResult naming_errors(const std::string& what, const std::string& rou
 
 int run_convert(const ConvertArgs& a) {
     uos::check_output_path(a.output, uos::OutputKind::Spheres);  // before any work
+    uos::check_output_not_input(a.output, a.inputs);
     const std::string& input = a.inputs.front();
     const std::string ext = lower_extension(input);
 
@@ -377,6 +378,7 @@ uos::TriangleMesh read_source_mesh(const std::string& path) {
 
 int run_simplify(const SimplifyArgs& a) {
     uos::check_output_path(a.output, uos::OutputKind::Spheres);  // before any work
+    uos::check_output_not_input(a.output, {a.input, a.mesh});
     const auto spheres = uos::read_spheres(a.input);
     if (spheres.empty()) throw uos::Error(a.input + ": holds no spheres");
     const auto progress = stderr_progress(a.quiet);

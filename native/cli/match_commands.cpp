@@ -110,7 +110,10 @@ std::pair<CLI::App*, CLI::App*> add_match_commands(CLI::App& app, MatchArgs& m, 
 }
 
 int run_match(const MatchArgs& a) {
-    if (!a.pairs.empty()) check_output_path(a.pairs, OutputKind::Table);  // before any work
+    if (!a.pairs.empty()) {  // before any work
+        check_output_path(a.pairs, OutputKind::Table);
+        check_output_not_input(a.pairs, a.inputs);
+    }
     const auto models = read_all(a.inputs);
     const MatchOptions o = match_options(a);
     if (models.size() > 2) {

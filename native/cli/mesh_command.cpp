@@ -36,6 +36,7 @@ CLI::App* add_mesh_command(CLI::App& app, MeshArgs& a) {
 
 int run_mesh(const MeshArgs& a) {
     check_output_path(a.output, OutputKind::Mesh);  // before any work
+    check_output_not_input(a.output, {a.input});
     const SphereSet spheres = read_spheres(a.input);
     if (spheres.empty()) throw Error(a.input + ": has no spheres");
     validate_spheres(spheres, a.input);

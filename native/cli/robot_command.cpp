@@ -8,6 +8,7 @@
 #include <map>
 
 #include "uos/core/error.h"
+#include "uos/core/output_path.h"
 #include "uos/io/link_sphere_files.h"
 #include "uos/io/robot_model.h"
 #include "uos/convert/robot_spheres.h"
@@ -109,7 +110,12 @@ CLI::App* add_robot_command(CLI::App& app, RobotArgs& a) {
 }
 
 int run_robot(const RobotArgs& a, const Progress& progress) {
-    for (const auto& out : a.outputs) check_link_spheres_path(out);  // before any work
+    for (std::size_t k = 0; k < a.outputs.size(); ++k) {  // before any work
+        check_link_spheres_path(a.outputs[k]);
+        check_output_not_input(a.outputs[k], {a.input});
+        for (std::size_t j = 0; j < k; ++j)
+            if (a.outputs[j] == a.outputs[k]) throw Error(a.outputs[k] + ": given twice with -o");
+    }
     if (a.budget < 1) throw Error("--budget must be at least 1");
     RobotSphereOptions o;
     o.budget = std::size_t(a.budget);

@@ -5,6 +5,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include <cstring>
 #include <new>
 #include <stdexcept>
 
@@ -17,6 +18,19 @@ namespace py = pybind11;
 using namespace uos;
 using namespace uos::bindings;
 
+namespace {
+
+/// Raise @p type with @p text: decoded as UTF-8 with bad bytes as \xNN escapes, since a
+/// message may hold a file name's bytes and PyErr_SetString would fail on them, losing it.
+void raise(PyObject* type, const char* text) {
+    PyObject* message = PyUnicode_DecodeUTF8(text, Py_ssize_t(std::strlen(text)), "backslashreplace");
+    if (!message) return;  // the decode's own error is set
+    PyErr_SetObject(type, message);
+    Py_DECREF(message);
+}
+
+}  // namespace
+
 PYBIND11_MODULE(uos, m) {
     m.doc() = "Union of spheres: convert meshes and volumes into sets of spheres (Ranjan 1996).";
     m.attr("__version__") = uos::version();
@@ -27,11 +41,11 @@ PYBIND11_MODULE(uos, m) {
         try {
             if (p) std::rethrow_exception(p);
         } catch (const Cancelled& e) {
-            PyErr_SetString(cancelled.ptr(), e.what());
+            raise(cancelled.ptr(), e.what());
         } catch (const Error& e) {
-            PyErr_SetString(uos_error.ptr(), e.what());
+            raise(uos_error.ptr(), e.what());
         } catch (const openvdb::Exception& e) {
-            PyErr_SetString(uos_error.ptr(), e.what());
+            raise(uos_error.ptr(), e.what());
         } catch (const std::bad_alloc&) {
             PyErr_SetString(uos_error.ptr(), "out of memory: use a larger voxel size");
         } catch (const std::length_error&) {

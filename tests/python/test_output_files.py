@@ -282,6 +282,43 @@ def test_a_new_file_gets_0666_less_the_umask(cli, spheres_in, tmp_path, umask):
     assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask
 
 
+def test_an_output_that_is_an_input_is_refused_and_the_input_kept(cli, uos, spheres_in, tmp_path):
+    """Writing over what the command reads (the same name, another spelling or a hard link)
+    is refused before any work, for every command that writes; the input stays as it was."""
+    mesh = tmp_path / "box.ply"
+    vertices, triangles = shapes.box()
+    with open(mesh, "w") as f:  # an ascii PLY mesh: the same extension as a sphere file
+        f.write(f"ply\nformat ascii 1.0\nelement vertex {len(vertices)}\nproperty double x\nproperty double y\n"
+                f"property double z\nelement face {len(triangles)}\nproperty list uchar int vertex_indices\n"
+                "end_header\n")
+        f.writelines(" ".join(map(str, v)) + "\n" for v in vertices)
+        f.writelines("3 " + " ".join(map(str, t)) + "\n" for t in triangles)
+    linked = tmp_path / "linked.ply"
+    os.link(spheres_in, linked)
+    urdf = tmp_path / "r.urdf"
+    urdf.write_text('<robot name="r"><link name="a"><collision><geometry><box size="1 1 1"/></geometry>'
+                    '</collision></link></robot>')
+    cases = [
+        (["convert", mesh, "-o", mesh, "--resolution", 8], mesh),
+        (["simplify", spheres_in, "-o", spheres_in.parent / ".." / "in" / "s.ply", "--count", 5], spheres_in),
+        (["simplify", spheres_in, "-o", linked, "--count", 5], spheres_in),
+        (["mesh", spheres_in, "-o", linked], spheres_in),
+        (["robot", urdf, "-o", urdf, "--budget", 2], urdf),
+        (["match", spheres_in, linked], None),  # two spellings of one file are fine as inputs
+    ]
+    for args, kept in cases:
+        before = {p: snapshot(p) for p in (mesh, spheres_in, urdf)}
+        proc = run(cli, *args, "-q") if args[0] != "match" else run(cli, *args)
+        if kept is None:
+            assert proc.returncode == 0, (args, proc.stderr)
+            continue
+        assert_error(proc, "is also an input", "write the output to another file")
+        assert {p: snapshot(p) for p in before} == before, args
+    proc = run(cli, "robot", urdf, "-o", tmp_path / "a.json", "-o", tmp_path / "a.json", "--budget", 2, "-q")
+    assert_error(proc, "a.json: given twice with -o")
+    assert not (tmp_path / "a.json").exists()
+
+
 def test_a_missing_folder_is_named(cli, uos, spheres_in, tmp_path):
     out = tmp_path / "nowhere" / "out.ply"
     assert_error(simplify(cli, spheres_in, out), f"{out}: cannot write: the folder {out.parent} does not exist")

@@ -171,6 +171,16 @@ const std::vector<std::string>& output_extensions(OutputKind kind) {
 
 void check_output_path(const std::string& path, OutputKind kind) { plan_output(path, kind); }
 
+void check_output_not_input(const std::string& output, const std::vector<std::string>& inputs) {
+    std::error_code ec;
+    if (output.empty() || !fs::is_regular_file(output, ec)) return;  // a new file, or /dev/null
+    for (const auto& input : inputs) {
+        if (input.empty() || !fs::equivalent(output, input, ec) || ec) continue;
+        throw Error(output + ": is also an input" + (input == output ? "" : " (" + input + ")") +
+                    ": write the output to another file");
+    }
+}
+
 void replace_output_file(const std::string& path, OutputKind kind,
                          const std::function<bool(const std::string& temp)>& write) {
     const Plan plan = plan_output(path, kind);

@@ -44,6 +44,11 @@ const std::vector<std::string>& output_extensions(OutputKind kind);
 /// long work so that a bad path is reported at once. Every writer checks again.
 void check_output_path(const std::string& path, OutputKind kind);
 
+/// @brief Throw uos::Error when @p output is the same file as one of @p inputs (compared
+/// after following links, so another spelling or a hard link counts): writing it would
+/// replace what the command reads. Nothing is created or changed.
+void check_output_not_input(const std::string& output, const std::vector<std::string>& inputs);
+
 /// @brief Write @p path through a temporary file (the rules above): check_output_path, then
 /// @p write(temp), which writes the whole file at the path it is given and returns false on
 /// failure, then the rename. A character device is written in place (@p write gets @p path).
