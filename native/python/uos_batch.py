@@ -23,6 +23,7 @@ rewritten (at most once a second) as rows arrive, so an interrupted batch leaves
 import argparse
 import csv
 import io
+import math
 import os
 import sys
 import tempfile
@@ -414,12 +415,25 @@ def check_args(args):
         raise UsageError("--workers is for the local pool; the cluster's workers are the scheduler's")
     if args.resolution is not None and args.voxel_size is not None:
         raise UsageError("give --resolution or --voxel-size, not both")
-    if args.timeout < 0:
-        raise UsageError(f"--timeout: 0 (none) or more seconds, got {args.timeout:g}")
-    if args.resolution is not None and args.resolution < 1:
-        raise UsageError(f"--resolution: at least 1, got {args.resolution}")
-    if args.voxel_size is not None and not args.voxel_size > 0:
-        raise UsageError(f"--voxel-size must be positive, got {args.voxel_size:g}")
+    # Every option is checked here, before any file: a value the library would refuse would
+    # otherwise fail every file of the batch, one by one.
+    if not (math.isfinite(args.timeout) and args.timeout >= 0):
+        raise UsageError(f"--timeout: 0 (none) or a finite number of seconds, got {args.timeout:g}")
+    if args.resolution is not None and args.resolution < 2:
+        raise UsageError(f"--resolution: at least 2, got {args.resolution}")
+    if args.voxel_size is not None and not (math.isfinite(args.voxel_size) and args.voxel_size > 0):
+        raise UsageError(f"--voxel-size must be a finite positive number, got {args.voxel_size:g}")
+    if args.min_radius is not None and not (math.isfinite(args.min_radius) and args.min_radius >= 0):
+        raise UsageError(f"--min-radius must be a finite number >= 0, got {args.min_radius:g}")
+    if args.memory_limit_gb is not None and not (math.isfinite(args.memory_limit_gb) and args.memory_limit_gb > 0):
+        raise UsageError(f"--memory-limit must be a finite positive number of GB, got {args.memory_limit_gb:g}")
+    if args.report is not None:
+        # A table, so that it can be neither a mesh being read nor a sphere file being written.
+        if os.path.splitext(args.report)[1].lower() not in (".csv", ".txt"):
+            raise UsageError(f"{args.report}: the report is a CSV table: its name must end in .csv or .txt")
+        folder = os.path.dirname(os.path.abspath(args.report))
+        if not os.path.isdir(folder):
+            raise UsageError(f"{args.report}: the report's folder {folder} does not exist")
     try:
         import uos
     except ImportError as e:

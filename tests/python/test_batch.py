@@ -196,6 +196,18 @@ def test_help_and_bad_arguments_are_one_clear_error(cli, tmp_path):
     assert proc.returncode == 2 and "--conservative needs --fit" in proc.stderr
     proc = run_batch(cli, folder, "-o", tmp_path / "out", "--source", "scan")
     assert proc.returncode == 2 and "not a mesh route" in proc.stderr
+    # Values the library would refuse for every file are refused once, before any file.
+    for args, words in [(["--timeout", "nan"], "--timeout"), (["--timeout", "inf"], "--timeout"),
+                        (["--resolution", "1"], "--resolution: at least 2"),
+                        (["--voxel-size", "inf"], "--voxel-size"), (["--min-radius", "-1"], "--min-radius"),
+                        (["--min-radius", "nan"], "--min-radius"), (["--memory-limit", "0"], "--memory-limit"),
+                        (["--memory-limit", "nan"], "--memory-limit"),
+                        (["--report", folder / "a.off"], "must end in .csv or .txt"),
+                        (["--report", tmp_path / "out" / "a.ply"], "must end in .csv or .txt"),
+                        (["--report", tmp_path / "nodir" / "r.csv"], "folder")]:
+        proc = run_batch(cli, folder, "-o", tmp_path / "out", *args)
+        assert proc.returncode == 2 and words in proc.stderr, (args, proc.stderr)
+        assert proc.stderr.count("\n") == 1 and "Errno" not in proc.stderr, proc.stderr
     assert not (tmp_path / "out").exists()
 
 
