@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "option_checks.h"
 #include "batch_command.h"
 #include "match_commands.h"
 #include "mesh_command.h"
@@ -610,9 +611,9 @@ int main(int argc, char** argv) {
     simp->add_option("INPUT", sa.input, "sphere file (.ply with x y z radius)")->required();
     simp->add_option("-o,--output", sa.output, "sphere file to write (.ply)")->required();
     auto* o_s = simp->add_option("--sphericity", sa.sphericity, "sphericity S in (0, 1] (default 0.95)")
-        ->check(CLI::Range(0.0, 1.0));
+        ->check(uos::cli::number_in(0.0, 1.0));
     auto* o_t = simp->add_option("--tolerance", sa.tolerance, "absolute error tolerance E >= 0, model units")
-        ->check(CLI::NonNegativeNumber)->excludes(o_s);
+        ->check(uos::cli::non_negative_number())->excludes(o_s);
     simp->add_option("--count", sa.count, "target sphere count N")->excludes(o_s)->excludes(o_t);
     auto* o_fit = simp->add_option("--fit", sa.fit, "fit --count spheres to --mesh; 'conservative': contain the mesh")
         ->expected(0, 1)->excludes(o_s)->excludes(o_t);
@@ -630,7 +631,7 @@ int main(int argc, char** argv) {
         "is printed) and the volume IoU.");
     stats->add_option("INPUT", st.input, "sphere file (.ply with x y z radius)")->required();
     stats->add_option("--mesh", st.mesh, "a mesh to measure the error against");
-    stats->add_option("--bins", st.bins, "histogram bins (default 16)")->check(CLI::Range(1, 1000));
+    stats->add_option("--bins", st.bins, "histogram bins (default 16)")->check(uos::cli::number_in(1, 1000, true));
 
     uos::cli::MeshArgs me;
     auto* mesh_cmd = uos::cli::add_mesh_command(app, me);
@@ -643,7 +644,15 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+        // One line, as every other error: what is wrong and where the help is.
+        std::string where = "uos", what = e.what();
+        for (const auto* sub : app.get_subcommands()) where += " " + sub->get_name();
+        if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-')
+            what = "unknown command '" + std::string(argv[1]) + "'";
+        std::replace(what.begin(), what.end(), '\n', ' ');
+        std::fprintf(stderr, "uos: error: %s (see %s --help)\n", what.c_str(), where.c_str());
+        return 2;
     }
     try {
         if (conv->parsed()) return run_convert(c);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 
+#include "option_checks.h"
 #include "uos/core/error.h"
 #include "uos/match/morph.h"
 #include "uos/core/output_path.h"
@@ -72,7 +73,7 @@ void add_shared(CLI::App* cmd, MatchArgs& a) {
                     "own orientation)")
         ->check(CLI::IsMember({"moments", "keep"}));
     cmd->add_option("--iterations", a.iterations, "extra rounds of match + rigid registration (default 0)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(uos::cli::non_negative_number());
     cmd->add_flag("--segmentation", a.segmentation, "keep matched spheres within matched parts (thesis 6.3.2)");
 }
 
@@ -100,7 +101,7 @@ std::pair<CLI::App*, CLI::App*> add_match_commands(CLI::App& app, MatchArgs& m, 
         "to the first file's union and the last to the last's; centres move on straight lines or\n"
         "screw arcs, radii linearly.");
     morph->add_option("INPUTS", mo.inputs, "sphere files (.ply with x y z radius), at least two")->required()->expected(2, -1);
-    morph->add_option("--frames", mo.frames, "number of frames to write (>= 2)")->required()->check(CLI::Range(2, 100000));
+    morph->add_option("--frames", mo.frames, "number of frames to write (>= 2)")->required()->check(uos::cli::number_in(2, 100000, true));
     morph->add_option("-o,--output", mo.output, "folder for the frames (created if missing)")->required();
     morph->add_option("--path", mo.path, "'straight' (default) or 'arc'")->check(CLI::IsMember({"straight", "arc"}));
     add_shared(morph, mo);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "option_checks.h"
 #include "uos/surface/blobby_mesh.h"
 #include "uos/core/error.h"
 #include "uos/io/mesh_io.h"
@@ -28,8 +29,8 @@ CLI::App* add_mesh_command(CLI::App& app, MeshArgs& a) {
     cmd->add_option("--blobby", a.blobby, "blend margin B > 0 in model units: mesh the blobby surface");
     cmd->add_option("--voxel-size", a.voxel_size,
                     "sampling voxel size in model units (default 0: 1/200 of the diagonal, finer for small spheres)")
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--adaptivity", a.adaptivity, "volumeToMesh adaptivity in [0, 1] (default 0)")->check(CLI::Range(0.0, 1.0));
+        ->check(uos::cli::non_negative_number());
+    cmd->add_option("--adaptivity", a.adaptivity, "volumeToMesh adaptivity in [0, 1] (default 0)")->check(uos::cli::number_in(0.0, 1.0));
     cmd->add_flag("-q,--quiet", a.quiet, "no summary on stdout");
     return cmd;
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 
+#include "option_checks.h"
 #include "uos/core/error.h"
 #include "uos/core/output_path.h"
 #include "uos/io/link_sphere_files.h"
@@ -104,7 +105,7 @@ CLI::App* add_robot_command(CLI::App& app, RobotArgs& a) {
     cmd->add_option("--resolution", a.resolution,
                     "dense spheres: voxels along a link's longest side (default 64; doubled, twice at most, "
                     "for a link whose count needs more candidates)")
-        ->check(CLI::Range(4, 4096));
+        ->check(uos::cli::number_in(4, 4096, true));
     cmd->add_flag("-q,--quiet", a.quiet, "no table on stdout, no progress on stderr");
     return cmd;
 }

@@ -290,3 +290,24 @@ def test_unwritable_output_names_the_output(cli, cgal_meshes, tmp_path):
     lines = proc.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("uos: error:") and str(out) in lines[0]
     assert not (tmp_path / "no").exists()
+
+
+@pytest.mark.parametrize("args, words", [
+    (["bogus"], "unknown command 'bogus' (see uos --help)"),
+    (["convert", "in.off", "-o", "x.ply", "--resolution", "abc"], "--resolution = abc (see uos convert --help)"),
+    (["simplify", "s.ply", "-o", "y.ply", "--tolerance", "-1"], "--tolerance: must be >= 0, got -1"),
+    (["stats", "s.ply", "--bins", "abc"], "--bins: 'abc' is not a whole number (see uos stats --help)"),
+    (["stats", "s.ply", "--bins", "0"], "--bins: must be 1 to 1000, got 0"),
+    (["mesh", "s.ply", "-o", "m.obj", "--voxel-size", "inf"], "--voxel-size: 'inf' is not a finite number"),
+    (["morph", "a.ply", "b.ply", "-o", "mo", "--frames", "1.5"], "--frames: '1.5' is not a whole number"),
+    (["convert", "in.off"], "--output is required (see uos convert --help)"),
+])
+def test_bad_arguments_are_one_line_naming_the_option(cli, tmp_path, args, words):
+    """Argument errors read like every other error: one line, 'uos: error: ', the option and
+    value, where the help is; exit code 2 (a usage error, as uos batch), before any file is read."""
+    proc = subprocess.run([cli, *args], capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert proc.returncode == 2, (proc.returncode, proc.stderr)
+    assert proc.stderr.startswith("uos: error: ") and proc.stderr.count("\n") == 1, proc.stderr
+    assert words in proc.stderr, proc.stderr
+    assert "e+308" not in proc.stderr and "179769" not in proc.stderr
+    assert list(tmp_path.iterdir()) == []
