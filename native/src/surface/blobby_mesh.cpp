@@ -76,8 +76,11 @@ Atoms merge_atoms(const SphereSet& input, double tolerance) {
 
 double soft_object_kernel(double a) {
     if (!(a < 1.0)) return 0.0;
-    const double a2 = a * a, a4 = a2 * a2, a6 = a4 * a2;
-    return 1.0 - (4.0 / 9.0) * a6 + (17.0 / 9.0) * a4 - (22.0 / 9.0) * a2;
+    // The same polynomial in u = 1 - a^2: u^2 (5 + 4u) / 9. The expanded form cancels to
+    // rounding noise near a = 1 (0 or negative below u of about 1e-8), where a small blend
+    // puts every sphere's own surface: its weight 0.5 / C would be infinite.
+    const double u = (1.0 - a) * (1.0 + a);
+    return u * u * (5.0 + 4.0 * u) / 9.0;
 }
 
 TriangleMesh blobby_mesh(const SphereSet& spheres, double blend, const SurfaceMeshOptions& options,
@@ -87,6 +90,13 @@ TriangleMesh blobby_mesh(const SphereSet& spheres, double blend, const SurfaceMe
     if (!(blend > 0) || !std::isfinite(blend))
         throw Error("blobby mesh: the blend (radius of influence beyond each sphere) must be > 0, got " +
                     std::to_string(blend));
+    // A sphere's weight grows as (r / blend)^2. Below 1e-6 of the radius the blend changes
+    // nothing a grid can show, and far below it the float field overflows: refused.
+    const double largest = spheres.radii.maxCoeff();
+    if (blend < 1e-6 * largest)
+        throw Error("blobby mesh: the blend " + detail::number_text(blend) +
+                    " is too small for spheres of radius up to " + detail::number_text(largest) +
+                    ": it must be at least 1e-6 of it (" + detail::number_text(1e-6 * largest) + ")");
     const double voxel = surface_voxel_size(spheres, options);
     // Identical or nearly identical spheres are splatted once, with their count as weight.
     const Atoms atoms = merge_atoms(spheres, kSurfaceMergeTolerance * voxel);

@@ -60,3 +60,47 @@ TEST(BlobbyMesh, IdenticalSpheresAreOneAtomOfTheirCombinedWeight) {
 }
 
 
+
+TEST(BlobbyMesh, KernelKeepsItsPrecisionNearItsEdge) {
+    // The expanded polynomial at a = 1 - e is about (20/9) e^2; computed as written it is
+    // rounding noise for e below about 1e-8. The kernel must be positive, falling and within
+    // a relative 1e-6 of (20/9) e^2 (1 - e) there (the next term of its expansion).
+    double before = soft_object_kernel(1.0 - 1e-3);
+    for (double step = 1e-4; step > 1e-15; step /= 10) {
+        const double a = 1.0 - step, e = 1.0 - a;  // e: the distance to 1 of the double a, exactly
+        const double k = soft_object_kernel(a);
+        EXPECT_GT(k, 0.0) << e;
+        EXPECT_LT(k, before) << e;
+        EXPECT_NEAR(k / (20.0 / 9.0 * e * e), 1.0, 4 * e + 1e-12) << e;
+        before = k;
+    }
+    // The written polynomial where it is well conditioned.
+    for (double a : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+        const double a2 = a * a;
+        EXPECT_NEAR(soft_object_kernel(a), 1 - 4.0 / 9 * a2 * a2 * a2 + 17.0 / 9 * a2 * a2 - 22.0 / 9 * a2, 1e-15) << a;
+    }
+}
+
+TEST(BlobbyMesh, SmallBlendsGiveTheUnionAndTooSmallOnesAreRefused) {
+    const SphereSet s = make_sphere_set({Vec3(0, 0, 0), Vec3(0.15, 0, 0)}, {0.1, 0.1});
+    SurfaceMeshOptions o;
+    o.voxel_size = 0.005;
+    // 1e-6 of the radius (1e-7): the union's surface, within the grid's step (the field
+    // jumps from its peak to 0 across the spheres' surfaces, so marching cubes places the
+    // surface by the voxels' signs alone).
+    const TriangleMesh m = blobby_mesh(s, 1e-7, o);
+    EXPECT_TRUE(mesh_topology(m).closed);
+    EXPECT_EQ(mesh_topology(m).components, 1u);
+    for (const Vec3& v : m.vertices) {
+        const double d = std::min((v - Vec3(0, 0, 0)).norm(), (v - Vec3(0.15, 0, 0)).norm()) - 0.1;
+        ASSERT_LT(std::abs(d), 1.8 * o.voxel_size) << v.transpose();
+    }
+    try {
+        blobby_mesh(s, 1e-9, o);
+        ADD_FAILURE() << "a blend of 1e-8 of the radius was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("the blend 1e-09 is too small for spheres of radius up to 0.1"),
+                  std::string::npos)
+            << e.what();
+    }
+}
