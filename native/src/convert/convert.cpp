@@ -122,18 +122,20 @@ ConvertResult convert_volume(const VolumeGrid& volume, const ConvertOptions& opt
 }
 
 double mesh_voxel_size(const TriangleMesh& mesh, const ConvertOptions& options) {
-    if (options.voxel_size != 0.0) {
-        if (!(options.voxel_size > 0) || !std::isfinite(options.voxel_size))
-            throw Error("voxel size must be a positive number, got " + fmt(options.voxel_size));
-        return options.voxel_size;
-    }
-    if (options.resolution < 2)
+    if (options.voxel_size != 0.0 && (!(options.voxel_size > 0) || !std::isfinite(options.voxel_size)))
+        throw Error("voxel size must be a positive number, got " + fmt(options.voxel_size));
+    if (options.voxel_size == 0.0 && options.resolution < 2)
         throw Error("resolution must be at least 2, got " + std::to_string(options.resolution));
     Vec3 lo, hi;
     mesh_bounds(mesh, lo, hi);
     const double longest = (hi - lo).maxCoeff();
     if (!(longest > 0)) throw Error("the mesh is flat or a single point: its bounding box has zero size");
-    return longest / options.resolution;
+    if (options.voxel_size == 0.0) return longest / options.resolution;
+    // As --resolution: at least 2 voxels along the longest side, or nothing of the shape is left.
+    if (options.voxel_size > longest / 2)
+        throw Error("voxel size " + fmt(options.voxel_size) + " is over half the mesh's longest side (" +
+                    fmt(longest) + "): use at most " + fmt(longest / 2));
+    return options.voxel_size;
 }
 
 double estimate_mesh_route_bytes(const TriangleMesh& mesh, double voxel_size) {

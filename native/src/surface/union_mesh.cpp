@@ -117,6 +117,13 @@ TriangleMesh union_mesh(const SphereSet& spheres, const SurfaceMeshOptions& opti
     validate_spheres(spheres, "union mesh");
     if (spheres.empty()) throw Error("union mesh: the sphere set is empty");
     const double voxel = surface_voxel_size(spheres, options);
+    // A sphere below half a voxel is at most one voxel's cube on the grid: when even the
+    // largest is, the "surface" would be nothing but such cubes.
+    const double largest = spheres.radii.maxCoeff();
+    if (largest < 0.5 * voxel)
+        throw Error("union mesh: the largest sphere (radius " + number(largest) + ") is under half the voxel size " +
+                    number(voxel) + ", so no sphere would keep its shape: give a voxel size of at most " +
+                    number(largest) + (options.voxel_size > 0 ? "" : " (the automatic one follows the spheres' spread)"));
     // Spheres within a small fraction of a voxel of a larger one change the surface by less
     // than the mesh can show; identical or nearly identical spheres would otherwise be
     // rasterised one by one (100,000 identical spheres took minutes).

@@ -251,6 +251,25 @@ TEST(MeshRoute, BadMeshesAreClearErrors) {
     flat.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
     flat.triangles = {{0, 1, 2}};
     EXPECT_THROW(convert_mesh(flat, ConvertOptions{}), Error);
+    // A voxel over half the longest side (as --resolution below 2), on every mesh route.
+    Vec3 lo, hi;
+    mesh_bounds(mesh, lo, hi);
+    const double longest = (hi - lo).maxCoeff();
+    for (int route = 0; route < 2; ++route) {
+        ConvertOptions coarse;
+        const auto convert = [&] { return route == 0 ? convert_mesh(mesh, coarse) : convert_mesh_winding(mesh, coarse); };
+        coarse.voxel_size = 0.51 * longest;
+        try {
+            convert();
+            ADD_FAILURE() << "route " << route << ": a voxel over half the mesh was accepted";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("is over half the mesh's longest side"), std::string::npos) << e.what();
+        }
+        coarse.voxel_size = 1e30;
+        EXPECT_THROW(convert(), Error);
+        coarse.voxel_size = 0.49 * longest;  // two voxels along the longest side: converted
+        EXPECT_NO_THROW(convert()) << route;
+    }
 }
 
 TEST(MeshRoute, DeterministicOnARealMesh) {

@@ -48,6 +48,25 @@ TEST(SurfaceMeshes, RejectBadInput) {
     o.adaptivity = 0.0;
     o.voxel_size = -1.0;
     EXPECT_THROW(union_mesh(s, o), Error);
+    // A voxel over twice the largest radius: nothing but voxel cubes would be left. Given,
+    // or automatic for spheres tiny next to their spread (1/600 of it is the finest).
+    o.voxel_size = 2.5;
+    const auto message = [](const SphereSet& set, const SurfaceMeshOptions& opt) {
+        try {
+            union_mesh(set, opt);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_NE(message(s, o).find("the largest sphere (radius 1) is under half the voxel size 2.5"), std::string::npos)
+        << message(s, o);
+    o.voxel_size = 2.0;  // exactly half: still a sphere of the grid
+    EXPECT_FALSE(union_mesh(s, o).triangles.empty());
+    const SphereSet tiny = make_sphere_set({Vec3(0, 0, 0), Vec3(1, 0, 0)}, {1e-6, 1e-6});
+    EXPECT_NE(message(tiny, SurfaceMeshOptions{}).find("the automatic one follows the spheres' spread"),
+              std::string::npos)
+        << message(tiny, SurfaceMeshOptions{});
 }
 
 TEST(SurfaceMeshes, AreTheSameAtAnyScaleAndOffset) {
