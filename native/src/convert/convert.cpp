@@ -60,7 +60,9 @@ void check_options(const ConvertOptions& o) {
         throw Error("memory limit must be a positive number of GB, got " + fmt(o.memory_limit_gb));
     if (!(o.min_radius >= 0) || !std::isfinite(o.min_radius))
         throw Error("min radius must be a finite number >= 0, got " + fmt(o.min_radius));
-    if (o.histogram_bins < 1) throw Error("histogram bins must be at least 1");
+    if (o.histogram_bins < 1 || o.histogram_bins > kMaxHistogramBins)
+        throw Error("histogram bins must be 1 to " + std::to_string(kMaxHistogramBins) + ", got " +
+                    std::to_string(o.histogram_bins));
 }
 
 /// The lowest active value of @p grid (+infinity when nothing is active).
@@ -222,6 +224,16 @@ ConvertResult convert_winding_solid(const TriangleMesh& mesh, bool orient, const
         throw Error("voxel size " + fmt(voxel) + " would need about " + fmt(bytes / 1e9) +
                     " GB, over the memory limit of " + fmt(options.memory_limit_gb) +
                     " GB: use a larger voxel size or a lower resolution");
+    if (options.shell_thickness > 0) {
+        // The band the shells are made in is this thick: one over the whole model is no skin
+        // of a sheet, and its cost grows with the cube of it.
+        Vec3 lo, hi;
+        mesh_bounds(mesh, lo, hi);
+        const double longest = (hi - lo).maxCoeff();
+        if (!(options.shell_thickness <= longest))
+            throw Error("shell thickness " + fmt(options.shell_thickness) + " is over the mesh's longest side (" +
+                        fmt(longest) + "): a sheet's shell is at most that thick");
+    }
     const auto scale = detail::ModelScale::for_voxel(voxel);
     WindingSolidOptions wo;
     wo.voxel_size = voxel / scale.factor;

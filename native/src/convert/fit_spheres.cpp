@@ -472,6 +472,7 @@ std::vector<detail::Ball> refine(std::vector<detail::Ball> balls, const std::vec
 FitResult fit_spheres(const TriangleMesh& mesh, const SphereSet& candidates, const FitOptions& options,
                       const Progress& progress) {
     validate_mesh(mesh, "the fit's source mesh");
+    validate_spheres(candidates, "the fit's candidate spheres");
     if (options.count == 0) throw Error("fit: the sphere count must be at least 1");
     // Inside and outside (the candidates' radii, the conservative growth) come from the
     // closest face's side, which means nothing for a mesh with a border.

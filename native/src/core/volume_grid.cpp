@@ -207,6 +207,9 @@ openvdb::FloatGrid::Ptr grid_from_dense(const float* values, int nx, int ny, int
                     " x " + std::to_string(ny) + " x " + std::to_string(nz));
     if (!(voxel_size > 0) || !std::isfinite(voxel_size))
         throw Error("dense grid: voxel size must be positive and finite");
+    if (!std::isfinite(origin[0]) || !std::isfinite(origin[1]) || !std::isfinite(origin[2]))
+        throw Error("dense grid: the origin must be finite");
+    if (!std::isfinite(background)) throw Error("dense grid: the background value must be finite");
     const std::size_t n = std::size_t(nx) * std::size_t(ny) * std::size_t(nz);
     for (std::size_t i = 0; i < n; ++i)
         if (!std::isfinite(values[i]))

@@ -7,7 +7,9 @@
 namespace uos {
 
 RadiusHistogram radius_histogram(const Eigen::VectorXd& radii, int bins) {
-    if (bins < 1) throw Error("radius histogram: bins must be at least 1, got " + std::to_string(bins));
+    if (bins < 1 || bins > kMaxHistogramBins)
+        throw Error("radius histogram: bins must be 1 to " + std::to_string(kMaxHistogramBins) + ", got " +
+                    std::to_string(bins));
     RadiusHistogram h;
     if (radii.size() == 0) return h;
     if (!radii.allFinite()) throw Error("radius histogram: a radius is NaN or infinite");

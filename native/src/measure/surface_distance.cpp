@@ -1,6 +1,7 @@
 #include "uos/measure/surface_distance.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
@@ -44,7 +45,10 @@ UnionSurfaceSamples union_surface_samples(const SphereSet& spheres, double spaci
 SurfaceDistance union_mesh_distance(const SphereSet& spheres, const TriangleMesh& mesh, double spacing,
                                     double mesh_spacing, double far_distance) {
     validate_mesh(mesh, "mesh");
+    // A NaN radius would make the union's sampling loop without end.
+    validate_spheres(spheres, "surface distance: the spheres");
     if (!(far_distance >= 0)) throw Error("surface distance: far_distance must be >= 0");
+    if (!std::isfinite(spacing)) throw Error("surface distance: spacing must be finite");
     if (spacing == 0.0) {  // the default: the union as dense as is affordable, the mesh at 1/500
         if (spheres.size() == 0) throw Error("surface distance: no spheres");
         Vec3 lo, hi;

@@ -236,6 +236,10 @@ TEST(FitSpheres, BadInputIsAnError) {
     EXPECT_THROW(fit_spheres(mesh, dense, zero), Error);
     EXPECT_THROW(fit_spheres(mesh, SphereSet{}, o), Error);
 
+    SphereSet nan_centre = dense;
+    nan_centre.centers(3, 1) = std::nan("");
+    EXPECT_THROW(fit_spheres(mesh, nan_centre, o), Error);
+
     SphereSet outside = dense;
     outside.centers.col(0).array() += 10 * diag;
     EXPECT_THROW(fit_spheres(mesh, outside, o), Error);

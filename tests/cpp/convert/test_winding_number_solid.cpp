@@ -291,6 +291,19 @@ TEST(WindingRoute, BadMeshesAreClearErrors) {
     } catch (const Error& e) {
         EXPECT_FALSE(std::string(e.what()).empty());
     }
+    // A shell thicker than the whole model (its band's cost grows with the cube of it).
+    ConvertOptions thick = at_resolution(16);
+    thick.shell_thickness = 1.01;
+    try {
+        convert_mesh_winding(test::box_mesh(Vec3::Zero(), Vec3::Ones()), thick);
+        ADD_FAILURE() << "a shell thicker than the model was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("shell thickness 1.01 is over the mesh's longest side (1)"),
+                  std::string::npos)
+            << e.what();
+    }
+    thick.shell_thickness = 1e9;
+    EXPECT_THROW(convert_mesh_winding(test::box_mesh(Vec3::Zero(), Vec3::Ones()), thick), Error);
     ConvertOptions huge = at_resolution(64);
     huge.voxel_size = 1e-6;
     EXPECT_THROW(convert_mesh_winding(test::box_mesh(Vec3::Zero(), Vec3::Ones()), huge), Error);

@@ -108,6 +108,30 @@ std::string expect_uos_error(const std::string& path) {
 
 }  // namespace
 
+TEST(DenseGrid, BadOriginOrBackgroundIsAnError) {
+    using uos::Error;
+    using uos::grid_from_dense;
+    std::vector<float> values(27, 1.0f);
+    values[13] = -1.0f;
+    const double origin[3] = {1, 2, 3};
+    const auto grid = grid_from_dense(values.data(), 3, 3, 3, 0.5, origin, 0.0f);
+    EXPECT_EQ(grid->activeVoxelCount(), 27u);
+    EXPECT_EQ(grid->tree().getValue(openvdb::Coord(1, 1, 1)), -1.0f);
+    const auto message = [&](const double* o, float background) {
+        try {
+            grid_from_dense(values.data(), 3, 3, 3, 0.5, o, background);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    const double nan_origin[3] = {1, std::nan(""), 3}, inf_origin[3] = {std::numeric_limits<double>::infinity(), 0, 0};
+    EXPECT_EQ(message(nan_origin, 0.0f), "dense grid: the origin must be finite");
+    EXPECT_EQ(message(inf_origin, 0.0f), "dense grid: the origin must be finite");
+    EXPECT_EQ(message(origin, std::numeric_limits<float>::quiet_NaN()), "dense grid: the background value must be finite");
+    EXPECT_EQ(message(origin, std::numeric_limits<float>::infinity()), "dense grid: the background value must be finite");
+}
+
 TEST(VdbRead, LevelSetAndDoubleFogMatchIoFile) {
     uos::init_openvdb();
     expect_same_as_io_file(write_vdb("level_set.vdb", {small_sphere(5.0f)}));

@@ -44,6 +44,11 @@ TEST(RadiusHistogram, EqualRadiiEmptyInputAndBadInput) {
     EXPECT_EQ(same.counts[0], 9u);  // no width: everything in the first bin
     EXPECT_TRUE(radius_histogram(Eigen::VectorXd(), 8).counts.empty());
     EXPECT_THROW(radius_histogram(Eigen::VectorXd::Ones(3), 0), Error);
+    // A count of bins is a histogram's, not an allocation of any size.
+    EXPECT_EQ(radius_histogram(Eigen::VectorXd::Ones(3), kMaxHistogramBins).counts.size(),
+              std::size_t(kMaxHistogramBins));
+    EXPECT_THROW(radius_histogram(Eigen::VectorXd::Ones(3), kMaxHistogramBins + 1), Error);
+    EXPECT_THROW(radius_histogram(Eigen::VectorXd::Ones(3), 2147483647), Error);
     Eigen::VectorXd bad = Eigen::VectorXd::Ones(3);
     bad[1] = std::nan("");
     EXPECT_THROW(radius_histogram(bad, 4), Error);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "test_shapes.h"
 #include "uos/core/error.h"
@@ -107,6 +108,18 @@ TEST(SurfaceDistance, BadInputIsAnError) {
     TriangleMesh broken = mesh;
     broken.triangles[0][1] = std::uint32_t(broken.vertices.size());  // out of range
     EXPECT_THROW(union_mesh_distance(ball, broken, 0.1), Error);
+    // Bad spheres are named (a NaN radius made the union's sampling loop without end).
+    for (const auto& bad : {make_sphere_set({Vec3(0, 0, 0), Vec3(1, 0, 0)}, {1.0, std::nan("")}),
+                            make_sphere_set({Vec3(0, 0, 0), Vec3(1, 0, 0)}, {1.0, -1.0}),
+                            make_sphere_set({Vec3(0, 0, 0), Vec3(std::nan(""), 0, 0)}, {1.0, 1.0})}) {
+        try {
+            union_mesh_distance(bad, mesh, 0.0);
+            ADD_FAILURE() << "a bad sphere was accepted";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("sphere 1"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_THROW(union_mesh_distance(ball, mesh, std::numeric_limits<double>::infinity()), Error);
     UnionSurfaceSamples no_owners = union_surface_samples(ball, 0.1);
     no_owners.owners.pop_back();
     EXPECT_THROW(union_mesh_distance(no_owners, mesh), Error);

@@ -13,7 +13,10 @@ struct RadiusHistogram {
     std::vector<std::uint64_t> counts; ///< spheres per bin; the last bin includes its upper edge
 };
 
-/// @brief Histogram of @p radii in @p bins equal-width bins (bins >= 1).
+/// @brief The most bins radius_histogram makes (a histogram, not an allocation of any size).
+constexpr int kMaxHistogramBins = 1000000;
+
+/// @brief Histogram of @p radii in @p bins equal-width bins (1 <= bins <= kMaxHistogramBins).
 /// @param radii the radii; an empty input gives an empty histogram.
 /// @param bins the number of bins.
 RadiusHistogram radius_histogram(const Eigen::VectorXd& radii, int bins = 32);
