@@ -4,6 +4,7 @@
 
 #include "uos/core/error.h"
 #include "uos/core/volume_grid.h"
+#include "core/number_text.h"
 #include "core/vdb_interrupter.h"
 
 namespace uos {
@@ -21,6 +22,16 @@ openvdb::FloatGrid::Ptr mesh_to_level_set(const TriangleMesh& mesh, double voxel
     if (((hi - lo) / voxel_size).maxCoeff() > 1e6)
         throw Error("mesh to level set: the mesh spans over a million voxels of size " + std::to_string(voxel_size) +
                     "; use a larger voxel size");
+    // The band holds about 6 voxels per voxel face of surface, and the scan conversion
+    // several grids besides (measured: over 140 bytes per face): a cap instead of an abort
+    // when an allocation fails inside its threads, or the machine running out.
+    const double faces = mesh_area(mesh) / (voxel_size * voxel_size);
+    if (faces > kMaxLevelSetSurfaceFaces)
+        throw Error("mesh to level set: at voxel size " + detail::number_text(voxel_size) + " the surface covers about " +
+                    std::to_string(static_cast<long long>(faces)) + " voxel faces, over the " +
+                    std::to_string(static_cast<long long>(kMaxLevelSetSurfaceFaces)) +
+                    " this takes (over 7 GB): use a voxel size of at least " +
+                    detail::number_text(std::sqrt(mesh_area(mesh) / kMaxLevelSetSurfaceFaces)));
     const Vec3 origin = (lo / voxel_size).array().floor() * voxel_size;
     std::vector<openvdb::Vec3s> points;
     points.reserve(mesh.vertices.size());

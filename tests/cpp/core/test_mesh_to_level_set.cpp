@@ -195,6 +195,11 @@ TEST(MeshToLevelSet, BadVoxelSizesAreErrors) {
     const std::string m = refusal(box, 1.9e-6);
     EXPECT_NE(m.find("the mesh spans over a million voxels"), std::string::npos) << m;
     EXPECT_NE(m.find("use a larger voxel size"), std::string::npos) << m;
+    // Under a million voxels along each side but over 5e7 voxel faces of surface (the box's
+    // area is 15.04: 6.0e7 at 5e-4): refused before any work, with the voxel size that would do.
+    const std::string faces = refusal(box, 5e-4);
+    EXPECT_NE(faces.find("the surface covers about 60160000"), std::string::npos) << faces;
+    EXPECT_NE(faces.find("use a voxel size of at least 0.000548"), std::string::npos) << faces;
     // A mesh with nothing in it, or a bad one, is refused (it gave a grid at infinity).
     EXPECT_NE(refusal(TriangleMesh{}, 0.1).find("mesh to level set: the mesh is empty"), std::string::npos);
     TriangleMesh nan_box = box;
