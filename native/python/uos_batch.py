@@ -432,7 +432,7 @@ def check_args(args):
         if os.path.splitext(args.report)[1].lower() not in (".csv", ".txt"):
             raise UsageError(f"{args.report}: the report is a CSV table: its name must end in .csv or .txt")
         folder = os.path.dirname(os.path.abspath(args.report))
-        if not os.path.isdir(folder):
+        if not os.path.isdir(folder) and os.path.realpath(folder) != out_dir:  # OUT_DIR is made before it
             raise UsageError(f"{args.report}: the report's folder {folder} does not exist")
     try:
         import uos

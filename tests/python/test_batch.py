@@ -209,6 +209,9 @@ def test_help_and_bad_arguments_are_one_clear_error(cli, tmp_path):
         assert proc.returncode == 2 and words in proc.stderr, (args, proc.stderr)
         assert proc.stderr.count("\n") == 1 and "Errno" not in proc.stderr, proc.stderr
     assert not (tmp_path / "out").exists()
+    # A report in OUT_DIR, which the batch makes first, is fine.
+    proc = run_batch(cli, folder, "-o", tmp_path / "out", "--report", tmp_path / "out" / "r.csv")
+    assert "folder" not in proc.stderr and (tmp_path / "out" / "r.csv").exists(), proc.stderr
 
 
 FAKE_UOS = '''
