@@ -577,7 +577,8 @@ int main(int argc, char** argv) {
     conv->add_option("--shell-thickness", c.shell_thickness,
                      "winding: sheets (surfaces enclosing nothing) become shells this thick; raycast: surfaces "
                      "seen from both sides (sheets, walls seen through holes) become shells this thick "
-                     "(default 0 = 2 voxels or 2 x the ray spacing; negative = none: they vanish)");
+                     "(default 0 = 2 voxels or 2 x the ray spacing; negative = none: they vanish; winding: at most the "
+                     "model's longest side)");
     conv->add_option("--verification", c.verification,
                      "raycast, scan: check of the four-dot-product survivors: 'view-rays', 'sight-lines', "
                      "'both', 'none' or 'auto' (default: sight lines, plus view rays when the spacing is known)")

@@ -26,7 +26,7 @@ CLI::App* add_mesh_command(CLI::App& app, MeshArgs& a) {
         "spheres closer than about B blend (thesis 2.2.4).");
     cmd->add_option("INPUT", a.input, "sphere file (.ply with x y z radius)")->required();
     cmd->add_option("-o,--output", a.output, "mesh file to write (.obj .off .ply .stl)")->required();
-    cmd->add_option("--blobby", a.blobby, "blend margin B > 0 in model units: mesh the blobby surface");
+    cmd->add_option("--blobby", a.blobby, "blend margin B in model units (at least 1e-6 of the largest radius): mesh the blobby surface");
     cmd->add_option("--voxel-size", a.voxel_size,
                     "sampling voxel size in model units (default 0: 1/200 of the diagonal, finer for small spheres)")
         ->check(uos::cli::non_negative_number());

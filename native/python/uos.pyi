@@ -447,5 +447,5 @@ def blobby_mesh(centers: npt.ArrayLike, radii: npt.ArrayLike, blend: float, *,
                 progress: Optional[ProgressFn] = None
                 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
     """(vertices, triangles): the blobby surface F = 1/2 of Wyvill soft objects, one per sphere
-    with radius of influence r + blend (> 0), weighted so a lone sphere's surface is itself.
+    with radius of influence r + blend (> 0, at least 1e-6 of the largest radius), weighted so a lone sphere's surface is itself.
     Stages "field", "mesh"."""
