@@ -26,7 +26,15 @@ namespace uos::bindings {
 namespace py = pybind11;
 
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using IndexArray = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+/// Indices from Python (triangle corners, view numbers): an integer array, or floats that
+/// are whole numbers. Its caster refuses what forcecast would quietly turn into indices:
+/// fractions (truncated), NaN (INT64_MIN), booleans, complex numbers (their imaginary part
+/// dropped), strings and objects.
+struct IndexArray : py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> {
+    using Base = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+    IndexArray() = default;
+    explicit IndexArray(Base a) : Base(std::move(a)) {}
+};
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
 inline std::vector<Vec3> to_points(const DoubleArray& a, const char* what) {
@@ -118,3 +126,39 @@ void bind_convert(py::module_& m);
 void bind_match(py::module_& m);
 
 }  // namespace uos::bindings
+
+namespace pybind11::detail {
+
+template <>
+struct type_caster<uos::bindings::IndexArray> {
+    PYBIND11_TYPE_CASTER(uos::bindings::IndexArray, const_name("numpy.ndarray[numpy.int64]"));
+
+    bool load(handle src, bool convert) {
+        using uos::bindings::IndexArray;
+        if (!convert && !IndexArray::Base::check_(src)) return false;
+        array a = array::ensure(src);
+        if (!a) return false;
+        const char kind = a.dtype().kind();
+        if (kind == 'f') {  // whole floats are indices (a float buffer from Blender, say)
+            const auto f = array_t<double, array::c_style | array::forcecast>::ensure(a);
+            const double* d = f.data();
+            for (ssize_t i = 0; i < f.size(); ++i)
+                if (!std::isfinite(d[i]) || d[i] != std::floor(d[i]))
+                    throw value_error("indices must be whole numbers, got " + std::string(str(repr(float_(d[i])))) +
+                                      " at position " + std::to_string(i));
+        } else if (kind != 'i' && kind != 'u') {
+            throw type_error(std::string("indices must be an integer array, got dtype ") +
+                             std::string(str(a.dtype())));
+        }
+        auto converted = IndexArray::Base::ensure(a);
+        if (!converted) return false;
+        value = IndexArray(std::move(converted));
+        return true;
+    }
+
+    static handle cast(const uos::bindings::IndexArray& src, return_value_policy, handle) {
+        return src.inc_ref();
+    }
+};
+
+}  // namespace pybind11::detail

@@ -179,3 +179,27 @@ def test_faces_that_all_repeat_one_vertex_are_an_error(uos):
     t = np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2]])
     with pytest.raises(uos.UosError):
         uos.convert_mesh(v, t, source="vertices")
+
+
+def test_indices_that_are_not_whole_numbers_are_refused_not_cast(uos):
+    """Triangle corners and view numbers: integers of any width, or whole floats. numpy's cast
+    would truncate 0.9 to 0, turn NaN into INT64_MIN and drop a complex part."""
+    v, f = _cube()
+    want = uos.mesh_topology(v, f)
+    for ok in (f.astype(np.int32), f.astype(np.uint16), f.astype(np.float64), f.tolist(), np.asfortranarray(f)):
+        assert uos.mesh_topology(v, ok) == want
+    bad_values = [(f + 0.9, "indices must be whole numbers, got 0.9 at position 0"),
+                  (np.where(f == f[0, 1], np.nan, f * 1.0), "got nan at position 1"),
+                  (np.where(f == f[0, 0], np.inf, f * 1.0), "got inf at position 0")]
+    for t, words in bad_values:
+        with pytest.raises(ValueError, match=words.replace(".", r"\.")):
+            uos.mesh_topology(v, t)
+        with pytest.raises(ValueError):
+            uos.convert_mesh(v, t, resolution=8)
+    for t in (f.astype(bool), f.astype(complex), f.astype(str), f.astype(object)):
+        with pytest.raises(TypeError, match="indices must be an integer array, got dtype"):
+            uos.mesh_topology(v, t)
+    points = np.random.default_rng(1).random((10, 3))
+    with pytest.raises(ValueError, match="whole numbers"):
+        uos.RangeScan(points, directions=np.tile([0.0, 0, 1], (10, 1)), view=np.full(10, 0.5),
+                      view_directions=np.array([[0.0, 0, 1]]))
