@@ -44,42 +44,61 @@ Eigen::Isometry3d to_origin(const DoubleArray& a, const std::string& who) {
     return x;
 }
 
+/// d[key] as a T, or a TypeError naming the link, the key, what it must be and what it is
+/// (pybind11's own cast error names neither).
+template <class T>
+T value_of(const py::dict& d, const char* key, const std::string& who, const char* what) {
+    const py::object v = d[key];
+    const auto wrong = [&] {
+        return py::type_error(who + ": '" + key + "' must be " + what + ", got " +
+                              std::string(py::str(py::type::of(v).attr("__name__"))));
+    };
+    try {
+        return v.cast<T>();
+    } catch (const py::cast_error&) {
+        throw wrong();
+    } catch (py::error_already_set& e) {  // numpy's own refusal ("could not convert string to float")
+        if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
+        throw wrong();
+    }
+}
+
 /// One link dict of write_link_spheres (keys in the .pyi), read with the GIL held.
 LinkSpheres to_link(const py::handle& item, std::size_t index) {
     if (!py::isinstance<py::dict>(item)) throw Error("links[" + std::to_string(index) + "] must be a dict");
     const py::dict d = py::reinterpret_borrow<py::dict>(item);
     if (!d.contains("name")) throw Error("links[" + std::to_string(index) + "] has no 'name'");
     LinkSpheres l;
-    l.name = d["name"].cast<std::string>();
+    l.name = value_of<std::string>(d, "name", "links[" + std::to_string(index) + "]", "a string");
     const std::string who = "link '" + l.name + "'";
     for (const auto& kv : d) {
         const std::string key = py::str(kv.first);
         if (!kLinkKeys.count(key)) throw Error(who + ": unknown key '" + key + "'");
     }
     const auto get = [&](const char* key) { return d.contains(key) && !d[key].is_none(); };
-    if (get("parent")) l.parent = d["parent"].cast<std::string>();
-    if (get("origin")) l.origin = to_origin(d["origin"].cast<DoubleArray>(), who);
+    if (get("parent")) l.parent = value_of<std::string>(d, "parent", who, "a string");
+    if (get("origin")) l.origin = to_origin(value_of<DoubleArray>(d, "origin", who, "an array of numbers"), who);
     if (get("centers") || get("radii")) {
         if (!get("centers") || !get("radii")) throw Error(who + ": give both centers and radii, or neither");
         try {
-            l.spheres = to_spheres(d["centers"].cast<DoubleArray>(), d["radii"].cast<DoubleArray>());
+            l.spheres = to_spheres(value_of<DoubleArray>(d, "centers", who, "an array of numbers"), value_of<DoubleArray>(d, "radii", who, "an array of numbers"));
         } catch (const Error& e) {
             throw Error(who + ": " + e.what());
         }
     }
-    if (get("joint")) l.joint = d["joint"].cast<std::string>();
-    if (get("joint_type")) l.joint_kind = joint_kind(d["joint_type"].cast<std::string>(), who);
+    if (get("joint")) l.joint = value_of<std::string>(d, "joint", who, "a string");
+    if (get("joint_type")) l.joint_kind = joint_kind(value_of<std::string>(d, "joint_type", who, "a string"), who);
     if (get("axis")) {
-        const DoubleArray axis = d["axis"].cast<DoubleArray>();
+        const DoubleArray axis = value_of<DoubleArray>(d, "axis", who, "an array of numbers");
         if (axis.ndim() != 1 || axis.shape(0) != 3) throw Error(who + ": axis must be 3 numbers");
         l.axis = Eigen::Vector3d(axis.at(0), axis.at(1), axis.at(2));
     }
-    if (get("lower")) l.lower = d["lower"].cast<double>();
-    if (get("upper")) l.upper = d["upper"].cast<double>();
-    if (get("worst_gap")) l.worst_gap = d["worst_gap"].cast<double>();
-    if (get("worst_protrusion")) l.worst_protrusion = d["worst_protrusion"].cast<double>();
-    if (get("diagonal")) l.diagonal = d["diagonal"].cast<double>();
-    if (get("seconds")) l.seconds = d["seconds"].cast<double>();
+    if (get("lower")) l.lower = value_of<double>(d, "lower", who, "a number");
+    if (get("upper")) l.upper = value_of<double>(d, "upper", who, "a number");
+    if (get("worst_gap")) l.worst_gap = value_of<double>(d, "worst_gap", who, "a number");
+    if (get("worst_protrusion")) l.worst_protrusion = value_of<double>(d, "worst_protrusion", who, "a number");
+    if (get("diagonal")) l.diagonal = value_of<double>(d, "diagonal", who, "a number");
+    if (get("seconds")) l.seconds = value_of<double>(d, "seconds", who, "a number");
     return l;
 }
 

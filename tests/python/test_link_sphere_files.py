@@ -214,6 +214,23 @@ def test_errors_leave_the_file_alone(uos, tmp_path, change, says):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.json"]
 
 
+@pytest.mark.parametrize("change, says", [
+    (lambda links: links[1].update(name=3), "links[1]: 'name' must be a string, got int"),
+    (lambda links: links[1].update(lower="x"), "link 'arm': 'lower' must be a number, got str"),
+    (lambda links: links[1].update(worst_gap=[1]), "link 'arm': 'worst_gap' must be a number, got list"),
+    (lambda links: links[1].update(parent=1.5), "link 'arm': 'parent' must be a string, got float"),
+    (lambda links: links[1].update(centers="abc"), "link 'arm': 'centers' must be an array of numbers, got str"),
+])
+def test_wrong_types_name_the_link_and_key(uos, tmp_path, change, says):
+    path = tmp_path / "keep.json"
+    path.write_text("old\n")
+    links = tree()
+    change(links)
+    with pytest.raises(TypeError, match=re.escape(says)):
+        uos.write_link_spheres(str(path), links)
+    assert path.read_text() == "old\n"
+
+
 def test_path_errors(uos, tmp_path):
     with pytest.raises(uos.UosError, match="unknown extension"):
         uos.write_link_spheres(str(tmp_path / "x.csv"), tree())
