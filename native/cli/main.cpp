@@ -459,6 +459,39 @@ int run_stats(const StatsArgs& a) {
     } catch (const uos::Error& e) {
         throw uos::Error(a.input + ": " + e.what());
     }
+    // Everything against --mesh is measured before anything is printed too: an error is then
+    // the command's only output, and it names the file it is about.
+    struct AgainstMesh {
+        double diag = 0;
+        uos::SurfaceDistance d;
+        std::string iou;  // the IoU line, or why it was skipped
+    };
+    std::optional<AgainstMesh> against;
+    if (!a.mesh.empty()) {
+        if (spheres.empty()) throw uos::Error(a.input + ": holds no spheres to measure against " + a.mesh);
+        const auto mesh = read_source_mesh(a.mesh);
+        AgainstMesh x;
+        try {
+            uos::Vec3 lo, hi;
+            uos::mesh_bounds(mesh, lo, hi);
+            x.diag = (hi - lo).norm();
+            x.d = uos::union_mesh_distance(spheres, mesh, 0.0);  // the library's default sampling
+            char line[160];
+            if (spheres.size() > 20000) {
+                x.iou = "volume IoU skipped (over 20000 spheres)";
+            } else if (!uos::mesh_topology(mesh).closed) {
+                x.iou = "volume IoU skipped (" + a.mesh + " is not closed)";
+            } else {
+                const auto o = uos::union_mesh_overlap(spheres, mesh);
+                std::snprintf(line, sizeof line, "volume IoU %.4f (worst-case error %.3f)", o.iou, o.accuracy);
+                x.iou = line;
+            }
+        } catch (const uos::Error& e) {
+            const std::string what = e.what();
+            throw uos::Error(what.find(a.mesh) == std::string::npos ? a.mesh + ": " + what : what);
+        }
+        against = std::move(x);
+    }
     std::printf("file:     %s\nspheres:  %zu\n", a.input.c_str(), spheres.size());
     if (spheres.empty()) return 0;
     const auto h = uos::radius_histogram(spheres.radii, a.bins);
@@ -473,25 +506,15 @@ int run_stats(const StatsArgs& a) {
     std::printf("inertia:  %.6g %.6g %.6g\n          %.6g %.6g %.6g\n          %.6g %.6g %.6g\n", m.inertia(0, 0),
                 m.inertia(0, 1), m.inertia(0, 2), m.inertia(1, 0), m.inertia(1, 1), m.inertia(1, 2), m.inertia(2, 0),
                 m.inertia(2, 1), m.inertia(2, 2));
-    if (!a.mesh.empty()) {
-        const auto mesh = read_source_mesh(a.mesh);
-        uos::Vec3 lo, hi;
-        uos::mesh_bounds(mesh, lo, hi);
-        const double diag = (hi - lo).norm();
-        const auto d = uos::union_mesh_distance(spheres, mesh, 0.0);  // the library's default sampling
+    if (against) {
+        const auto& d = against->d;
+        const double diag = against->diag;
         std::printf("against %s (bounding-box diagonal %g; distances sampled at %g):\n", a.mesh.c_str(), diag,
                     d.accuracy);
         std::printf("  Hausdorff %g (%.3f%%): union to mesh %g, mesh to union %g\n", d.hausdorff,
                     100 * d.hausdorff / diag, d.union_to_mesh, d.mesh_to_union);
         std::printf("  mean      %g (%.3f%%)\n", d.mean, 100 * d.mean / diag);
-        if (spheres.size() > 20000) {
-            std::printf("  volume IoU skipped (over 20000 spheres)\n");
-        } else if (!uos::mesh_topology(mesh).closed) {
-            std::printf("  volume IoU skipped (%s is not closed)\n", a.mesh.c_str());
-        } else {
-            const auto o = uos::union_mesh_overlap(spheres, mesh);
-            std::printf("  volume IoU %.4f (worst-case error %.3f)\n", o.iou, o.accuracy);
-        }
+        std::printf("  %s\n", against->iou.c_str());
     }
     return 0;
 }

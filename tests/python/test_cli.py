@@ -311,3 +311,26 @@ def test_bad_arguments_are_one_line_naming_the_option(cli, tmp_path, args, words
     assert words in proc.stderr, proc.stderr
     assert "e+308" not in proc.stderr and "179769" not in proc.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_stats_measures_against_the_mesh_before_printing(cli, uos, tmp_path):
+    """A --mesh error is the command's only output, naming the mesh (the figures used to be
+    printed first); a flat mesh's IoU error names it too."""
+    spheres = tmp_path / "s.ply"
+    uos.write_spheres(str(spheres), np.array([[0.0, 0, 0], [0.5, 0, 0]]), np.array([0.4, 0.3]))
+    flat = tmp_path / "flat.off"
+    flat.write_text("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n")  # closed, no volume
+    cube = tmp_path / "cube.off"
+    v, f = shapes.box()
+    cube.write_text(f"OFF\n{len(v)} {len(f)} 0\n" + "".join(" ".join(map(str, p)) + "\n" for p in v)
+                    + "".join("3 " + " ".join(map(str, t)) + "\n" for t in f))
+    for mesh in (tmp_path / "missing.off", flat):
+        proc = subprocess.run([cli, "stats", spheres, "--mesh", mesh], capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 1 and proc.stdout == "", (proc.stdout, proc.stderr)
+        assert proc.stderr.startswith(f"uos: error: {mesh}") and proc.stderr.count("\n") == 1, proc.stderr
+    proc = subprocess.run([cli, "stats", spheres, "--mesh", cube], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and "volume IoU" in proc.stdout and proc.stdout.startswith("file:"), proc.stderr
+    empty = tmp_path / "empty.ply"
+    uos.write_spheres(str(empty), np.zeros((0, 3)), np.zeros(0))
+    proc = subprocess.run([cli, "stats", empty, "--mesh", cube], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1 and "holds no spheres" in proc.stderr and proc.stdout == ""
