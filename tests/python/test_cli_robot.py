@@ -303,3 +303,18 @@ def test_bad_output_extension_before_work(cli, tmp_path, robot_meshes):
                timeout=10)
     assert proc.returncode != 0 and "s.ply" in proc.stderr
     assert not (tmp_path / "ok.json").exists()
+
+
+def test_a_budget_over_a_links_candidates_names_the_link_and_what_to_change(cli, tmp_path):
+    """A share of the budget the link's dense spheres cannot give (even at 4 x --resolution)
+    is refused naming the link, its share and the options to change."""
+    urdf = tmp_path / "box.urdf"
+    urdf.write_text('<robot name="r"><link name="plate"><collision><geometry><box size="0.4 0.2 0.1"/>'
+                    '</geometry></collision></link></robot>')
+    out = tmp_path / "x.json"
+    proc = run(cli, "robot", urdf, "-o", out, "--budget", 100000, "--resolution", 4, "-q")
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.count("\n") == 1 and "link 'plate'" in proc.stderr, proc.stderr
+    assert "its share of the budget, 100000 spheres, is more than the" in proc.stderr, proc.stderr
+    assert "at resolution 16" in proc.stderr and "--resolution" in proc.stderr, proc.stderr
+    assert not out.exists()

@@ -247,6 +247,11 @@ std::vector<LinkSpheres> robot_spheres(const RobotModel& robot, const RobotSpher
                 dense = convert_mesh(mesh, co, step.slice(0.2, 0.5)).spheres;
                 if (dense.size() >= 2 * counts[k]) break;
             }
+            if (dense.size() < counts[k])
+                throw Error("its share of the budget, " + std::to_string(counts[k]) + " spheres, is more than the " +
+                            std::to_string(dense.size()) + " candidate spheres it has at resolution " +
+                            std::to_string(co.resolution / 2) + " (4 x --resolution, the finest tried): "
+                            "give a smaller --budget or --link-budget for it, or a higher --resolution");
             FitOptions fo;
             fo.count = counts[k];
             fo.conservative = true;
