@@ -97,8 +97,8 @@ def test_obj_reads_every_face_form_negative_indices_and_continuations(uos, tmp_p
     ("f a b c", ["line 5", "'a' is not a vertex reference"]),
     ("f 1 2", ["line 5", "at least 3 corners", "has 2"]),
     ("f 1 2 0", ["line 5", "'0' is not a vertex reference"]),
-    ("f 1 2 5", ["line 5", "vertex 4", "4 vertices"]),  # 0-based in the message: the fifth vertex
-    ("f 1 2 -5", ["line 5", "vertex -1"]),
+    ("f 1 2 5", ["line 5", "'5' refers to vertex 5 but 4 vertices come before this line (OBJ counts from 1)"]),
+    ("f 1 2 -5", ["line 5", "'-5' refers to vertex -5 but 4 vertices"]),
     ("v 1 2", ["line 5", "needs x, y and z"]),
     ("v 1 2 1e999", ["line 5", "'1e999' is not a finite number"]),
 ])
